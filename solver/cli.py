@@ -1,4 +1,4 @@
-"""Command line: run, check, devices, probes.
+"""Command line: run, check, devices, probes, import-dsph.
 
 Exit codes: 0 success, 2 refused case (the message names the field), 1 a run that stopped.
 """
@@ -72,6 +72,20 @@ def _cmd_probes(a: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_import_dsph(a: argparse.Namespace) -> int:
+    from solver.dsph_import import import_dsph
+
+    res = import_dsph(Path(a.xml))
+    out = Path(a.output) if a.output else Path(a.xml).with_suffix(".json")
+    res.write(out)
+    for line in res.notes:
+        print(line, file=sys.stderr)
+    counts = sum(1 for n in res.notes if ": not carried:" in n)
+    print(f"flexsph: wrote {out} ({len(res.case['geometry'])} geometry entries; "
+          f"{counts} item(s) not carried, listed above)", file=sys.stderr)
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m solver", description=__doc__)
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -97,6 +111,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("results")
     p.add_argument("--csv", required=True, help="output directory")
     p.set_defaults(fn=_cmd_probes)
+    imp = sub.add_parser("import-dsph", help="convert a DualSPHysics CASE_Def.xml")
+    imp.add_argument("xml")
+    imp.add_argument("-o", "--output", help="case JSON to write; default: beside the XML")
+    imp.set_defaults(fn=_cmd_import_dsph)
     a = ap.parse_args(argv)
     try:
         return int(a.fn(a))
