@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
 from pathlib import Path
 
@@ -30,6 +31,10 @@ def _load(path: str) -> Case:
         raise CaseError("invalid case:\n" + "\n".join(lines)) from exc
 
 
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
+
+
 def _cmd_run(a: argparse.Namespace) -> int:
     from solver.run import Runner
 
@@ -37,7 +42,10 @@ def _cmd_run(a: argparse.Namespace) -> int:
     out = Path(a.output) if a.output else Path("results") / (Path(a.case).stem + ".h5")
     runner = Runner(case, out, base_dir=Path(a.case).parent, device=a.device,
                     precision=a.precision, end_time=a.end_time, progress=not a.quiet,
-                    checkpoint_interval=a.checkpoint_interval, resume=a.resume)
+                    checkpoint_interval=a.checkpoint_interval, resume=a.resume,
+                    live_dir=Path(a.live_dir) if a.live_dir else None)
+    # SIGTERM (a cancel, docker stop) ends the run as Ctrl-C does: what was written is kept.
+    signal.signal(signal.SIGTERM, _interrupt)
     print(f"flexsph: {case.name}: {runner.scene.n} particles on {runner.dev_info.label} "
           f"({runner.precision}) -> {out}", file=sys.stderr)
     s = runner.run()
@@ -100,6 +108,8 @@ def main(argv: list[str] | None = None) -> int:
                    help="write the full state every S simulated seconds (OUT.ckpt.npz)")
     r.add_argument("--resume", action="store_true",
                    help="continue from OUT.ckpt.npz, appending to OUT")
+    r.add_argument("--live-dir", metavar="DIR",
+                   help="keep DIR/progress.json and DIR/probes/<name>.csv current as it runs")
     r.set_defaults(fn=_cmd_run)
     c = sub.add_parser("check", help="validate a case and report what it will be")
     c.add_argument("case")

@@ -16,26 +16,37 @@ def read_probes(path: Path) -> dict[str, dict[str, np.ndarray]]:
     return out
 
 
+def probe_units(path: Path) -> dict[str, dict[str, str]]:
+    with h5py.File(path, "r") as f:
+        return {name: {col: str(g[col].attrs.get("units", "")) for col in g}
+                for name, g in f.get("probes", {}).items()}
+
+
+def probe_table(cols: dict[str, np.ndarray], units: dict[str, str]
+                ) -> tuple[list[str], np.ndarray]:
+    """One probe as a table: 'time [s]' first, vectors split into _x, _y, _z columns."""
+    mats, header = [np.asarray(cols["time"], dtype=float)[:, None]], ["time [s]"]
+    for col, v in cols.items():
+        if col == "time":
+            continue
+        v = np.asarray(v, dtype=float)
+        unit = units.get(col, "")
+        if v.ndim == 2:
+            mats.append(v)
+            header += [f"{col}_{ax} [{unit}]" for ax in "xyz"[: v.shape[1]]]
+        else:
+            mats.append(v[:, None])
+            header.append(f"{col} [{unit}]")
+    return header, np.hstack(mats)
+
+
 def export_csv(path: Path, outdir: Path) -> list[Path]:
     outdir.mkdir(parents=True, exist_ok=True)
+    units = probe_units(path)
     written = []
-    with h5py.File(path, "r") as f:
-        for name, g in f.get("probes", {}).items():
-            cols, header = [g["time"][:]], ["time [s]"]
-            for col in g:
-                if col == "time":
-                    continue
-                v = g[col][:]
-                unit = g[col].attrs.get("units", "")
-                if v.ndim == 2:
-                    for k, ax in enumerate("xyz"[: v.shape[1]]):
-                        cols.append(v[:, k])
-                        header.append(f"{col}_{ax} [{unit}]")
-                else:
-                    cols.append(v)
-                    header.append(f"{col} [{unit}]")
-            p = outdir / f"{name}.csv"
-            np.savetxt(p, np.column_stack(cols), delimiter=",", header=",".join(header),
-                       comments="")
-            written.append(p)
+    for name, cols in read_probes(path).items():
+        header, table = probe_table(cols, units.get(name, {}))
+        p = outdir / f"{name}.csv"
+        np.savetxt(p, table, delimiter=",", header=",".join(header), comments="")
+        written.append(p)
     return written

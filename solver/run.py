@@ -20,6 +20,7 @@ from solver.coupled import CoupledSolver
 from solver.device import select_device
 from solver.errors import CaseError, RunStopped
 from solver.fluid import OUT_MASK_HOST, DeviceState, FluidSolver
+from solver.live import LiveFiles
 from solver.output import ResultsWriter
 from solver.probes import ProbeSet
 from solver.scene import Scene, build_scene
@@ -91,8 +92,10 @@ class Runner:
     def __init__(self, case: Case, out: Path, base_dir: Path | None = None,
                  device: str | None = None, precision: str | None = None,
                  end_time: float | None = None, progress: bool = True,
-                 checkpoint_interval: float | None = None, resume: bool = False) -> None:
+                 checkpoint_interval: float | None = None, resume: bool = False,
+                 live_dir: Path | None = None) -> None:
         self.case = case
+        self.live_dir = live_dir
         self.checkpoint_interval = checkpoint_interval
         self.resume = resume
         self.out = Path(out)
@@ -212,6 +215,8 @@ class Runner:
                                self._attrs(), real=sol.real, append=self.resume)
         probe_rows_written = {p.spec.name: 0 for p in self.probes.probes}
         prog = Progress(self.end, self.progress)
+        live = LiveFiles(self.live_dir, self.probes.units()) if self.live_dir else None
+        live_last = -math.inf
         t0 = time.perf_counter()
         tol = 1e-9 * max(1.0, self.end)
         interval = case.time.output_interval
@@ -226,6 +231,8 @@ class Runner:
             probe_rows_written = dict(meta["probe_rows"])
             n_out, next_out = meta["n_out"], meta["next_out"]
             st = sol.read_state()
+            if live:
+                live.probes(self.probes.series(), {})
         else:
             st = sol.read_state()
             self._write_output(writer, 0.0)
@@ -237,10 +244,13 @@ class Runner:
         if self.structure is not None:
             dt_est = self.structure.solid_dt(self.scene.h, case.numerics.cfl)
         stopped: str | None = None
+        step0 = st.step
 
         def flush_probes() -> None:
             ser = self.probes.series()
             writer.write_probes(ser, self.probes.units(), probe_rows_written)
+            if live:
+                live.probes(ser, probe_rows_written)
             for name, cols in ser.items():
                 probe_rows_written[name] = len(cols["time"])
 
@@ -282,6 +292,10 @@ class Runner:
                                             "time": st.time, "step": st.step})
                     next_ck = (math.floor(st.time / ck_iv + 1e-9) + 1) * ck_iv
                 prog.update(st)
+                if live and time.perf_counter() - live_last >= 0.5:
+                    live_last = time.perf_counter()
+                    live.progress(st.time, self.end, st.step, live_last - t0,
+                                  steps_run=st.step - step0)
                 if self.on_progress:
                     self.on_progress(st)
         except KeyboardInterrupt:
@@ -291,6 +305,9 @@ class Runner:
             prog.update(st, force=True)
             prog.close()
         wall = time.perf_counter() - t0
+        if live:
+            live.progress(st.time, self.end, st.step, wall, steps_run=st.step - step0,
+                          state="stopped" if stopped else "finished", stopped=stopped)
         summary = RunSummary(steps=st.step, sim_time=st.time, wall_time=wall,
                              n_particles=self.scene.n,
                              n_excluded=st.out_position + st.out_density, stopped=stopped,
