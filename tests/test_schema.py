@@ -10,13 +10,17 @@ import pytest
 from pydantic import ValidationError
 
 from schemas.case import Case
-from schemas.export import SCHEMA_PATH, case_schema_text
+from schemas.export import OPENAPI_PATH, SCHEMA_PATH, case_schema_text, openapi_text
 
 from .conftest import CASES, load_case_dict
 
 
 def test_exported_schema_matches_models() -> None:
     assert SCHEMA_PATH.read_text() == case_schema_text(), "run `make schema` and commit"
+
+
+def test_exported_openapi_matches_the_app() -> None:
+    assert OPENAPI_PATH.read_text() == openapi_text(), "run `make schema` and commit"
 
 
 @pytest.mark.parametrize("name", sorted(p.name for p in CASES.glob("*.json")))
