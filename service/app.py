@@ -196,7 +196,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                      device_kind: DeviceKind = "any") -> Job:
         rep = await run_in_threadpool(admit, case, settings)
         if device_kind != "any":
-            kinds = await run_in_threadpool(store.live_kinds, settings.heartbeat_timeout_s)
+            kinds = await run_in_threadpool(store.live_slots, settings.heartbeat_timeout_s)
             if device_kind not in kinds:
                 raise ApiError(422, "no such device", None, [(
                     "device_kind", f"no live worker offers a '{device_kind}' device "
@@ -354,7 +354,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     @app.get("/healthz", response_model=Health, summary="Liveness (no token needed)")
     async def healthz() -> Health:
         counts = await run_in_threadpool(store.counts)
-        return Health(version=solver.__version__, queue=settings.queue, jobs=counts)
+        slots = await run_in_threadpool(store.live_slots, settings.heartbeat_timeout_s)
+        return Health(version=solver.__version__, queue=settings.queue, jobs=counts,
+                      worker_slots=slots)
 
     app.state.store = store
     app.state.settings = settings

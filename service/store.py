@@ -310,8 +310,14 @@ class JobStore:
         with self._db() as db:
             db.execute("DELETE FROM workers WHERE id=?", (worker,))
 
-    def live_kinds(self, within_s: float) -> set[str]:
+    def live_slots(self, within_s: float) -> dict[str, int]:
+        """Slots of the workers seen within the last within_s seconds, per device kind."""
         with self._db() as db:
-            rows = db.execute("SELECT kinds FROM workers WHERE seen>? AND slots>0",
+            rows = db.execute("SELECT kinds, slots FROM workers WHERE seen>? AND slots>0",
                               (time.time() - within_s,)).fetchall()
-        return {k for r in rows for k in r["kinds"].split(",") if k}
+        out: dict[str, int] = {}
+        for r in rows:
+            for k in r["kinds"].split(","):
+                if k:
+                    out[k] = out.get(k, 0) + int(r["slots"])
+        return out

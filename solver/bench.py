@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 from schemas.case import Case
+from solver import calibration
 from solver.device import select_device
 from solver.fluid import FluidSolver
 from solver.scene import build_scene
@@ -66,6 +67,9 @@ def main() -> None:
         for prec in ("single", "double"):
             r = measure(dambreak(a.dp_div, integrator), prec, a.device, a.steps)
             print(json.dumps(r), flush=True)
+            calibration.record(str(r["device"]), prec, integrator,
+                               float(r["particle_steps_per_s"]),  # type: ignore[arg-type]
+                               int(r["particles"]))  # type: ignore[arg-type]
             rows.append(r)
     print(f"\n{'integrator':<11}{'precision':<10}{'particles':>10}{'steps/s':>10}"
           f"{'M p-steps/s':>13}{'ns/p-step':>11}")
@@ -73,6 +77,7 @@ def main() -> None:
         print(f"{r['integrator']:<11}{r['precision']:<10}{r['particles']:>10}"
               f"{r['steps_per_s']:>10}{r['particle_steps_per_s'] / 1e6:>13.2f}"
               f"{r['ns_per_particle_step']:>11}")
+    print(f"\ncalibration for `check` written to {calibration.path()}")
 
 
 if __name__ == "__main__":

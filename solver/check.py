@@ -20,12 +20,22 @@ def estimate_memory(scene: Scene, double: bool) -> int:
     return int(scene.n * per_particle + 12 * ncell)
 
 
-def report(scene: Scene, precision: str | None = None) -> dict[str, object]:
+def fluid_limit(scene: Scene) -> str:
+    """Which fluid bound sets the first dt: the sound speed (h / c0) or the forces
+    (sqrt(h / |a|), gravity at t = 0)."""
+    g = float(np.linalg.norm(scene.gravity()[list(scene.axes())]))
+    dtf = math.sqrt(scene.h / g) if g > 0 else math.inf
+    dtcv = scene.h / scene.c0 if scene.c0 > 0 else math.inf
+    return "fluid sound speed (h / c0)" if dtcv <= dtf else "forces (sqrt(h / |g|))"
+
+
+def report(scene: Scene, precision: str | None = None,
+           device_label: str | None = None) -> dict[str, object]:
     case = scene.case
     prec = precision or case.numerics.precision
     dt0 = scene.first_dt()
     bodies = []
-    limit = "fluid CFL (sound speed and forces)" if scene.n_fluid else "none"
+    limit = fluid_limit(scene) if scene.n_fluid else "none"
     if case.flexible_bodies:
         from solver.structure_model import build_structure
 
@@ -43,6 +53,16 @@ def report(scene: Scene, precision: str | None = None) -> dict[str, object]:
             bodies.append(row)
     steps = int(math.ceil(case.time.end / dt0))
     counts = scene.particles.counts_per_mk()
+    est_wall, cal_note = None, "no calibration: run `make bench` on this device"
+    if device_label:
+        from solver import calibration
+
+        r = calibration.rate(device_label, prec, case.numerics.integrator)
+        if r:
+            est_wall = steps * scene.n / r
+            cal_note = (f"from {r / 1e6:.2f} M particle-steps/s measured by `make bench` "
+                        f"on {device_label} (fluid dam break; structure sub-steps and probes "
+                        "add to it)")
     roles = {g.mk: g.role for g in case.geometry}
     return {
         "name": case.name,
@@ -60,6 +80,8 @@ def report(scene: Scene, precision: str | None = None) -> dict[str, object]:
         "flexible_bodies": bodies,
         "estimated_steps": steps,
         "estimated_particle_steps": steps * scene.n,
+        "estimated_wall_s": est_wall,
+        "estimated_wall_note": cal_note,
         "precision": prec,
         "estimated_device_memory_bytes": estimate_memory(scene, prec == "double"),
         "domain": {"min": np.round(scene.dom_min, 9).tolist(),

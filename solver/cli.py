@@ -55,11 +55,13 @@ def _cmd_run(a: argparse.Namespace) -> int:
 
 def _cmd_check(a: argparse.Namespace) -> int:
     from solver.check import report
+    from solver.device import select_device
     from solver.scene import build_scene
 
     case = _load(a.case)
     scene = build_scene(case, Path(a.case).parent)
-    print(json.dumps(report(scene, a.precision), indent=2))
+    _, info = select_device(a.device)
+    print(json.dumps(report(scene, a.precision, device_label=info.label), indent=2))
     return 0
 
 
@@ -114,6 +116,7 @@ def main(argv: list[str] | None = None) -> int:
     c = sub.add_parser("check", help="validate a case and report what it will be")
     c.add_argument("case")
     c.add_argument("--precision", choices=["single", "double"])
+    c.add_argument("--device", help="device whose calibration estimates the wall time")
     c.set_defaults(fn=_cmd_check)
     d = sub.add_parser("devices", help="list OpenCL devices")
     d.set_defaults(fn=_cmd_devices)

@@ -6,43 +6,19 @@ Z = front / L). The CI-sized case is cases/dambreak2d.json at dp = L/40.
 
 from __future__ import annotations
 
-import math
-
-import h5py
 import numpy as np
 import pytest
 
 from schemas.case import Case
 from solver.run import Runner
+from validate.dambreak import dambreak_case, front, front_errors
 
-from .conftest import VALIDATION, load_case_dict
-
-L, G = 0.146, 9.81
 T_END = 2.5
 
 
 def ci_case() -> Case:
-    d = load_case_dict("dambreak2d.json")
-    dp = L / 40
-    d["dp"] = dp
-    d["lattice_origin"] = [dp / 2, 0.0, dp / 2]
-    d["geometry"][1]["point"] = [-3 * dp, 0.0, -3 * dp]
-    d["geometry"][1]["size"] = [4 * L + 6 * dp, 0.0, 0.45 + 3 * dp]
-    d["time"] = {"end": T_END / math.sqrt(2 * G / L) + 1e-3, "output_interval": 0.005}
-    d["probes"] = []
-    return Case.model_validate(d)
-
-
-def front(path) -> tuple[np.ndarray, np.ndarray, list[int]]:
-    with h5py.File(path, "r") as f:
-        r, dp = f["VTKHDF"], float(f.attrs["dp"])
-        ts = r["Steps/Values"][:]
-        z, nfluid = [], []
-        for o, n in zip(r["Steps/PointOffsets"][:], r["NumberOfPoints"][:], strict=True):
-            fl = r["PointData/type"][o:o + n] == 0
-            z.append((r["Points"][o:o + n, 0][fl].max() + dp / 2) / L)
-            nfluid.append(int(fl.sum()))
-    return ts * math.sqrt(2 * G / L), np.asarray(z), nfluid
+    """cases/dambreak2d.json at dp = L/40, to T = 2.5."""
+    return dambreak_case(40, T_END)
 
 
 @pytest.fixture(scope="module")
@@ -55,17 +31,9 @@ def runs(tmp_path_factory) -> dict[str, tuple]:
     return out
 
 
-def _exp() -> tuple[np.ndarray, np.ndarray]:
-    d = np.loadtxt(VALIDATION / "koshizuka_oka_1996_front_exp.csv", delimiter=",",
-                   comments="#", skiprows=4)
-    return d[:, 0], d[:, 1]
-
-
 def _errors(runs, t_max: float) -> np.ndarray:
-    te, ze = _exp()
     T, Z, _ = runs["single"]
-    sel = (T <= t_max) & (T >= te[1])
-    return Z[sel] / np.interp(T[sel], te, ze) - 1
+    return front_errors(T, Z, t_max)
 
 
 def test_front_early_phase_within_10_percent(runs) -> None:

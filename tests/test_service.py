@@ -282,3 +282,40 @@ def test_exposure_without_token_is_refused() -> None:
     r = subprocess.run([sys.executable, "-m", "service"], env=env, capture_output=True,
                        text=True, timeout=60)
     assert r.returncode != 0 and "without a token" in r.stderr
+
+
+def test_silent_worker_is_requeued_then_failed_after_max_attempts(tmp_path) -> None:
+    """The heartbeat rule on the real jobs table: a running job whose worker has not beaten
+    for longer than the timeout goes back to the queue, until max_attempts starts."""
+    from service.store import JobStore, new_job_id
+
+    store = JobStore(tmp_path)
+    job_id = new_job_id()
+    store.create(job_id, "x", "{}", 1.0, 10, "any")
+    for attempt in (1, 2):
+        assert store.claim(job_id, f"host:{attempt}")
+        assert store.requeue_stale(timeout_s=60, max_attempts=2) == []  # it is beating
+        time.sleep(0.05)
+        assert store.requeue_stale(timeout_s=0.01, max_attempts=2) == (
+            [job_id] if attempt == 1 else [])
+        # the lost worker may not write any more
+        assert not store.beat(job_id, f"host:{attempt}", None)
+    j = store.get(job_id)
+    assert j.state.value == "failed" and "gave up after 2 attempts" in j.error
+    assert [json.loads(d)["state"] for _, t, d in store.events_after(job_id, 0)
+            if t == "state"] == ["queued", "running", "queued", "running", "failed"]
+
+
+def test_device_kind_nobody_offers_is_refused(server) -> None:
+    with server.client() as c:
+        t0 = time.time()
+        while not c.get("/healthz").json()["worker_slots"] and time.time() - t0 < 30:
+            time.sleep(0.2)  # the embedded worker registers once it has listed its devices
+        assert c.get("/healthz").json()["worker_slots"] == {"cpu": 2}
+        r = c.post("/v1/jobs", params={"device_kind": "gpu"}, json=small_dambreak())
+        kinds = {k for w in [c.get("/v1/devices").json()] for k in [d["kind"] for d in w]}
+        if any("GPU" in k.upper() for k in kinds):
+            pytest.skip("this host has a GPU")
+        assert r.status_code == 422
+        assert r.json()["errors"][0]["field"] == "device_kind"
+        assert "offered: ['cpu']" in r.json()["errors"][0]["rule"]

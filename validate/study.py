@@ -1,0 +1,287 @@
+"""The speed/accuracy trade, measured (`make study`): docs/accuracy.md and its PNG plots.
+
+Turek-Hron CSM3 (point A's uy against FEATFLOW): a resolution sweep at 4, 6, 8 and 12
+particles across the beam in single and double precision, and at 4 and 8 across one factor
+changed at a time from the base (Wendland, symplectic, hourglass 0): cubic kernel, Verlet,
+hourglass 0.1. Each run goes to --csm3-end seconds (default 2.5 s: the first two full
+periods) and is measured over its last full period; FEATFLOW's history
+(../shared/validation/turek_hron_csm3_featflow_l4_dt0p005.csv) is measured over the same
+window, so the comparison is like for like. Observed order of convergence from the
+resolution sweep (errors against the finest run and against FEATFLOW).
+
+Dam break (cases/dambreak2d.json): the surge front against Koshizuka & Oka (1996,
+../shared/validation/koshizuka_oka_1996_front_exp.csv) up to T = 2.5 at L/20, L/30, L/40,
+single and double: mean and largest relative error over the measured points.
+
+Wall times are measured on the machine that runs the study, with nothing else running; the
+table says which device.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from schemas.case import Case
+from solver.run import Runner
+from validate.dambreak import dambreak_case, front, front_errors
+from validate.periodic import last_period
+
+ROOT = Path(__file__).resolve().parent.parent
+SHARED = ROOT.parent / "shared" / "validation"
+DOCS = ROOT / "docs"
+WORK = ROOT / "results" / "study"
+THICKNESS = 0.02  # CSM3 beam [m]: "n across" = thickness / dp, as the issues count it
+
+
+@dataclass
+class Csm3Run:
+    label: str
+    across: int
+    precision: str
+    kernel: str
+    integrator: str
+    hourglass: float
+    wall: float
+    steps: int
+    particles: int
+    mean: float
+    amplitude: float
+    freq: float
+    device: str
+
+
+def featflow_window(end: float) -> dict[str, float]:
+    hist = np.loadtxt(SHARED / "turek_hron_csm3_featflow_l4_dt0p005.csv", delimiter=",",
+                      comments="#", skiprows=4)
+    sel = hist[:, 0] <= end + 1e-9
+    return last_period(hist[sel, 0], hist[sel, 2] * 1e3)
+
+
+def run_csm3(across: int, precision: str, kernel: str, integrator: str, hourglass: float,
+             end: float) -> Csm3Run:
+    d = json.loads((ROOT / "cases" / "turek_hron_csm3.json").read_text())
+    d["dp"] = THICKNESS / across
+    d["time"] = {"end": end, "output_interval": end}
+    d["numerics"].update(kernel=kernel, integrator=integrator, precision=precision)
+    d["flexible_bodies"][0]["hourglass_factor"] = hourglass
+    label = f"csm3_n{across}_{precision}_{kernel}_{integrator}_hg{hourglass}"
+    out = WORK / f"{label}.h5"
+    runner = Runner(Case.model_validate(d), out, progress=False)
+    t0 = time.perf_counter()
+    s = runner.run()
+    wall = time.perf_counter() - t0
+    with h5py.File(out, "r") as f:
+        g = f["probes/point_A"]
+        t, uy = g["time"][:], g["displacement"][:, 2] * 1e3
+    m = last_period(t, uy)
+    return Csm3Run(label, across, precision, kernel, integrator, hourglass, wall, s.steps,
+                   s.n_particles, m["mean"], m["amplitude"], m["freq"],
+                   runner.dev_info.label)
+
+
+def front_error(dp_frac: int, precision: str) -> dict[str, float]:
+    case = dambreak_case(dp_frac, 2.5, output_interval=0.005, precision=precision)
+    out = WORK / f"dambreak_L{dp_frac}_{precision}.h5"
+    runner = Runner(case, out, progress=False)
+    t0 = time.perf_counter()
+    s = runner.run()
+    wall_s = time.perf_counter() - t0
+    t, z, _ = front(out)
+    rel = front_errors(t, z, 2.5)
+    return {"dp_frac": dp_frac, "precision": precision, "wall": wall_s, "steps": s.steps,
+            "particles": s.n_particles, "mean_err": float(np.mean(np.abs(rel))),
+            "max_err": float(np.max(np.abs(rel))), "device": runner.dev_info.label}
+
+
+def order(errs: list[float], hs: list[float]) -> float:
+    """Least-squares slope of log(error) against log(h)."""
+    e, h = np.log(np.abs(errs)), np.log(hs)
+    return float(np.polyfit(h, e, 1)[0])
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--csm3-end", type=float, default=2.5)
+    ap.add_argument("--across", default="4,6,8,12")
+    ap.add_argument("--factors-at", default="4,8")
+    ap.add_argument("--dambreak", default="20,30,40")
+    a = ap.parse_args()
+    WORK.mkdir(parents=True, exist_ok=True)
+    DOCS.mkdir(exist_ok=True)
+    ff = featflow_window(a.csm3_end)
+    runs: list[Csm3Run] = []
+    across = [int(x) for x in a.across.split(",") if x]
+    for prec in ("single", "double"):
+        for n in across:
+            runs.append(run_csm3(n, prec, "wendland", "symplectic", 0.0, a.csm3_end))
+            print(runs[-1], flush=True)
+    for n in (int(x) for x in a.factors_at.split(",") if x):
+        for kernel, integ, hg in (("cubic", "symplectic", 0.0), ("wendland", "verlet", 0.0),
+                                  ("wendland", "symplectic", 0.1)):
+            runs.append(run_csm3(n, "single", kernel, integ, hg, a.csm3_end))
+            print(runs[-1], flush=True)
+    dam = []
+    for prec in ("single", "double"):
+        for frac in (int(x) for x in a.dambreak.split(",") if x):
+            dam.append(front_error(frac, prec))
+            print(dam[-1], flush=True)
+    write_report(runs, dam, ff, a.csm3_end)
+
+
+def _pct(x: float, ref: float) -> float:
+    return 100 * (x / ref - 1)
+
+
+def write_report(runs: list[Csm3Run], dam: list[dict], ff: dict[str, float],
+                 end: float) -> None:
+    dev = runs[0].device if runs else (dam[0]["device"] if dam else "?")
+    lines = ["# Speed for accuracy: what each setting buys", "",
+             f"Regenerated by `make study` on {dev}, nothing else running. "
+             f"Turek-Hron CSM3 to {end} s, point A's uy over the last full period in that "
+             f"window, against FEATFLOW level 4 measured over the same window (mean "
+             f"{ff['mean']:.3f} mm, amplitude {ff['amplitude']:.3f} mm, frequency "
+             f"{ff['freq']:.4f} Hz).", "",
+             "| run | across | precision | kernel | integrator | hourglass | particles | "
+             "steps | wall [s] | mean err | amplitude err | frequency err |",
+             "|" + "---|" * 12]
+    for r in runs:
+        lines.append(
+            f"| {r.label} | {r.across} | {r.precision} | {r.kernel} | {r.integrator} | "
+            f"{r.hourglass} | {r.particles} | {r.steps} | {r.wall:.1f} | "
+            f"{_pct(r.mean, ff['mean']):+.2f}% | {_pct(r.amplitude, ff['amplitude']):+.2f}% | "
+            f"{_pct(r.freq, ff['freq']):+.2f}% |")
+    base = [r for r in runs if r.kernel == "wendland" and r.integrator == "symplectic"
+            and r.hourglass == 0.0]
+    lines += ["", "## Observed order of convergence (base settings)", "",
+              "Slope of log|error| against log(dp) over the resolution sweep: against "
+              "FEATFLOW (which includes FEATFLOW's own and the window's error), and against "
+              "the finest flexsph run (self-convergence, finest run excluded).", "",
+              "| precision | quantity | order vs FEATFLOW | order vs finest |", "|---|---|---|---|"]
+    for prec in ("single", "double"):
+        rs = sorted((r for r in base if r.precision == prec), key=lambda r: r.across)
+        if len(rs) < 3:
+            continue
+        hs = [THICKNESS / r.across for r in rs]
+        for q in ("mean", "amplitude", "freq"):
+            vs_ff = [getattr(r, q) - ff[q] for r in rs]
+            fin = getattr(rs[-1], q)
+            vs_fin = [getattr(r, q) - fin for r in rs[:-1]]
+            o1 = order(vs_ff, hs) if all(vs_ff) else math.nan
+            o2 = order(vs_fin, hs[:-1]) if all(vs_fin) and len(vs_fin) >= 2 else math.nan
+            lines.append(f"| {prec} | {q} | {o1:.2f} | {o2:.2f} |")
+    if dam:
+        lines += ["", "## Dam break: surge front against Koshizuka & Oka (1996)", "",
+                  "Front = max x of the fluid + dp/2, over the experiment's points up to "
+                  "T = 2.5 (T = t sqrt(2g/L)).", "",
+                  "| dp | precision | particles | steps | wall [s] | mean abs err | max abs err |",
+                  "|---|---|---|---|---|---|---|"]
+        for r in dam:
+            lines.append(f"| L/{r['dp_frac']} | {r['precision']} | {r['particles']} | "
+                         f"{r['steps']} | {r['wall']:.1f} | {100 * r['mean_err']:.1f}% | "
+                         f"{100 * r['max_err']:.1f}% |")
+    lines += ["", "## Guide", ""] + guide(runs, dam, ff)
+    lines += ["", "![error against wall time](accuracy_pareto.png)", ""]
+    (DOCS / "accuracy.md").write_text("\n".join(lines) + "\n")
+    plot(runs, ff)
+    print(f"wrote {DOCS / 'accuracy.md'}")
+
+
+def guide(runs: list[Csm3Run], dam: list[dict], ff: dict[str, float]) -> list[str]:
+    """Plain statements read off the table above (computed, not written by hand)."""
+    out = []
+
+    def err(r: Csm3Run) -> float:
+        return max(abs(_pct(r.mean, ff["mean"])), abs(_pct(r.amplitude, ff["amplitude"])),
+                   abs(_pct(r.freq, ff["freq"])))
+
+    def find(**kw: object) -> Csm3Run | None:
+        for r in runs:
+            if all(getattr(r, k) == v for k, v in kw.items()):
+                return r
+        return None
+
+    for n in sorted({r.across for r in runs}):
+        s = find(across=n, precision="single", kernel="wendland", integrator="symplectic",
+                 hourglass=0.0)
+        d = find(across=n, precision="double", kernel="wendland", integrator="symplectic",
+                 hourglass=0.0)
+        if s and d:
+            out.append(f"- Double precision at {n} across: worst error {err(d):.2f}% against "
+                       f"{err(s):.2f}% in single, for {d.wall / s.wall:.2f}x the wall time.")
+        for lab, kw in (("the cubic kernel", {"kernel": "cubic"}),
+                        ("Verlet", {"integrator": "verlet"}),
+                        ("hourglass 0.1", {"hourglass": 0.1})):
+            base = {"across": n, "precision": "single", "kernel": "wendland",
+                    "integrator": "symplectic", "hourglass": 0.0}
+            v = find(**{**base, **kw})
+            if s and v:
+                out.append(f"- {lab.capitalize()} at {n} across: worst error {err(v):.2f}% "
+                           f"(base {err(s):.2f}%), wall time x{v.wall / s.wall:.2f}.")
+    pareto = sorted(runs, key=lambda r: r.wall)
+    front, best = [], math.inf
+    for r in pareto:
+        if err(r) < best:
+            front.append(r)
+            best = err(r)
+    out.append("- Pareto front (each run more accurate than every faster one): "
+               + ", ".join(f"{r.label} ({err(r):.2f}% in {r.wall:.0f} s)" for r in front)
+               + ".")
+    if dam:
+        by = {(r["dp_frac"], r["precision"]): r for r in dam}
+        fr = sorted({r["dp_frac"] for r in dam})
+        s_d = [f"L/{f}: {100 * by[(f, 'single')]['max_err']:.1f}% single, "
+               f"{100 * by[(f, 'double')]['max_err']:.1f}% double"
+               for f in fr if (f, "single") in by and (f, "double") in by]
+        if s_d:
+            out.append("- Dam break, largest front error: " + "; ".join(s_d) + ".")
+    return out
+
+
+def plot(runs: list[Csm3Run], ff: dict[str, float]) -> None:
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("matplotlib missing: no plot")
+        return
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for r in runs:
+        e = max(abs(_pct(r.mean, ff["mean"])), abs(_pct(r.amplitude, ff["amplitude"])),
+                abs(_pct(r.freq, ff["freq"])))
+        mark = {"wendland": "o", "cubic": "s"}[r.kernel]
+        col = "C0" if r.precision == "single" else "C1"
+        if r.integrator == "verlet":
+            col = "C2"
+        if r.hourglass:
+            col = "C3"
+        ax.scatter(r.wall, e, marker=mark, color=col)
+        ax.annotate(str(r.across), (r.wall, e), textcoords="offset points", xytext=(4, 2),
+                    fontsize=7)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("wall time [s]")
+    ax.set_ylabel("worst of |mean|, |amplitude|, |frequency| error [%]")
+    ax.set_title("CSM3: error against wall time (numbers: particles across)")
+    from matplotlib.lines import Line2D
+
+    ax.legend(handles=[Line2D([], [], color=c, marker="o", ls="", label=lab) for c, lab in
+                       (("C0", "single"), ("C1", "double"), ("C2", "Verlet"),
+                        ("C3", "hourglass 0.1"))] +
+              [Line2D([], [], color="k", marker="s", ls="", label="cubic kernel")],
+              fontsize=8)
+    fig.tight_layout()
+    fig.savefig(DOCS / "accuracy_pareto.png", dpi=120)
+
+
+if __name__ == "__main__":
+    main()
