@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 CASE ?= cases/dambreak2d.json
 OUT ?= results/$(basename $(notdir $(CASE))).h5
 
-.PHONY: run test lint bench schema validate validate-fsi serve bench-service clean
+.PHONY: run test lint bench schema validate validate-fsi study stability serve bench-service clean
 
 $(VENV)/.installed: pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -34,6 +34,12 @@ validate: $(VENV)/.installed
 
 validate-fsi: $(VENV)/.installed
 	$(PY) -m validate.fsi --cases dambreak2d_fsi,rolling_tank_deep,rolling_tank_hanging
+
+study: $(VENV)/.installed
+	$(PY) -m validate.study
+
+stability: $(VENV)/.installed
+	$(PY) -m validate.stability
 
 serve: $(VENV)/.installed
 	$(PY) -m service

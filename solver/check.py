@@ -20,6 +20,31 @@ def estimate_memory(scene: Scene, double: bool) -> int:
     return int(scene.n * per_particle + 12 * ncell)
 
 
+# Positions must resolve this fraction of dp (one part in a thousand: the kernel sums and
+# a slow particle's per-step displacement both live at that scale).
+POSITION_RESOLUTION = 1e-3
+
+
+def precision_guard(scene: Scene, precision: str) -> None:
+    """Refuse single precision where the domain lies so far from the origin that float32
+    positions cannot resolve POSITION_RESOLUTION * dp (DualSPHysics keeps cell-relative
+    positions for this; flexsph keeps absolute ones and says so up front)."""
+    if precision != "single":
+        return
+    reach = float(max(np.abs(scene.dom_min).max(), np.abs(scene.dom_max).max()))
+    ulp = float(np.spacing(np.float32(reach)))
+    dp = scene.case.dp
+    if ulp > POSITION_RESOLUTION * dp:
+        from solver.errors import CaseError
+
+        safe = POSITION_RESOLUTION * dp / float(np.finfo(np.float32).eps)
+        raise CaseError(
+            f"numerics.precision: single precision resolves positions only to {ulp:.2g} m "
+            f"at {reach:.4g} m from the origin, more than {POSITION_RESOLUTION:g} dp "
+            f"({POSITION_RESOLUTION * dp:.2g} m); use precision 'double', or move the "
+            f"geometry to within about {safe:.3g} m of the origin")
+
+
 def fluid_limit(scene: Scene) -> str:
     """Which fluid bound sets the first dt: the sound speed (h / c0) or the forces
     (sqrt(h / |a|), gravity at t = 0)."""
@@ -33,6 +58,7 @@ def report(scene: Scene, precision: str | None = None,
            device_label: str | None = None) -> dict[str, object]:
     case = scene.case
     prec = precision or case.numerics.precision
+    precision_guard(scene, prec)
     dt0 = scene.first_dt()
     bodies = []
     limit = fluid_limit(scene) if scene.n_fluid else "none"

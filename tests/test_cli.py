@@ -51,3 +51,56 @@ def test_unknown_device_exits_2() -> None:
     r = _solver("run", "cases/still_water2d.json", "--device", "no-such-device", "-o",
                 "/dev/null")
     assert r.returncode == 2 and "no device matches" in r.stderr
+
+
+def _offset(d: dict, off: float) -> dict:
+    for g in d["geometry"]:
+        g["point"] = [g["point"][0] + off, g["point"][1], g["point"][2]]
+    lo = d.get("lattice_origin", [0.0, 0.0, 0.0])
+    d["lattice_origin"] = [lo[0] + off, lo[1], lo[2]]
+    for p in d.get("probes", []):
+        for k in ("position", "point0", "point1"):
+            if k in p:
+                p[k] = [p[k][0] + off, p[k][1], p[k][2]]
+    return d
+
+
+def test_single_precision_far_from_the_origin_is_refused_up_front(tmp_case) -> None:
+    """float32 spacing at 1000 m is 6.1e-5 m: more than 1e-3 dp (dp = 3.65 mm) -> refused by
+    check and run, with what to change; double precision is accepted."""
+    d = _offset(load_case_dict("still_water2d.json"), 1000.0)
+    path = tmp_case(d)
+    for cmd in (("check", str(path)), ("run", str(path), "-o", "/dev/null")):
+        r = _solver(*cmd)
+        assert r.returncode == 2, r.stderr
+        assert "numerics.precision" in r.stderr and "use precision 'double'" in r.stderr
+    r = _solver("check", str(path), "--precision", "double")
+    assert r.returncode == 0, r.stderr
+
+
+def test_check_estimates_wall_time_from_the_bench_calibration(tmp_path) -> None:
+    """With a calibration recorded for the device, check turns particle-steps into seconds;
+    without one it says how to get one."""
+    import os
+
+    env = {**os.environ, "FLEXSPH_CALIBRATION": str(tmp_path / "cal.json")}
+
+    def check() -> dict:
+        r = subprocess.run([sys.executable, "-m", "solver", "check", "cases/dambreak2d.json"],
+                           cwd=ROOT, capture_output=True, text=True, timeout=300, env=env)
+        assert r.returncode == 0, r.stderr
+        return json.loads(r.stdout)
+
+    rep = check()
+    assert rep["estimated_wall_s"] is None and "make bench" in rep["estimated_wall_note"]
+    assert rep["dt_limited_by"] == "fluid sound speed (h / c0)"
+    from solver import calibration
+    from solver.device import select_device
+
+    os.environ["FLEXSPH_CALIBRATION"] = env["FLEXSPH_CALIBRATION"]
+    try:
+        calibration.record(select_device(None)[1].label, "single", "symplectic", 2.0e6, 25272)
+    finally:
+        del os.environ["FLEXSPH_CALIBRATION"]
+    rep = check()
+    assert abs(rep["estimated_wall_s"] - rep["estimated_particle_steps"] / 2.0e6) < 1e-6

@@ -111,6 +111,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--csm3-end", type=float, default=2.5)
     ap.add_argument("--across", default="4,6,8,12")
+    ap.add_argument("--double-across", default="4,6,8",
+                    help="the double-precision sweep (12 across in double: about 15 min more)")
     ap.add_argument("--factors-at", default="4,8")
     ap.add_argument("--dambreak", default="20,30,40")
     a = ap.parse_args()
@@ -119,8 +121,9 @@ def main() -> None:
     ff = featflow_window(a.csm3_end)
     runs: list[Csm3Run] = []
     across = [int(x) for x in a.across.split(",") if x]
-    for prec in ("single", "double"):
-        for n in across:
+    double = [int(x) for x in a.double_across.split(",") if x]
+    for prec, ns in (("single", across), ("double", double)):
+        for n in ns:
             runs.append(run_csm3(n, prec, "wendland", "symplectic", 0.0, a.csm3_end))
             print(runs[-1], flush=True)
     for n in (int(x) for x in a.factors_at.split(",") if x):
