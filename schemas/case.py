@@ -178,7 +178,10 @@ class Numerics(Strict):
         default_factory=DensityDiffusion, description="Density diffusion (delta-SPH) term."
     )
     integrator: Literal["symplectic", "verlet"] = Field(
-        "symplectic", description="Time integrator."
+        "symplectic",
+        description="Time integrator of the fluid. Flexible bodies always advance with the "
+        "symplectic scheme (Verlet's two-step velocities excite an undamped solid's odd-even "
+        "mode); a Verlet fluid step carries symplectic structure sub-steps.",
     )
     verlet_steps: int = Field(
         40, ge=1, le=1000, description="Verlet: one Euler step every N steps [-], 1..1000."

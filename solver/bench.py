@@ -56,13 +56,44 @@ def measure(case: Case, precision: str, device: str | None, steps: int) -> dict[
             "sim_time": st.time}
 
 
+def measure_runner(name: str, path: Path, precision: str, device: str | None,
+                   steps: int) -> dict[str, object]:
+    """A whole case's step (structure or coupled) through the Runner's solver."""
+    from solver.run import Runner
+
+    case = Case.model_validate_json(path.read_text())
+    r = Runner(case, Path("/dev/null"), base_dir=path.parent, device=device,
+               precision=precision, progress=False)
+    sol = r.solver
+    for _ in range(20):
+        sol.step()
+    sol.read_state()
+    wall = float("inf")
+    for _ in range(3):
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            sol.step()
+        st = sol.read_state()
+        wall = min(wall, time.perf_counter() - t0)
+    n = r.scene.n
+    return {"case": name, "particles": n, "integrator": case.numerics.integrator,
+            "precision": precision, "steps": steps, "best_of": 3, "wall_s": round(wall, 3),
+            "steps_per_s": round(steps / wall, 1),
+            "particle_steps_per_s": round(n * steps / wall),
+            "ns_per_particle_step": round(1e9 * wall / (n * steps), 1),
+            "device": r.dev_info.label, "sim_time": st.time}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--device")
     ap.add_argument("--steps", type=int, default=200)
     ap.add_argument("--dp-div", type=int, default=105, help="dp = L / this (105: ~25k)")
+    ap.add_argument("--no-structures", action="store_true",
+                    help="skip CSM3 and the dam break with a flexible plate")
     a = ap.parse_args()
     rows = []
+    cases = Path(__file__).resolve().parent.parent / "cases"
     for integrator in ("symplectic", "verlet"):
         for prec in ("single", "double"):
             r = measure(dambreak(a.dp_div, integrator), prec, a.device, a.steps)
@@ -71,10 +102,18 @@ def main() -> None:
                                float(r["particle_steps_per_s"]),  # type: ignore[arg-type]
                                int(r["particles"]))  # type: ignore[arg-type]
             rows.append(r)
-    print(f"\n{'integrator':<11}{'precision':<10}{'particles':>10}{'steps/s':>10}"
+    if not a.no_structures:
+        # CSM3 (699 particles): per-step overhead decides; the dam break FSI (27,956 with a
+        # flexible plate, sub-cycled): one fluid step and its k structure sub-steps
+        for name, fname, steps in (("turek_hron_csm3", "turek_hron_csm3.json", 5000),
+                                   ("dambreak2d_fsi", "dambreak2d_fsi.json", 50)):
+            r = measure_runner(name, cases / fname, "single", a.device, steps)
+            print(json.dumps(r), flush=True)
+            rows.append(r)
+    print(f"\n{'case':<17}{'integrator':<11}{'precision':<10}{'particles':>10}{'steps/s':>10}"
           f"{'M p-steps/s':>13}{'ns/p-step':>11}")
     for r in rows:
-        print(f"{r['integrator']:<11}{r['precision']:<10}{r['particles']:>10}"
+        print(f"{r['case']:<17}{r['integrator']:<11}{r['precision']:<10}{r['particles']:>10}"
               f"{r['steps_per_s']:>10}{r['particle_steps_per_s'] / 1e6:>13.2f}"
               f"{r['ns_per_particle_step']:>11}")
     print(f"\ncalibration for `check` written to {calibration.path()}")

@@ -103,7 +103,9 @@ class CoupledSolver:
         cl.enqueue_nd_range_kernel(self.queue, self.k_dtf, (self.red_wg,), (self.red_wg,))
 
     def step(self) -> None:
-        if self.k > 1:
+        if self.k > 1 or self.fluid.verlet:
+            # a Verlet fluid step carries symplectic structure sub-steps (k >= 1): the
+            # structure never takes Verlet steps
             self._step_subcycled()
             return
         f, s = self.fluid, self.struct
@@ -112,17 +114,13 @@ class CoupledSolver:
         self._forces()
         self._dt()
         self._clock(1, 0)
-        if f.verlet:
-            f.integrate("verlet")
-            s.integrate("verlet")
-        else:
-            f.integrate("predictor")
-            s.integrate("predictor")
-            f.move(1)
-            s.move(1)
-            self._forces()
-            f.integrate("corrector")
-            s.integrate("corrector")
+        f.integrate("predictor")
+        s.integrate("predictor")
+        f.move(1)
+        s.move(1)
+        self._forces()
+        f.integrate("corrector")
+        s.integrate("corrector")
         f.move(2)
         s.move(2)
         f.parity = 1 - f.parity

@@ -71,7 +71,6 @@ class StructureSolver:
             "mats": self._ro(m.materials.astype(r)),
             "fdef": self._rw(ns * ms), "pl": self._rw(ns * ms), "acc": self._rw(ns * vs),
             "dtlim": self._rw(ns * rs), "x_pre": self._rw(ns * vs), "v_pre": self._rw(ns * vs),
-            "vm1": self._ro(pack(self.scene.initial_velocity()[m.ids] * ~m.clamp[:, None], d, r)),
             "state": self._ro(np.zeros(8, r)),
             "partial": self._rw(RED_GROUPS * rs), "vm": self._rw(ns * rs),
             "detf": self._rw(ns * rs),
@@ -117,10 +116,6 @@ class StructureSolver:
                               b["acc"], b["x_pre"], b["v_pre"])
         self.k_corr = self._k("tl_corrector", ns, b["state"], b["sflag"], b["x"], b["v"],
                               b["acc"], b["x_pre"], b["v_pre"], b["ctr_main"])
-        self.symplectic = self.scene.case.numerics.integrator == "symplectic"
-        if not self.symplectic:
-            self.k_verlet = self._k("tl_verlet", ns, b["state"], b["sflag"], b["x"], b["v"],
-                                    b["acc"], b["vm1"], b["ctr_main"])
         if self.moving:
             self.k_move = {w: self._k("clamp_motion", ns, b["state"], np.uint32(w), b["smotion"],
                                       b["x0"], b["mtab"], b["mser"], b["x"], b["v"])
@@ -142,9 +137,8 @@ class StructureSolver:
         self._go(self.k_dtp, (RED_GROUPS * RED_WG,), (RED_WG,))
 
     def integrate(self, stage: str) -> None:
-        """stage: 'predictor', 'corrector' (symplectic) or 'verlet'."""
-        self._go({"predictor": self.k_pred, "corrector": self.k_corr,
-                  "verlet": getattr(self, "k_verlet", None)}[stage])
+        """stage: 'predictor' or 'corrector' of the symplectic scheme."""
+        self._go({"predictor": self.k_pred, "corrector": self.k_corr}[stage])
 
     def move(self, which: int) -> None:
         """Moving clamps at the step's middle (1) or end (2)."""
@@ -152,14 +146,13 @@ class StructureSolver:
             self._go(self.k_move[which])
 
     def step(self) -> None:
+        """Always the symplectic scheme, whatever numerics.integrator says (that is the
+        fluid's): Verlet's two-step velocities drive an undamped solid's odd-even mode, and
+        on CSM3 gave +99% frequency error with 14 times the steps (make study)."""
         self.forces()
         self.dt_partial()
         self._go(self.k_dtf, (RED_WG,), (RED_WG,))
-        if self.symplectic:
-            self.substep()
-        else:
-            self.integrate("verlet")
-            self.move(2)
+        self.substep()
 
     def substep(self) -> None:
         """A symplectic step with the forces already evaluated at its start."""
@@ -192,7 +185,7 @@ class StructureSolver:
         return unpack(x, self.dim).astype(np.float64), unpack(v, self.dim).astype(np.float64)
 
     def save_state(self) -> dict[str, np.ndarray]:
-        names = ["x", "v", "vm1"] + ([] if self.coupled else ["state", "counters"])
+        names = ["x", "v"] + ([] if self.coupled else ["state", "counters"])
         return snapshot_bytes(self.queue, {n: self.b[n] for n in names}, "structure")
 
     def load_state(self, data: dict[str, np.ndarray]) -> None:

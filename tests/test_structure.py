@@ -239,3 +239,19 @@ def test_hourglass_control_damps_zero_energy_modes(ctx_factory) -> None:
         amp[hg] = np.asarray(series)
     assert amp[0.0][-1] > 0.3 * v0 * t_end  # the mode grows, unresisted
     assert np.abs(amp[0.1]).max() < 0.1 * amp[0.0][-1]  # controlled
+
+
+def test_flexible_bodies_always_advance_symplectically(tmp_path) -> None:
+    """numerics.integrator is the fluid's: a structure-only scene gives the same history with
+    'verlet' as with 'symplectic'. (The two-step Verlet velocities, tried on CSM3 at 4
+    particles across, gave a +99% frequency error with 14 times the steps: make study.)"""
+    out = {}
+    for integ in ("symplectic", "verlet"):
+        d = load_case_dict("turek_hron_csm3.json")
+        d["numerics"]["integrator"] = integ
+        d["time"] = {"end": 0.2, "output_interval": 0.1}
+        p = tmp_path / f"{integ}.h5"
+        Runner(Case.model_validate(d), p, progress=False).run()
+        with h5py.File(p, "r") as f:
+            out[integ] = f["probes/point_A/displacement"][:]
+    np.testing.assert_array_equal(out["verlet"], out["symplectic"])

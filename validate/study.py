@@ -65,14 +65,29 @@ def featflow_window(end: float) -> dict[str, float]:
     return last_period(hist[sel, 0], hist[sel, 2] * 1e3)
 
 
+def cached(label: str, fresh: bool) -> dict | None:
+    """A finished run's figures (results/study/<label>.json), reused unless --fresh."""
+    p = WORK / f"{label}.json"
+    if fresh or not p.is_file():
+        return None
+    return json.loads(p.read_text())
+
+
+def store(label: str, row: dict) -> None:
+    (WORK / f"{label}.json").write_text(json.dumps(row, indent=1))
+
+
 def run_csm3(across: int, precision: str, kernel: str, integrator: str, hourglass: float,
-             end: float) -> Csm3Run:
+             end: float, fresh: bool = False) -> Csm3Run:
+    label = f"csm3_n{across}_{precision}_{kernel}_{integrator}_hg{hourglass}"
+    hit = cached(f"{label}_end{end:g}", fresh)
+    if hit:
+        return Csm3Run(**hit)
     d = json.loads((ROOT / "cases" / "turek_hron_csm3.json").read_text())
     d["dp"] = THICKNESS / across
     d["time"] = {"end": end, "output_interval": end}
     d["numerics"].update(kernel=kernel, integrator=integrator, precision=precision)
     d["flexible_bodies"][0]["hourglass_factor"] = hourglass
-    label = f"csm3_n{across}_{precision}_{kernel}_{integrator}_hg{hourglass}"
     out = WORK / f"{label}.h5"
     runner = Runner(Case.model_validate(d), out, progress=False)
     t0 = time.perf_counter()
@@ -82,23 +97,33 @@ def run_csm3(across: int, precision: str, kernel: str, integrator: str, hourglas
         g = f["probes/point_A"]
         t, uy = g["time"][:], g["displacement"][:, 2] * 1e3
     m = last_period(t, uy)
-    return Csm3Run(label, across, precision, kernel, integrator, hourglass, wall, s.steps,
-                   s.n_particles, m["mean"], m["amplitude"], m["freq"],
-                   runner.dev_info.label)
+    run = Csm3Run(label, across, precision, kernel, integrator, hourglass, wall, s.steps,
+                  s.n_particles, m["mean"], m["amplitude"], m["freq"], runner.dev_info.label)
+    store(f"{label}_end{end:g}", run.__dict__)
+    return run
 
 
-def front_error(dp_frac: int, precision: str) -> dict[str, float]:
+def front_error(dp_frac: int, precision: str, integrator: str = "symplectic",
+                fresh: bool = False) -> dict[str, float]:
+    label = f"dambreak_L{dp_frac}_{precision}_{integrator}"
+    hit = cached(label, fresh)
+    if hit:
+        return hit
     case = dambreak_case(dp_frac, 2.5, output_interval=0.005, precision=precision)
-    out = WORK / f"dambreak_L{dp_frac}_{precision}.h5"
+    case.numerics.integrator = integrator  # type: ignore[assignment]
+    out = WORK / f"{label}.h5"
     runner = Runner(case, out, progress=False)
     t0 = time.perf_counter()
     s = runner.run()
     wall_s = time.perf_counter() - t0
     t, z, _ = front(out)
     rel = front_errors(t, z, 2.5)
-    return {"dp_frac": dp_frac, "precision": precision, "wall": wall_s, "steps": s.steps,
-            "particles": s.n_particles, "mean_err": float(np.mean(np.abs(rel))),
-            "max_err": float(np.max(np.abs(rel))), "device": runner.dev_info.label}
+    row = {"dp_frac": dp_frac, "precision": precision, "integrator": integrator,
+           "wall": wall_s, "steps": s.steps, "particles": s.n_particles,
+           "mean_err": float(np.mean(np.abs(rel))), "max_err": float(np.max(np.abs(rel))),
+           "device": runner.dev_info.label}
+    store(label, row)
+    return row
 
 
 def order(errs: list[float], hs: list[float]) -> float:
@@ -115,6 +140,7 @@ def main() -> None:
                     help="the double-precision sweep (12 across in double: about 15 min more)")
     ap.add_argument("--factors-at", default="4,8")
     ap.add_argument("--dambreak", default="20,30,40")
+    ap.add_argument("--fresh", action="store_true", help="rerun what results/study holds")
     a = ap.parse_args()
     WORK.mkdir(parents=True, exist_ok=True)
     DOCS.mkdir(exist_ok=True)
@@ -124,18 +150,23 @@ def main() -> None:
     double = [int(x) for x in a.double_across.split(",") if x]
     for prec, ns in (("single", across), ("double", double)):
         for n in ns:
-            runs.append(run_csm3(n, prec, "wendland", "symplectic", 0.0, a.csm3_end))
+            runs.append(run_csm3(n, prec, "wendland", "symplectic", 0.0, a.csm3_end, a.fresh))
             print(runs[-1], flush=True)
+    # (no Verlet here: flexible bodies always advance symplectically; Verlet is a fluid
+    # setting and is measured on the dam break below)
     for n in (int(x) for x in a.factors_at.split(",") if x):
-        for kernel, integ, hg in (("cubic", "symplectic", 0.0), ("wendland", "verlet", 0.0),
-                                  ("wendland", "symplectic", 0.1)):
-            runs.append(run_csm3(n, "single", kernel, integ, hg, a.csm3_end))
+        for kernel, hg in (("cubic", 0.0), ("wendland", 0.1)):
+            runs.append(run_csm3(n, "single", kernel, "symplectic", hg, a.csm3_end, a.fresh))
             print(runs[-1], flush=True)
     dam = []
+    fracs = [int(x) for x in a.dambreak.split(",") if x]
     for prec in ("single", "double"):
-        for frac in (int(x) for x in a.dambreak.split(",") if x):
-            dam.append(front_error(frac, prec))
+        for frac in fracs:
+            dam.append(front_error(frac, prec, fresh=a.fresh))
             print(dam[-1], flush=True)
+    if fracs:
+        dam.append(front_error(fracs[-1], "single", "verlet", a.fresh))
+        print(dam[-1], flush=True)
     write_report(runs, dam, ff, a.csm3_end)
 
 
@@ -184,13 +215,20 @@ def write_report(runs: list[Csm3Run], dam: list[dict], ff: dict[str, float],
         lines += ["", "## Dam break: surge front against Koshizuka & Oka (1996)", "",
                   "Front = max x of the fluid + dp/2, over the experiment's points up to "
                   "T = 2.5 (T = t sqrt(2g/L)).", "",
-                  "| dp | precision | particles | steps | wall [s] | mean abs err | max abs err |",
-                  "|---|---|---|---|---|---|---|"]
+                  "| dp | precision | integrator | particles | steps | wall [s] | mean abs err "
+                  "| max abs err |", "|---|---|---|---|---|---|---|---|"]
         for r in dam:
-            lines.append(f"| L/{r['dp_frac']} | {r['precision']} | {r['particles']} | "
+            lines.append(f"| L/{r['dp_frac']} | {r['precision']} | {r['integrator']} | "
+                         f"{r['particles']} | "
                          f"{r['steps']} | {r['wall']:.1f} | {100 * r['mean_err']:.1f}% | "
                          f"{100 * r['max_err']:.1f}% |")
-    lines += ["", "## Guide", ""] + guide(runs, dam, ff)
+    lines += ["", "## Guide", "",
+              "Read off the tables above (generated, not written by hand). One small error is "
+              "not a converged one: where a setting is far better at one resolution only, the "
+              "errors are cancelling; compare its rows across resolutions before choosing it. "
+              "Flexible bodies always advance symplectically (numerics.integrator is the "
+              "fluid's), so Verlet is measured on the dam break only.", ""] + guide(runs, dam,
+                                                                               ff)
     lines += ["", "![error against wall time](accuracy_pareto.png)", ""]
     (DOCS / "accuracy.md").write_text("\n".join(lines) + "\n")
     plot(runs, ff)
@@ -238,13 +276,20 @@ def guide(runs: list[Csm3Run], dam: list[dict], ff: dict[str, float]) -> list[st
                + ", ".join(f"{r.label} ({err(r):.2f}% in {r.wall:.0f} s)" for r in front)
                + ".")
     if dam:
-        by = {(r["dp_frac"], r["precision"]): r for r in dam}
+        by = {(r["dp_frac"], r["precision"]): r for r in dam
+              if r.get("integrator", "symplectic") == "symplectic"}
         fr = sorted({r["dp_frac"] for r in dam})
         s_d = [f"L/{f}: {100 * by[(f, 'single')]['max_err']:.1f}% single, "
                f"{100 * by[(f, 'double')]['max_err']:.1f}% double"
                for f in fr if (f, "single") in by and (f, "double") in by]
         if s_d:
             out.append("- Dam break, largest front error: " + "; ".join(s_d) + ".")
+        for r in dam:
+            if r.get("integrator") == "verlet" and (r["dp_frac"], "single") in by:
+                b = by[(r["dp_frac"], "single")]
+                out.append(f"- Verlet (fluid) at L/{r['dp_frac']}: largest front error "
+                           f"{100 * r['max_err']:.1f}% against {100 * b['max_err']:.1f}% "
+                           f"symplectic, wall time x{r['wall'] / b['wall']:.2f}.")
     return out
 
 
@@ -278,8 +323,7 @@ def plot(runs: list[Csm3Run], ff: dict[str, float]) -> None:
     from matplotlib.lines import Line2D
 
     ax.legend(handles=[Line2D([], [], color=c, marker="o", ls="", label=lab) for c, lab in
-                       (("C0", "single"), ("C1", "double"), ("C2", "Verlet"),
-                        ("C3", "hourglass 0.1"))] +
+                       (("C0", "single"), ("C1", "double"), ("C3", "hourglass 0.1"))] +
               [Line2D([], [], color="k", marker="s", ls="", label="cubic kernel")],
               fontsize=8)
     fig.tight_layout()

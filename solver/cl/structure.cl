@@ -169,8 +169,8 @@ __kernel void tl_forces(const uint ns, __global const vec *x0, __global const ve
   dtlim[a] = fmin(H / cs, sqrt(H / fmax(amag, (real)1e-30)));
 }
 
-/* Symplectic steps: the structure's scheme, and its sub-steps in sub-cycled coupled scenes
- * whatever the fluid's integrator. */
+/* Symplectic steps: the structure's only scheme, whatever the fluid's integrator (Verlet's
+ * two-step velocities excite an undamped solid's odd-even mode). */
 __kernel void tl_predictor(const uint ns, __global const real *state, __global const uint *sflag,
                            __global vec *x, __global vec *v, __global const vec *acc,
                            __global vec *x_pre, __global vec *v_pre) {
@@ -199,23 +199,6 @@ __kernel void tl_corrector(const uint ns, __global const real *state, __global c
   if (!(all(isfinite(xn)) && all(isfinite(vn)))) atomic_or(&counters[C_NAN], 1u);
 }
 
-#if INTEGRATOR_VERLET
-__kernel void tl_verlet(const uint ns, __global const real *state, __global const uint *sflag,
-                        __global vec *x, __global vec *v, __global const vec *acc,
-                        __global vec *vm1, __global uint *counters) {
-  const uint a = get_global_id(0);
-  if (a >= ns || (sflag[a] & S_CLAMP)) return;
-  const real dt = state[S_DT];
-  const bool euler = (counters[C_STEP] % VERLET_STEPS) == 0;
-  const vec v0 = v[a], ac = acc[a];
-  const vec vn = euler ? v0 + dt * ac : vm1[a] + ((real)2 * dt) * ac;
-  const vec xn = x[a] + dt * v0 + ((real)0.5 * dt * dt) * ac;
-  vm1[a] = v0;
-  v[a] = vn;
-  x[a] = xn;
-  if (!(all(isfinite(xn)) && all(isfinite(vn)))) atomic_or(&counters[C_NAN], 1u);
-}
-#endif
 
 /* Output only: det F and the von Mises stress of the Cauchy stress sigma = P F^T / det F. */
 __kernel void tl_stress_output(const uint ns, __global const uint *sflag,

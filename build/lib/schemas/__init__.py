@@ -1,0 +1,1 @@
+"""The case format: pydantic models, the one source of truth."""

@@ -1,0 +1,545 @@
+"""The flexsph case: what a user writes, validated before anything runs.
+
+Concepts follow DualSPHysics' GenCase XML (dp, coefh, mk labels, drawing order, constants)
+so that its users feel at home; the container is JSON. Every field states its unit and bounds.
+Cross-field rules (a probe outside the domain, one mk with two roles, ...) live in the
+validators at the bottom and name the offending field.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+Vec3 = Annotated[
+    tuple[float, float, float],
+    Field(description="A point or vector [x, y, z] in metres (2D cases lie in the x-z plane)."),
+]
+
+
+class Strict(BaseModel):
+    """Base: unknown fields are errors, assignments are validated."""
+
+    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+
+
+# ----------------------------------------------------------------------------- constants
+class Constants(Strict):
+    gravity: Vec3 = Field(
+        (0.0, 0.0, -9.81),
+        description="Gravitational acceleration [m/s^2]; in 2D only the x and z components act.",
+    )
+    rho0: float = Field(1000.0, gt=0, le=1e5, description="Reference fluid density [kg/m^3], > 0.")
+    c0: float | None = Field(
+        None, gt=0, description="Speed of sound [m/s], > 0. Overrides coefsound when given."
+    )
+    coefsound: float = Field(
+        10.0,
+        gt=0,
+        le=1000,
+        description="c0 = coefsound * sqrt(|g| * hswl) when c0 is not given [-], in (0, 1000].",
+    )
+    hswl: float | None = Field(
+        None,
+        gt=0,
+        description="Still-water depth for coefsound [m], > 0; default: the height of the fluid.",
+    )
+    gamma: float = Field(7.0, description="Tait polytropic exponent [-], > 1.")
+
+    @field_validator("gamma")
+    @classmethod
+    def _gamma(cls, v: float) -> float:
+        if not v > 1.0:
+            raise ValueError("gamma must be > 1 (Tait equation of state)")
+        return v
+
+
+# ----------------------------------------------------------------------------- geometry
+Role = Literal["fluid", "boundary"]
+
+
+class Fill(Strict):
+    mode: Literal["solid", "shell"] = Field(
+        "solid", description="'solid' fills the shape; 'shell' draws only its outer layers."
+    )
+    layers: int = Field(
+        1, ge=1, le=64, description="Number of particle layers of a shell [-], 1..64."
+    )
+    faces: list[Literal["left", "right", "bottom", "top", "front", "back"]] | None = Field(
+        None,
+        description="Box shells only: the faces that get walls (x-: left, x+: right, z-: bottom, "
+        "z+: top, y-: front, y+: back); default all (front/back ignored in 2D).",
+    )
+
+
+class PrimitiveBase(Strict):
+    mk: int = Field(..., ge=0, le=65535, description="Label of the drawn particles [-], 0..65535.")
+    role: Role = Field(..., description="'fluid' or 'boundary' (walls and structures).")
+    fill: Fill = Field(default_factory=Fill, description="Solid or shell of N layers.")
+
+
+class Box(PrimitiveBase):
+    shape: Literal["box"] = "box"
+    point: Vec3 = Field(..., description="Lowest corner [m].")
+    size: Vec3 = Field(..., description="Edge lengths [m], >= 0 (y ignored in 2D).")
+
+    @field_validator("size")
+    @classmethod
+    def _size(cls, v: tuple[float, float, float]) -> tuple[float, float, float]:
+        if min(v) < 0:
+            raise ValueError("box size components must be >= 0")
+        return v
+
+
+class Sphere(PrimitiveBase):
+    shape: Literal["sphere"] = "sphere"
+    center: Vec3 = Field(..., description="Centre [m]; in 2D the circle in the x-z plane.")
+    radius: float = Field(..., gt=0, description="Radius [m], > 0.")
+
+
+class Cylinder(PrimitiveBase):
+    shape: Literal["cylinder"] = "cylinder"
+    point1: Vec3 = Field(..., description="Centre of one end [m].")
+    point2: Vec3 = Field(..., description="Centre of the other end [m].")
+    radius: float = Field(..., gt=0, description="Radius [m], > 0.")
+
+    @model_validator(mode="after")
+    def _axis(self) -> Cylinder:
+        if math.dist(self.point1, self.point2) <= 0:
+            raise ValueError("cylinder point1 and point2 must differ")
+        return self
+
+
+class Particles(PrimitiveBase):
+    shape: Literal["particles"] = "particles"
+    points: list[Vec3] | None = Field(None, description="Inline particle positions [m].")
+    file: str | None = Field(
+        None,
+        description="CSV (x,y,z per line, '#' comments) or .npy file, relative to the case file.",
+    )
+
+    @model_validator(mode="after")
+    def _one_source(self) -> Particles:
+        if (self.points is None) == (self.file is None):
+            raise ValueError("particles need exactly one of 'points' or 'file'")
+        return self
+
+
+Primitive = Annotated[Box | Sphere | Cylinder | Particles, Field(discriminator="shape")]
+
+
+class InitialVelocity(Strict):
+    mk: int = Field(..., ge=0, le=65535, description="Fluid or flexible-body mk [-].")
+    velocity: Vec3 = Field(..., description="Initial velocity [m/s] (DualSPHysics initials).")
+
+
+class Domain(Strict):
+    min: Vec3 = Field(..., description="Lower corner of the simulation domain [m].")
+    max: Vec3 = Field(..., description="Upper corner of the simulation domain [m].")
+
+    @model_validator(mode="after")
+    def _order(self) -> Domain:
+        for axis, lo, hi in zip("xyz", self.min, self.max, strict=True):
+            if not hi >= lo:
+                raise ValueError(f"domain.max.{axis} must be >= domain.min.{axis}")
+        return self
+
+
+# ----------------------------------------------------------------------------- numerics
+class ArtificialViscosity(Strict):
+    kind: Literal["artificial"] = "artificial"
+    alpha: float = Field(0.01, ge=0, le=10, description="Monaghan alpha [-], 0..10.")
+
+
+class LaminarViscosity(Strict):
+    kind: Literal["laminar"] = "laminar"
+    nu: float = Field(1e-6, ge=0, le=10, description="Kinematic viscosity [m^2/s], 0..10.")
+
+
+Viscosity = Annotated[ArtificialViscosity | LaminarViscosity, Field(discriminator="kind")]
+
+
+class DensityDiffusion(Strict):
+    kind: Literal["none", "molteni", "fourtakas"] = Field(
+        "fourtakas", description="Delta-SPH term: none, Molteni-Colagrossi or Fourtakas."
+    )
+    delta: float = Field(0.1, ge=0, le=1, description="Diffusion coefficient [-], 0..1.")
+
+
+class Numerics(Strict):
+    kernel: Literal["wendland", "cubic"] = Field("wendland", description="Smoothing kernel.")
+    viscosity: Viscosity = Field(
+        default_factory=ArtificialViscosity, description="Artificial (alpha) or laminar (nu)."
+    )
+    density_diffusion: DensityDiffusion = Field(
+        default_factory=DensityDiffusion, description="Density diffusion (delta-SPH) term."
+    )
+    integrator: Literal["symplectic", "verlet"] = Field(
+        "symplectic", description="Time integrator."
+    )
+    verlet_steps: int = Field(
+        40, ge=1, le=1000, description="Verlet: one Euler step every N steps [-], 1..1000."
+    )
+    cfl: float = Field(0.2, description="Courant number [-], in (0, 1].")
+    precision: Literal["single", "double"] = Field("single", description="Floating point type.")
+    density_band: tuple[float, float] = Field(
+        (0.7, 1.3),
+        description="Fluid density band as fractions of rho0 [-]; particles outside are "
+        "excluded and counted (DualSPHysics' RhopOut).",
+    )
+    max_excluded_fraction: float = Field(
+        0.05,
+        gt=0,
+        le=1,
+        description="Stop the run when more than this fraction of fluid particles is "
+        "excluded [-], in (0, 1].",
+    )
+    structure_subcycling: Literal["off", "auto"] = Field(
+        "auto",
+        description="Coupled scenes: 'auto' advances flexible bodies in k sub-steps per fluid "
+        "step, k = floor(fluid dt limit / structure dt limit), the fluid force held over them.",
+    )
+    initial_density: Literal["hydrostatic", "uniform"] = Field(
+        "hydrostatic",
+        description="Initial fluid density: hydrostatic under gravity, or rho0 everywhere.",
+    )
+
+    @field_validator("cfl")
+    @classmethod
+    def _cfl(cls, v: float) -> float:
+        if not 0 < v <= 1:
+            raise ValueError("cfl must be in (0, 1]")
+        return v
+
+    @field_validator("density_band")
+    @classmethod
+    def _band(cls, v: tuple[float, float]) -> tuple[float, float]:
+        if not 0 < v[0] < 1 < v[1]:
+            raise ValueError("density_band must satisfy 0 < low < 1 < high")
+        return v
+
+
+class TimeControl(Strict):
+    end: float = Field(..., gt=0, description="Simulated end time [s], > 0.")
+    output_interval: float = Field(..., gt=0, description="Time between output steps [s], > 0.")
+
+
+# ----------------------------------------------------------------------------- structures
+class FlexibleBody(Strict):
+    """A Total Lagrangian SPH body (DualSPHysics' flexstrucbody)."""
+
+    mk: int = Field(..., ge=0, le=65535, description="The boundary mk drawn as the body [-].")
+    clamp_mks: list[int] = Field(
+        default_factory=list,
+        description="Boundary mks whose particles within 2h of the body hold it [-]; empty: "
+        "a free body.",
+    )
+    density: float = Field(..., gt=0, le=1e5, description="Mass density [kg/m^3], > 0.")
+    youngs_modulus: float = Field(..., gt=0, le=1e13, description="Young's modulus [Pa], > 0.")
+    poisson_ratio: float = Field(
+        ...,
+        description="Poisson ratio [-], in (-1, 0.5); plane stress also admits 0.5.",
+    )
+    constitutive_model: Literal["plane_strain", "plane_stress", "svk"] = Field(
+        ..., description="plane_strain or plane_stress (2D), svk: St Venant-Kirchhoff (3D)."
+    )
+    hourglass_factor: float = Field(
+        0.0, ge=0, le=100, description="Hourglass control alpha [-], 0..100; 0.1 is typical."
+    )
+    allow_thin: bool = Field(
+        False,
+        description="Allow a body fewer than 4 particles across (warned, not refused).",
+    )
+
+    @model_validator(mode="after")
+    def _nu(self) -> FlexibleBody:
+        nu = self.poisson_ratio
+        top_ok = nu < 0.5 or (nu == 0.5 and self.constitutive_model == "plane_stress")
+        if not (nu > -1 and top_ok):
+            raise ValueError(
+                "poisson_ratio must lie in (-1, 0.5) (plane_stress also admits 0.5), "
+                f"got {nu}"
+            )
+        return self
+
+
+# ----------------------------------------------------------------------------- motion
+class MotionBase(Strict):
+    mk: int = Field(..., ge=0, le=65535, description="The boundary mk that moves [-].")
+    start: float = Field(0.0, ge=0, description="Motion starts at this time [s], >= 0.")
+    end: float | None = Field(
+        None, description="Motion stops (holds its last state) at this time [s]; default never."
+    )
+
+    @model_validator(mode="after")
+    def _window(self) -> MotionBase:
+        if self.end is not None and not self.end > self.start:
+            raise ValueError("motion end must be > start")
+        return self
+
+
+class AxisMixin(Strict):
+    axis_point: Vec3 = Field((0.0, 0.0, 0.0), description="A point on the rotation axis [m].")
+    axis: Vec3 = Field(
+        (0.0, 1.0, 0.0),
+        description="Axis direction [-] (2D: must be y, the out-of-plane axis); positive "
+        "angles turn by the right-hand rule about it.",
+    )
+
+
+class LinearMotion(MotionBase):
+    kind: Literal["linear"] = "linear"
+    velocity: Vec3 = Field(..., description="Constant velocity [m/s] (DualSPHysics mvrect).")
+
+
+class RotationMotion(MotionBase, AxisMixin):
+    kind: Literal["rotation"] = "rotation"
+    rate: float = Field(..., description="Angular velocity [rad/s] (mvrot).")
+
+
+class SinusoidalRotation(MotionBase, AxisMixin):
+    kind: Literal["rotation_sinusoidal"] = "rotation_sinusoidal"
+    amplitude: float = Field(..., description="Angle amplitude [rad] (mvrotsinu).")
+    frequency: float = Field(..., gt=0, description="Frequency [Hz], > 0.")
+    phase: float = Field(0.0, description="Phase [rad]: angle = amplitude sin(2 pi f t + phase).")
+
+
+class SeriesSource(Strict):
+    times: list[float] | None = Field(None, description="Inline sample times [s], increasing.")
+    values: list[list[float]] | list[float] | None = Field(
+        None, description="Inline samples: [dx, dy, dz] displacements [m] or angles."
+    )
+    file: str | None = Field(
+        None,
+        description="CSV next to the case: time then value column(s), '#' comments, one "
+        "header line allowed (DualSPHysics mvfile / mvrotfile).",
+    )
+
+
+class TranslationSeries(MotionBase, SeriesSource):
+    kind: Literal["translation_series"] = "translation_series"
+    columns: list[Literal["x", "y", "z"]] = Field(
+        ["x", "y", "z"], description="Which displacement components the value columns hold."
+    )
+
+
+class RotationSeries(MotionBase, SeriesSource, AxisMixin):
+    kind: Literal["rotation_series"] = "rotation_series"
+    angle_units: Literal["degrees", "radians"] = Field("degrees", description="Angle unit.")
+
+
+Motion = Annotated[
+    LinearMotion | RotationMotion | SinusoidalRotation | TranslationSeries | RotationSeries,
+    Field(discriminator="kind"),
+]
+
+
+# ----------------------------------------------------------------------------- probes
+class PointProbe(Strict):
+    kind: Literal["point"] = "point"
+    name: str = Field(..., pattern=r"^[A-Za-z0-9_-]{1,64}$", description="Name [A-Za-z0-9_-].")
+    position: Vec3 = Field(..., description="Where pressure and velocity are sampled [m].")
+    interval: float = Field(..., gt=0, description="Sampling interval [s], > 0.")
+    kernel_sum_min: float = Field(
+        0.5,
+        ge=0,
+        le=1,
+        description="Points whose kernel sum sum(V W) is below this are reported as NaN [-] "
+        "(DualSPHysics MeasureTool's kclimit).",
+    )
+
+
+class WaterLevelGauge(Strict):
+    kind: Literal["water_level"] = "water_level"
+    name: str = Field(..., pattern=r"^[A-Za-z0-9_-]{1,64}$", description="Name [A-Za-z0-9_-].")
+    point0: Vec3 = Field(..., description="Lower end of the vertical line [m].")
+    point1: Vec3 = Field(..., description="Upper end of the vertical line [m].")
+    interval: float = Field(..., gt=0, description="Sampling interval [s], > 0.")
+    kernel_sum_min: float = Field(
+        0.5, ge=0, le=1, description="Kernel-sum level that marks the free surface [-]."
+    )
+
+    @model_validator(mode="after")
+    def _vertical(self) -> WaterLevelGauge:
+        p0, p1 = self.point0, self.point1
+        if p0[0] != p1[0] or p0[1] != p1[1] or not p1[2] > p0[2]:
+            raise ValueError("water_level gauge must be vertical with point1.z > point0.z")
+        return self
+
+
+class BodyPointProbe(Strict):
+    kind: Literal["body_point"] = "body_point"
+    name: str = Field(..., pattern=r"^[A-Za-z0-9_-]{1,64}$", description="Name [A-Za-z0-9_-].")
+    position: Vec3 = Field(
+        ..., description="Reference position [m]; the probe follows the nearest body particle."
+    )
+    body_mk: int | None = Field(
+        None, description="Restrict the search to this flexible body's mk; default: any body."
+    )
+    interval: float = Field(..., gt=0, description="Sampling interval [s], > 0.")
+
+
+class BodyForceProbe(Strict):
+    kind: Literal["body_force"] = "body_force"
+    name: str = Field(..., pattern=r"^[A-Za-z0-9_-]{1,64}$", description="Name [A-Za-z0-9_-].")
+    mk: int = Field(..., description="The flexible body whose fluid load is summed [-].")
+    moment_point: Vec3 = Field(
+        (0.0, 0.0, 0.0), description="Point about which the moment is taken [m]."
+    )
+    interval: float = Field(..., gt=0, description="Sampling interval [s], > 0.")
+
+
+Probe = Annotated[
+    PointProbe | WaterLevelGauge | BodyPointProbe | BodyForceProbe, Field(discriminator="kind")
+]
+
+
+# ----------------------------------------------------------------------------- the case
+class Case(Strict):
+    """A complete flexsph case."""
+
+    name: str = Field("case", description="Short case name.")
+    description: str = Field("", description="Free text.")
+    dimension: Literal[2, 3] = Field(..., description="2 (x-z plane, gravity along -z) or 3.")
+    dp: float = Field(..., gt=0, description="Initial particle spacing [m], > 0.")
+    coefh: float = Field(
+        1.0, gt=0, le=4, description="h = coefh * sqrt(dimension) * dp [-], in (0, 4]."
+    )
+    lattice_origin: Vec3 = Field(
+        (0.0, 0.0, 0.0),
+        description="Particles are drawn on the nodes lattice_origin + i*dp (GenCase's lattice).",
+    )
+    domain: Domain | None = Field(
+        None,
+        description="Simulation domain [m]; particles leaving it are excluded. Default: the "
+        "particles' bounding box, widened by 10% and 2h on each side and by its height above.",
+    )
+    constants: Constants = Field(
+        default_factory=Constants, description="Physical constants (DualSPHysics' constantsdef)."
+    )
+    geometry: list[Primitive] = Field(
+        ..., min_length=1, description="Drawn in order; later entries overwrite earlier ones."
+    )
+    numerics: Numerics = Field(
+        default_factory=Numerics, description="Kernel, viscosity, integrator, precision."
+    )
+    time: TimeControl = Field(..., description="End time and output interval.")
+    initial_velocities: list[InitialVelocity] = Field(
+        default_factory=list, description="Initial velocities of fluid or body mks (default 0)."
+    )
+    motions: list[Motion] = Field(
+        default_factory=list, description="Prescribed motions of boundary mks (default fixed)."
+    )
+    flexible_bodies: list[FlexibleBody] = Field(
+        default_factory=list, description="Flexible (Total Lagrangian SPH) bodies."
+    )
+    probes: list[Probe] = Field(default_factory=list, description="Probes and gauges.")
+
+    @property
+    def h(self) -> float:
+        return self.coefh * math.sqrt(self.dimension) * self.dp
+
+    @model_validator(mode="after")
+    def _cross_field(self) -> Case:
+        roles: dict[int, str] = {}
+        for i, g in enumerate(self.geometry):
+            prev = roles.setdefault(g.mk, g.role)
+            if prev != g.role:
+                raise ValueError(
+                    f"geometry[{i}].mk: mk {g.mk} is drawn as both '{prev}' and '{g.role}'; "
+                    "one mk has one role"
+                )
+        if "fluid" not in roles.values() and not self.flexible_bodies:
+            raise ValueError(
+                "geometry: the scene has nothing to move (no fluid and no flexible body); "
+                "draw an entry with role 'fluid' or declare flexible_bodies"
+            )
+        seen: set[int] = set()
+        for k, b in enumerate(self.flexible_bodies):
+            where = f"flexible_bodies[{k}] (mk {b.mk})"
+            if b.mk in seen:
+                raise ValueError(f"{where}.mk: mk {b.mk} is declared as a body twice")
+            seen.add(b.mk)
+            if b.mk not in roles:
+                raise ValueError(f"{where}.mk: no geometry entry draws mk {b.mk}")
+            if roles[b.mk] != "boundary":
+                raise ValueError(f"{where}.mk: a body must be drawn with role 'boundary'")
+            is3d_model = b.constitutive_model == "svk"
+            if is3d_model != (self.dimension == 3):
+                raise ValueError(
+                    f"{where}.constitutive_model: '{b.constitutive_model}' is for "
+                    f"{'3D' if is3d_model else '2D'} cases; this case has dimension "
+                    f"{self.dimension} (2D: plane_strain or plane_stress, 3D: svk)"
+                )
+            for c in b.clamp_mks:
+                if c not in roles:
+                    raise ValueError(f"{where}.clamp_mks: no geometry entry draws mk {c}")
+                if c == b.mk or roles[c] != "boundary":
+                    raise ValueError(
+                        f"{where}.clamp_mks: mk {c} must be another boundary mk"
+                    )
+        for k, iv in enumerate(self.initial_velocities):
+            if iv.mk not in roles:
+                raise ValueError(f"initial_velocities[{k}].mk: no geometry entry draws mk {iv.mk}")
+            if roles[iv.mk] != "fluid" and iv.mk not in seen:
+                raise ValueError(f"initial_velocities[{k}].mk: mk {iv.mk} is neither fluid nor a "
+                                 "flexible body")
+        moving: set[int] = set()
+        for k, mo in enumerate(self.motions):
+            if mo.mk in moving:
+                raise ValueError(f"motions[{k}].mk: mk {mo.mk} already has a motion")
+            moving.add(mo.mk)
+            if roles.get(mo.mk) != "boundary":
+                raise ValueError(f"motions[{k}].mk: mk {mo.mk} is not a drawn boundary mk")
+            if mo.mk in seen:
+                raise ValueError(f"motions[{k}].mk: mk {mo.mk} is a flexible body; move its "
+                                 "clamp instead")
+            if self.dimension == 2 and hasattr(mo, "axis") and (
+                    mo.axis[0] != 0 or mo.axis[2] != 0 or mo.axis[1] == 0):
+                raise ValueError(f"motions[{k}].axis: in 2D the axis must be along y")
+            if mo.kind in ("translation_series", "rotation_series"):
+                inline = mo.times is not None or mo.values is not None
+                if inline == (mo.file is not None):
+                    raise ValueError(f"motions[{k}]: give either times and values, or file")
+                if inline and (mo.times is None or mo.values is None
+                               or len(mo.times) != len(mo.values) or len(mo.times) < 2):
+                    raise ValueError(f"motions[{k}]: times and values need the same length "
+                                     ">= 2")
+                if inline and any(d <= 0 for d in np.diff(mo.times)):
+                    raise ValueError(f"motions[{k}].times: must increase strictly")
+        for i, p in enumerate(self.probes):
+            if p.kind == "body_force" and p.mk not in seen:
+                raise ValueError(
+                    f"probes[{i}].mk: {p.mk} is not a flexible body's mk (body_force sums the "
+                    "fluid load on a flexible body; rigid boundary mks are not supported yet)"
+                )
+            if p.kind == "body_point":
+                if not self.flexible_bodies:
+                    raise ValueError(f"probes[{i}] ('{p.name}'): body_point needs a flexible body")
+                if p.body_mk is not None and p.body_mk not in seen:
+                    raise ValueError(
+                        f"probes[{i}].body_mk: {p.body_mk} is not a flexible body's mk"
+                    )
+        names = [p.name for p in self.probes]
+        dup = {n for n in names if names.count(n) > 1}
+        if dup:
+            raise ValueError(f"probes: names must be unique, repeated: {sorted(dup)}")
+        if self.time.output_interval > self.time.end:
+            raise ValueError("time.output_interval must be <= time.end")
+        if self.domain is not None:
+            lo, hi = self.domain.min, self.domain.max
+            axes = (0, 2) if self.dimension == 2 else (0, 1, 2)
+            for i, p in enumerate(self.probes):
+                if p.kind == "body_force":
+                    continue
+                pts = [p.point0, p.point1] if p.kind == "water_level" else [p.position]
+                for pt in pts:
+                    if any(not lo[a] <= pt[a] <= hi[a] for a in axes):
+                        raise ValueError(
+                            f"probes[{i}] ('{p.name}'): position {tuple(pt)} lies outside the "
+                            f"domain {tuple(lo)}..{tuple(hi)}"
+                        )
+        return self

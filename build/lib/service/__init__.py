@@ -1,0 +1,1 @@
+"""flexsph's simulation service: a REST job queue over `python -m solver run`."""

@@ -1,0 +1,108 @@
+"""What a submitted case must satisfy before it is queued: no server paths, and a particle
+and device-memory budget, checked with the solver's own `check` report."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from schemas.case import Box, Case, Cylinder, Particles, Sphere
+from service.settings import Settings
+from solver.errors import CaseError
+
+
+class Refused(ValueError):
+    """A case the service will not run; errors are (field, rule) pairs."""
+
+    def __init__(self, title: str, errors: list[tuple[str, str]]) -> None:
+        super().__init__(title)
+        self.title = title
+        self.errors = errors
+
+
+def server_paths(case: Case) -> list[tuple[str, str]]:
+    out = []
+    rule = "server paths are not accepted by the service; send the data inline"
+    for i, g in enumerate(case.geometry):
+        if isinstance(g, Particles) and g.file is not None:
+            out.append((f"geometry[{i}].file", f"{rule} (points)"))
+    for i, m in enumerate(case.motions):
+        if getattr(m, "file", None) is not None:
+            out.append((f"motions[{i}].file", f"{rule} (times and values)"))
+    return out
+
+
+def particle_upper_bound(case: Case) -> int:
+    """Nodes each entry could draw, summed (overlaps counted twice): a cheap bound that keeps
+    an absurd case from being drawn at all."""
+    dp, dim = case.dp, case.dimension
+    axes = (0, 2) if dim == 2 else (0, 1, 2)
+    total = 0.0
+    for g in case.geometry:
+        if isinstance(g, Box):
+            total += math.prod(math.floor(g.size[a] / dp) + 1 for a in axes)
+        elif isinstance(g, Sphere):
+            r = g.radius / dp + 1
+            total += (math.pi * r * r) if dim == 2 else (4 / 3 * math.pi * r**3)
+        elif isinstance(g, Cylinder):
+            r = g.radius / dp + 1
+            length = math.dist(g.point1, g.point2) / dp + 1
+            total += math.pi * r * r * length
+        else:
+            total += len(g.points or [])
+        if total > 1e12:
+            break
+    return int(min(total, 1e15))
+
+
+def admit(case: Case, settings: Settings) -> dict[str, Any]:
+    """The check report of an admissible case; Refused otherwise."""
+    bad = server_paths(case)
+    if bad:
+        raise Refused("the case names server paths", bad)
+    bound = particle_upper_bound(case)
+    if bound > 4 * settings.max_particles:
+        raise Refused("the case is over the particle budget", [(
+            "dp", f"the geometry holds up to {bound:,} particles at dp={case.dp}; this "
+            f"service runs at most {settings.max_particles:,} per job")])
+    from solver.check import report
+    from solver.scene import build_scene
+
+    try:
+        rep = report(build_scene(case))
+    except CaseError as exc:
+        raise Refused("the case cannot be run", [_field_of(str(exc))]) from exc
+    n = int(rep["particles"])  # type: ignore[arg-type]
+    errors = []
+    if n > settings.max_particles:
+        errors.append(("dp", f"{n:,} particles; this service runs at most "
+                       f"{settings.max_particles:,} per job"))
+    mem = int(rep["estimated_device_memory_bytes"])  # type: ignore[arg-type]
+    if mem > settings.max_device_memory_bytes:
+        errors.append(("dp", f"needs about {mem / 2**20:,.0f} MiB of device memory; the "
+                       f"budget is {settings.max_device_memory_bytes / 2**20:,.0f} MiB"))
+    if errors:
+        raise Refused("the case is over budget", errors)
+    return _plain(rep)
+
+
+def _field_of(msg: str) -> tuple[str, str]:
+    """'flexible_bodies[0].mk: rule' -> ('flexible_bodies[0].mk', 'rule')."""
+    head, sep, rest = msg.partition(": ")
+    if sep and head and " " not in head:
+        return head, rest
+    return "", msg
+
+
+def _plain(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {str(k): _plain(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_plain(v) for v in obj]
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj

@@ -1,0 +1,71 @@
+"""Service configuration: environment variables FLEXSPH_*, or a TOML file named by
+FLEXSPH_SETTINGS (environment wins). Every field is documented in the README."""
+
+from __future__ import annotations
+
+import ipaddress
+from pathlib import Path
+from typing import Literal
+
+from pydantic import Field
+from pydantic_settings import (
+    BaseSettings,
+    PydanticBaseSettingsSource,
+    SettingsConfigDict,
+    TomlConfigSettingsSource,
+)
+
+
+class Settings(BaseSettings):
+    model_config = SettingsConfigDict(env_prefix="FLEXSPH_", extra="forbid")
+
+    data_dir: Path = Field(Path("service-data"), description="Jobs table, queue and results.")
+    host: str = Field("127.0.0.1", description="Bind address of the API.")
+    port: int = Field(8000, ge=0, le=65535, description="Port of the API.")
+    token: str | None = Field(None, description="Bearer token; required off loopback.")
+    queue: Literal["sqlite", "redis"] = Field("sqlite", description="huey storage.")
+    redis_url: str = Field("redis://127.0.0.1:6379/0", description="Redis for queue=redis.")
+    workers: int | None = Field(
+        None, ge=0, le=256,
+        description="Concurrent jobs per worker host; default one per OpenCL device.",
+    )
+    embedded_worker: bool = Field(True, description="`python -m service` starts a worker.")
+    max_body_bytes: int = Field(8 * 2**20, gt=0, description="Largest request body [bytes].")
+    max_particles: int = Field(2_000_000, gt=0, description="Particle budget per job.")
+    max_device_memory_bytes: int = Field(4 * 2**30, gt=0,
+                                         description="Device-memory budget per job [bytes].")
+    heartbeat_s: float = Field(1.0, gt=0, description="Worker heartbeat period [s].")
+    heartbeat_timeout_s: float = Field(15.0, gt=0,
+                                       description="A running job whose worker is silent this "
+                                       "long is re-queued [s].")
+    max_attempts: int = Field(3, ge=1, description="Starts per job before it fails.")
+    checkpoints_per_run: int = Field(
+        20, ge=1, description="Checkpoints over a run's simulated time (resume points).")
+    solver_nice: int = Field(10, ge=0, le=19, description="Niceness of solver children.")
+
+    @classmethod
+    def settings_customise_sources(cls, settings_cls: type[BaseSettings],
+                                   init_settings: PydanticBaseSettingsSource,
+                                   env_settings: PydanticBaseSettingsSource,
+                                   dotenv_settings: PydanticBaseSettingsSource,
+                                   file_secret_settings: PydanticBaseSettingsSource,
+                                   ) -> tuple[PydanticBaseSettingsSource, ...]:
+        import os
+
+        sources: list[PydanticBaseSettingsSource] = [init_settings, env_settings]
+        path = os.environ.get("FLEXSPH_SETTINGS")
+        if path:
+            sources.append(TomlConfigSettingsSource(settings_cls, toml_file=Path(path)))
+        return tuple(sources)
+
+    def check_exposure(self) -> None:
+        """Refuse to listen beyond loopback without a token."""
+        if self.token:
+            return
+        try:
+            loop = ipaddress.ip_address(self.host).is_loopback
+        except ValueError:
+            loop = self.host == "localhost"
+        if not loop:
+            raise SystemExit(f"flexsph service: refusing to bind {self.host} without a token; "
+                             "set FLEXSPH_TOKEN or bind 127.0.0.1")

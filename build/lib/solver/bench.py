@@ -1,0 +1,84 @@
+"""`make bench`: fluid throughput on the 2D dam break at about 25,000 particles.
+
+Prints one JSON line per configuration and a table: particle-steps per second and nanoseconds
+per particle-step, single and double precision, for both integrators.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+from schemas.case import Case
+from solver import calibration
+from solver.device import select_device
+from solver.fluid import FluidSolver
+from solver.scene import build_scene
+
+L = 0.146
+
+
+def dambreak(dp_div: int, integrator: str) -> Case:
+    d = json.loads((Path(__file__).resolve().parent.parent / "cases" / "dambreak2d.json")
+                   .read_text())
+    dp = L / dp_div
+    d["dp"] = dp
+    d["lattice_origin"] = [dp / 2, 0.0, dp / 2]
+    d["geometry"][1]["point"] = [-3 * dp, 0.0, -3 * dp]
+    d["geometry"][1]["size"] = [4 * L + 6 * dp, 0.0, 0.45 + 3 * dp]
+    d["numerics"]["integrator"] = integrator
+    d["probes"] = []
+    return Case.model_validate(d)
+
+
+def measure(case: Case, precision: str, device: str | None, steps: int) -> dict[str, object]:
+    dev, info = select_device(device)
+    scene = build_scene(case)
+    fs = FluidSolver(scene, dev, precision)
+    for _ in range(20):  # warm-up: first launches, caches, the initial transient
+        fs.step()
+    fs.read_state()
+    # Best of three: this 2-core machine's timings vary by tens of per cent between runs.
+    wall = float("inf")
+    for _ in range(3):
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            fs.step()
+        st = fs.read_state()
+        wall = min(wall, time.perf_counter() - t0)
+    ps = scene.n * steps / wall
+    return {"case": "dambreak2d", "particles": scene.n, "integrator": case.numerics.integrator,
+            "precision": precision, "steps": steps, "best_of": 3, "wall_s": round(wall, 3),
+            "steps_per_s": round(steps / wall, 1), "particle_steps_per_s": round(ps),
+            "ns_per_particle_step": round(1e9 / ps, 1), "device": info.label,
+            "sim_time": st.time}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--device")
+    ap.add_argument("--steps", type=int, default=200)
+    ap.add_argument("--dp-div", type=int, default=105, help="dp = L / this (105: ~25k)")
+    a = ap.parse_args()
+    rows = []
+    for integrator in ("symplectic", "verlet"):
+        for prec in ("single", "double"):
+            r = measure(dambreak(a.dp_div, integrator), prec, a.device, a.steps)
+            print(json.dumps(r), flush=True)
+            calibration.record(str(r["device"]), prec, integrator,
+                               float(r["particle_steps_per_s"]),  # type: ignore[arg-type]
+                               int(r["particles"]))  # type: ignore[arg-type]
+            rows.append(r)
+    print(f"\n{'integrator':<11}{'precision':<10}{'particles':>10}{'steps/s':>10}"
+          f"{'M p-steps/s':>13}{'ns/p-step':>11}")
+    for r in rows:
+        print(f"{r['integrator']:<11}{r['precision']:<10}{r['particles']:>10}"
+              f"{r['steps_per_s']:>10}{r['particle_steps_per_s'] / 1e6:>13.2f}"
+              f"{r['ns_per_particle_step']:>11}")
+    print(f"\ncalibration for `check` written to {calibration.path()}")
+
+
+if __name__ == "__main__":
+    main()

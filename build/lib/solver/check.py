@@ -1,0 +1,116 @@
+"""`check`: what a case will be, without running it."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from solver.scene import Scene
+
+
+def estimate_memory(scene: Scene, double: bool) -> int:
+    """Device bytes: particle arrays (two sorted sets and work arrays) and cell tables."""
+    rs = 8 if double else 4
+    vw = 2 if scene.dim == 2 else 4
+    per_particle = 2 * (2 * vw * rs + rs + 8) + 3 * vw * rs + 4 * rs + 12
+    if scene.case.numerics.integrator == "verlet":
+        per_particle += 2 * (vw * rs + rs)
+    ncell = scene.ncells[0] * scene.ncells[1] * scene.ncells[2]
+    return int(scene.n * per_particle + 12 * ncell)
+
+
+# Positions must resolve this fraction of dp (one part in a thousand: the kernel sums and
+# a slow particle's per-step displacement both live at that scale).
+POSITION_RESOLUTION = 1e-3
+
+
+def precision_guard(scene: Scene, precision: str) -> None:
+    """Refuse single precision where the domain lies so far from the origin that float32
+    positions cannot resolve POSITION_RESOLUTION * dp (DualSPHysics keeps cell-relative
+    positions for this; flexsph keeps absolute ones and says so up front)."""
+    if precision != "single":
+        return
+    reach = float(max(np.abs(scene.dom_min).max(), np.abs(scene.dom_max).max()))
+    ulp = float(np.spacing(np.float32(reach)))
+    dp = scene.case.dp
+    if ulp > POSITION_RESOLUTION * dp:
+        from solver.errors import CaseError
+
+        safe = POSITION_RESOLUTION * dp / float(np.finfo(np.float32).eps)
+        raise CaseError(
+            f"numerics.precision: single precision resolves positions only to {ulp:.2g} m "
+            f"at {reach:.4g} m from the origin, more than {POSITION_RESOLUTION:g} dp "
+            f"({POSITION_RESOLUTION * dp:.2g} m); use precision 'double', or move the "
+            f"geometry to within about {safe:.3g} m of the origin")
+
+
+def fluid_limit(scene: Scene) -> str:
+    """Which fluid bound sets the first dt: the sound speed (h / c0) or the forces
+    (sqrt(h / |a|), gravity at t = 0)."""
+    g = float(np.linalg.norm(scene.gravity()[list(scene.axes())]))
+    dtf = math.sqrt(scene.h / g) if g > 0 else math.inf
+    dtcv = scene.h / scene.c0 if scene.c0 > 0 else math.inf
+    return "fluid sound speed (h / c0)" if dtcv <= dtf else "forces (sqrt(h / |g|))"
+
+
+def report(scene: Scene, precision: str | None = None,
+           device_label: str | None = None) -> dict[str, object]:
+    case = scene.case
+    prec = precision or case.numerics.precision
+    precision_guard(scene, prec)
+    dt0 = scene.first_dt()
+    bodies = []
+    limit = fluid_limit(scene) if scene.n_fluid else "none"
+    if case.flexible_bodies:
+        from solver.structure_model import build_structure
+
+        model = build_structure(scene)
+        dts = model.solid_dt(scene.h, case.numerics.cfl)
+        if scene.n_fluid == 0 or dts < dt0:
+            dt0, limit = dts, "structure sound speed"
+        for k, b in enumerate(case.flexible_bodies):
+            row = {"mk": b.mk, "particles": model.body_counts[k],
+                   "clamp_particles": model.clamp_counts[k],
+                   "particles_across": model.across[k],
+                   "constitutive_model": b.constitutive_model}
+            if not b.clamp_mks:
+                row["note"] = "free body: no clamp holds it"
+            bodies.append(row)
+    steps = int(math.ceil(case.time.end / dt0))
+    counts = scene.particles.counts_per_mk()
+    est_wall, cal_note = None, "no calibration: run `make bench` on this device"
+    if device_label:
+        from solver import calibration
+
+        r = calibration.rate(device_label, prec, case.numerics.integrator)
+        if r:
+            est_wall = steps * scene.n / r
+            cal_note = (f"from {r / 1e6:.2f} M particle-steps/s measured by `make bench` "
+                        f"on {device_label} (fluid dam break; structure sub-steps and probes "
+                        "add to it)")
+    roles = {g.mk: g.role for g in case.geometry}
+    return {
+        "name": case.name,
+        "dimension": case.dimension,
+        "particles": scene.n,
+        "fluid_particles": scene.n_fluid,
+        "boundary_particles": scene.n - scene.n_fluid,
+        "counts_per_mk": {str(k): {"count": v, "role": roles[k]} for k, v in counts.items()},
+        "dp": case.dp,
+        "h": scene.h,
+        "c0": scene.c0,
+        "hswl": scene.hswl,
+        "first_dt": dt0,
+        "dt_limited_by": limit,
+        "flexible_bodies": bodies,
+        "estimated_steps": steps,
+        "estimated_particle_steps": steps * scene.n,
+        "estimated_wall_s": est_wall,
+        "estimated_wall_note": cal_note,
+        "precision": prec,
+        "estimated_device_memory_bytes": estimate_memory(scene, prec == "double"),
+        "domain": {"min": np.round(scene.dom_min, 9).tolist(),
+                   "max": np.round(scene.dom_max, 9).tolist()},
+        "cells": list(scene.ncells),
+    }

@@ -1,0 +1,149 @@
+/* Neighbour search: a cell linked list of cells of size 2h, particles sorted by cell.
+ * A counting sort (count, scan, scatter) followed by a sort by particle id inside each cell
+ * makes the order deterministic: the same state gives the same order on any device, which
+ * is what restarts and precision comparisons need. Excluded particles go to cell NCELLS, the
+ * last one, so the active particles are always [0, nactive). */
+
+/* The cell holding p, or NCELLS when p lies outside the domain [DMIN, DMAX] (the cell grid
+ * may reach a little past DMAX) or is not finite. */
+inline uint cell_of(vec p) {
+  const real fx = floor((p.x - DMIN_X) * INV_CELL);
+#if DIM == 2
+  const real fz = floor((p.y - DMIN_Z) * INV_CELL);
+  if (!(fx >= (real)0 && fx < (real)NCX && fz >= (real)0 && fz < (real)NCZ) ||
+      p.x > DMAX_X || p.y > DMAX_Z)
+    return NCELLS;
+  return (uint)fx + (uint)NCX * (uint)fz;
+#else
+  const real fy = floor((p.y - DMIN_Y) * INV_CELL);
+  const real fz = floor((p.z - DMIN_Z) * INV_CELL);
+  if (!(fx >= (real)0 && fx < (real)NCX && fy >= (real)0 && fy < (real)NCY && fz >= (real)0 &&
+        fz < (real)NCZ) || p.x > DMAX_X || p.y > DMAX_Y || p.z > DMAX_Z)
+    return NCELLS;
+  return (uint)fx + (uint)NCX * ((uint)fy + (uint)NCY * (uint)fz);
+#endif
+}
+
+/* The neighbour scan shared by every kernel that sums over neighbours: for the cell c of a
+ * particle, the contiguous index ranges [jb, je) of the sorted particles in the cells around
+ * it (one per row of cells: 2 NB + 1 rows in 2D, (2 NB + 1)^2 in 3D). Needs `begin`. */
+#if DIM == 2
+#define FOR_NEIGHBOUR_RANGES(c, jb, je)                                                    \
+  {                                                                                        \
+    const int cx_ = (int)((c) % NCX), cz_ = (int)((c) / NCX);                              \
+    const int x0_ = max(cx_ - NB, 0), x1_ = min(cx_ + NB, NCX - 1);                        \
+    for (int z_ = max(cz_ - NB, 0); z_ <= min(cz_ + NB, NCZ - 1); z_++) {                  \
+      const uint row_ = (uint)NCX * (uint)z_;                                              \
+      const uint jb = begin[row_ + x0_], je = begin[row_ + x1_ + 1];
+#define END_NEIGHBOUR_RANGES \
+  }                          \
+  }
+#else
+#define FOR_NEIGHBOUR_RANGES(c, jb, je)                                                    \
+  {                                                                                        \
+    const int cx_ = (int)((c) % NCX), cy_ = (int)(((c) / NCX) % NCY);                      \
+    const int cz_ = (int)((c) / (NCX * NCY));                                              \
+    const int x0_ = max(cx_ - NB, 0), x1_ = min(cx_ + NB, NCX - 1);                        \
+    for (int z_ = max(cz_ - NB, 0); z_ <= min(cz_ + NB, NCZ - 1); z_++)                    \
+      for (int y_ = max(cy_ - NB, 0); y_ <= min(cy_ + NB, NCY - 1); y_++) {                \
+        const uint row_ = (uint)NCX * ((uint)y_ + (uint)NCY * (uint)z_);                   \
+        const uint jb = begin[row_ + x0_], je = begin[row_ + x1_ + 1];
+#define END_NEIGHBOUR_RANGES \
+  }                          \
+  }
+#endif
+
+__kernel void cell_index(const uint n, __global const vec *pos, __global uint *code,
+                         __global uint *cell, __global uint *count,
+                         __global uint *counters) {
+  const uint i = get_global_id(0);
+  if (i >= n) return;
+  uint c = code[i];
+  uint cid = NCELLS;
+  if (!(c & OUT_MASK)) {
+    const uint k = cell_of(pos[i]);
+    if (k < NCELLS) {
+      cid = k;
+    } else {
+      code[i] = c | OUT_POS;
+      atomic_inc(&counters[C_OUTPOS]);
+    }
+  }
+  cell[i] = cid;
+  atomic_inc(&count[cid]);
+}
+
+/* One work-group: exclusive scan of count[0..NCELLS] into begin[0..NCELLS+1]. */
+__kernel void scan_cells(__global const uint *count, __global uint *begin,
+                         __global uint *cursor, __global uint *counters,
+                         __local uint *tmp) {
+  const uint lid = get_local_id(0), nl = get_local_size(0);
+  const uint total = NCELLS + 1;
+  const uint chunk = (total + nl - 1) / nl;
+  const uint b0 = min(lid * chunk, total), b1 = min(b0 + chunk, total);
+  uint s = 0;
+  for (uint k = b0; k < b1; k++) s += count[k];
+  tmp[lid] = s;
+  barrier(CLK_LOCAL_MEM_FENCE);
+  if (lid == 0) {
+    uint acc = 0;
+    for (uint k = 0; k < nl; k++) { const uint v = tmp[k]; tmp[k] = acc; acc += v; }
+  }
+  barrier(CLK_LOCAL_MEM_FENCE);
+  uint acc = tmp[lid];
+  for (uint k = b0; k < b1; k++) { begin[k] = acc; cursor[k] = acc; acc += count[k]; }
+  if (lid == nl - 1) {
+    begin[total] = acc;
+    counters[C_NACTIVE] = begin[NCELLS];
+  }
+}
+
+__kernel void scatter_cells(const uint n, __global const uint *cell, __global uint *cursor,
+                            __global uint *perm) {
+  const uint i = get_global_id(0);
+  if (i >= n) return;
+  perm[atomic_inc(&cursor[cell[i]])] = i;
+}
+
+/* One work-item per cell: insertion sort of its slice of perm by particle id. */
+__kernel void sort_cells(__global const uint *begin, __global const uint *id,
+                         __global uint *perm, __global uint *sorted_cell) {
+  const uint c = get_global_id(0);
+  if (c > NCELLS) return;
+  const uint b = begin[c], e = begin[c + 1];
+  for (uint k = b + 1; k < e; k++) {
+    const uint p = perm[k], key = id[p];
+    uint m = k;
+    while (m > b && id[perm[m - 1]] > key) { perm[m] = perm[m - 1]; m--; }
+    perm[m] = p;
+  }
+  for (uint k = b; k < e; k++) sorted_cell[k] = c;
+}
+
+/* Reorder every per-particle array that carries state across steps, and refresh pressure. */
+__kernel void gather(const uint n, __global const uint *perm,
+                     __global const vec *pos, __global vec *pos_out,
+                     __global const vec *vel, __global vec *vel_out,
+                     __global const real *rho, __global real *rho_out,
+                     __global const uint *code, __global uint *code_out,
+                     __global const uint *id, __global uint *id_out,
+#if INTEGRATOR_VERLET
+                     __global const vec *velm1, __global vec *velm1_out,
+                     __global const real *rhom1, __global real *rhom1_out,
+#endif
+                     __global real *press) {
+  const uint i = get_global_id(0);
+  if (i >= n) return;
+  const uint j = perm[i];
+  pos_out[i] = pos[j];
+  vel_out[i] = vel[j];
+  const real r = rho[j];
+  rho_out[i] = r;
+  code_out[i] = code[j];
+  id_out[i] = id[j];
+#if INTEGRATOR_VERLET
+  velm1_out[i] = velm1[j];
+  rhom1_out[i] = rhom1[j];
+#endif
+  press[i] = eos_pressure(r);
+}

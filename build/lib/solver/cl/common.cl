@@ -1,0 +1,93 @@
+/* Types, particle codes, smoothing kernels and the equation of state.
+ * Every physical constant arrives as a build define (-DNAME=value), so one source serves
+ * single and double precision and each case compiles only the physics it uses. */
+#if USE_DOUBLE
+#pragma OPENCL EXTENSION cl_khr_fp64 : enable
+typedef double real;
+typedef double2 real2;
+typedef double4 real4;
+typedef double16 real16;
+#else
+typedef float real;
+typedef float2 real2;
+typedef float4 real4;
+typedef float16 real16;
+#endif
+
+/* Positions and velocities: (x, z) in 2D, (x, y, z, 0) in 3D (float3 takes 16 bytes anyway). */
+/* Square root: hardware instruction in single precision (PoCL's sqrt() is a library call). */
+#if USE_DOUBLE
+#define RSQRT(x) sqrt(x)
+#else
+#define RSQRT(x) native_sqrt(x)
+#endif
+
+#if DIM == 2
+typedef real2 vec;
+#define VZ(v) ((v).y)
+#else
+typedef real4 vec;
+#define VZ(v) ((v).z)
+#endif
+
+#define TYPE_MASK 3u
+#define T_FLUID 0u
+#define T_BOUND 1u
+#define T_MOVING 2u
+#define T_SOLID 3u
+#define OUT_POS 4u
+#define OUT_RHO 8u
+#define OUT_NAN 16u
+#define OUT_MASK 28u
+
+/* state[] (real): dt, time (Kahan-compensated), previous time, limiting dt terms */
+#define S_DT 0
+#define S_T 1
+#define S_TC 2
+#define S_TPREV 3
+#define S_DTF 4
+#define S_DTCV 5
+#define S_LEN 8
+/* counters[] (uint) */
+#define C_NACTIVE 0
+#define C_STEP 1
+#define C_NAN 2
+#define C_OUTPOS 3
+#define C_OUTRHO 4
+#define C_DTMIN 5
+#define C_LEN 8
+
+inline vec gravity_vec(void) {
+#if DIM == 2
+  return (vec)(GRAV_X, GRAV_Z);
+#else
+  return (vec)(GRAV_X, GRAV_Y, GRAV_Z, (real)0);
+#endif
+}
+
+/* W(r) and Fk(r) with grad_a W_ab = Fk * x_ab; support 2h. */
+inline real kernel_w(real rr2) {
+  const real q = RSQRT(rr2) * INV_H;
+#if KERNEL_WENDLAND
+  const real w = (real)1 - (real)0.5 * q;
+  const real w2 = w * w;
+  return KERNEL_AD * w2 * w2 * ((real)2 * q + (real)1);
+#else
+  if (q < (real)1) return KERNEL_AD * ((real)1 - (real)1.5 * q * q + (real)0.75 * q * q * q);
+  const real w = (real)2 - q;
+  return KERNEL_AD * (real)0.25 * w * w * w;
+#endif
+}
+
+inline real kernel_fk(real rr2) {
+  const real q = RSQRT(rr2) * INV_H;
+#if KERNEL_WENDLAND
+  const real w = (real)1 - (real)0.5 * q;
+  return KERNEL_FK0 * w * w * w; /* KERNEL_FK0 = -5 aD / h^2 */
+#else
+  if (q < (real)1) return KERNEL_AD * INV_H * INV_H * ((real)-3 + (real)2.25 * q);
+  const real w = (real)2 - q;
+  return KERNEL_AD * INV_H * INV_H * ((real)-0.75 * w * w) / q;
+#endif
+}
+

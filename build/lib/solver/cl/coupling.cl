@@ -1,0 +1,40 @@
+/* Fluid-structure coupling through the dynamic boundary condition: structure particles live
+ * twice, in the structure's own arrays (Total Lagrangian) and in the sorted fluid arrays (as
+ * moving boundaries). Each evaluation copies the structure's positions and velocities into the
+ * fluid arrays and brings the fluid force back. slot[] maps a particle id to its sorted place. */
+
+__kernel void id_slots(const uint n, __global const uint *id, __global uint *slot) {
+  const uint i = get_global_id(0);
+  if (i < n) slot[id[i]] = i;
+}
+
+__kernel void sync_solid(const uint ns, __global const uint *sid, __global const uint *sflag,
+                         __global const uint *slot, __global const vec *xs,
+                         __global const vec *vs, __global vec *pos, __global vec *vel) {
+  const uint s = get_global_id(0);
+  if (s >= ns || (sflag[s] & S_CLAMP)) return;
+  const uint i = slot[sid[s]];
+  pos[i] = xs[s];
+  vel[i] = vs[s];
+}
+
+__kernel void gather_solid_force(const uint ns, __global const uint *sid,
+                                 __global const uint *sflag, __global const uint *slot,
+                                 __global const vec *ace, __global vec *afluid) {
+  const uint s = get_global_id(0);
+  if (s >= ns) return;
+  afluid[s] = (sflag[s] & S_CLAMP) ? (vec)(0) : ace[slot[sid[s]]];
+}
+
+/* The structure's clock for sub-step j of k inside the fluid step just sized by
+ * dt_finish_coupled: its own dt and the sub-step's start and end times (for moving clamps). */
+__kernel void sub_clock(__global const real *fstate, __global real *sstate, const uint k,
+                        const uint j) {
+  if (get_global_id(0) != 0) return;
+  const real dt = fstate[S_DT] / (real)k;
+  const real t0 = fstate[S_TPREV];
+  sstate[S_DT] = dt;
+  sstate[S_TPREV] = t0 + (real)j * dt;
+  sstate[S_T] = t0 + (real)(j + 1) * dt;
+  sstate[S_TC] = 0;
+}

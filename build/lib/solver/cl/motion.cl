@@ -1,0 +1,133 @@
+/* Prescribed motion of boundary particles (DualSPHysics' mvrect, mvrot, mvrotsinu, mvfile,
+ * mvrotfile), evaluated on the device from the simulated time: a motion is a displacement
+ * d(t) plus a rotation by theta(t) about an axis through c, applied to the reference
+ * position X0; velocities are the exact time derivatives. Table layout per motion (MO_STRIDE
+ * reals): kind, start, end, c(3), k(3), p(3), series offset, series length, series stride. */
+
+#define MO_STRIDE 16
+#define MO_LINEAR 1
+#define MO_ROT 2
+#define MO_ROTSIN 3
+#define MO_TSERIES 4
+#define MO_RSERIES 5
+
+/* Linear interpolation in a series (t_k, v_k[0..nv)), with its slope; held outside. */
+inline real series_at(__global const real *ser, uint off, uint len, uint stride, uint comp,
+                      real t, real *slope) {
+  __global const real *s = ser + off;
+  *slope = 0;
+  if (t <= s[0]) return s[1 + comp];
+  if (t >= s[(len - 1) * stride]) return s[(len - 1) * stride + 1 + comp];
+  uint lo = 0, hi = len - 1;
+  while (hi - lo > 1) {
+    const uint mid = (lo + hi) / 2;
+    if (s[mid * stride] <= t) lo = mid; else hi = mid;
+  }
+  const real t0 = s[lo * stride], t1 = s[hi * stride];
+  const real v0 = s[lo * stride + 1 + comp], v1 = s[hi * stride + 1 + comp];
+  *slope = (v1 - v0) / (t1 - t0);
+  return v0 + *slope * (t - t0);
+}
+
+/* Position and velocity of reference point x0 (3D coordinates) under motion m at time t. */
+inline void motion_apply(__global const real *tab, __global const real *ser, uint m, real t,
+                         real4 x0, real4 *x, real4 *v) {
+  __global const real *mo = tab + m * MO_STRIDE;
+  const int kind = (int)mo[0];
+  const real start = mo[1], end = mo[2];
+  *x = x0;
+  *v = (real4)(0);
+  if (t <= start) return;
+  const bool moving = t < end;
+  const real te = moving ? t : end;
+  const real4 c = (real4)(mo[3], mo[4], mo[5], 0), k = (real4)(mo[6], mo[7], mo[8], 0);
+  const real4 p = (real4)(mo[9], mo[10], mo[11], 0);
+  real4 d = (real4)(0), dd = (real4)(0);
+  real th = 0, thd = 0;
+  if (kind == MO_LINEAR) {
+    d = p * (te - start);
+    dd = p;
+  } else if (kind == MO_ROT) {
+    th = p.x * (te - start);
+    thd = p.x;
+  } else if (kind == MO_ROTSIN) {
+    const real w = (real)6.283185307179586 * p.y;
+    th = p.x * sin(w * (te - start) + p.z) - p.x * sin(p.z);
+    thd = p.x * w * cos(w * (te - start) + p.z);
+  } else {
+    const uint off = (uint)mo[12], len = (uint)mo[13], st = (uint)mo[14];
+    if (kind == MO_TSERIES) {
+      real sx, sy, sz;
+      d = (real4)(series_at(ser, off, len, st, 0, te, &sx), series_at(ser, off, len, st, 1, te, &sy),
+                  series_at(ser, off, len, st, 2, te, &sz), 0);
+      dd = (real4)(sx, sy, sz, 0);
+    } else {
+      th = series_at(ser, off, len, st, 0, te, &thd);
+    }
+  }
+  if (!moving) {
+    dd = (real4)(0);
+    thd = 0;
+  }
+  /* Rodrigues: R r = r cos + (k x r) sin + k (k.r)(1 - cos) */
+  const real4 r = x0 - c;
+  const real cs = cos(th), sn = sin(th);
+  const real4 kr = cross(k, r);
+  const real4 rr = r * cs + kr * sn + k * (dot(k, r) * ((real)1 - cs));
+  *x = c + rr + d;
+  *v = thd * cross(k, rr) + dd;
+}
+
+inline real4 to3(vec a) {
+#if DIM == 2
+  return (real4)(a.x, 0, a.y, 0);
+#else
+  return (real4)(a.x, a.y, a.z, 0);
+#endif
+}
+
+inline vec from3(real4 a) {
+#if DIM == 2
+  return (vec)(a.x, a.z);
+#else
+  return (vec)(a.x, a.y, a.z, 0);
+#endif
+}
+
+/* which: 0 the step's start time, 1 its middle, 2 its end (after dt_finish). */
+inline real motion_time(__global const real *state, uint which) {
+  if (which == 1) return state[S_TPREV] + (real)0.5 * state[S_DT];
+  return state[S_T] - state[S_TC];
+}
+
+#if HAS_FLUID_MOTION
+__kernel void fluid_motion(__global const uint *counters, __global const real *state,
+                           const uint which, __global const uint *code, __global const uint *id,
+                           __global const vec *x0_by_id, __global const real *mtab,
+                           __global const real *mser, __global vec *pos, __global vec *vel) {
+  const uint i = get_global_id(0);
+  if (i >= counters[C_NACTIVE]) return;
+  const uint c = code[i];
+  if ((c & TYPE_MASK) != T_MOVING) return;
+  real4 x, v;
+  motion_apply(mtab, mser, c >> 8, motion_time(state, which), to3(x0_by_id[id[i]]), &x, &v);
+  pos[i] = from3(x);
+  vel[i] = from3(v);
+}
+#endif
+
+#if HAS_CLAMP_MOTION
+__kernel void clamp_motion(const uint ns, __global const real *state, const uint which,
+                           __global const int *smotion, __global const vec *x0,
+                           __global const real *mtab, __global const real *mser,
+                           __global vec *x, __global vec *v) {
+  const uint s = get_global_id(0);
+  if (s >= ns) return;
+  const int m = smotion[s];
+  if (m < 0) return;
+  real4 xn, vn;
+  motion_apply(mtab, mser, (uint)m, motion_time(state, which), to3(x0[s]), &xn, &vn);
+  x[s] = from3(xn);
+  v[s] = from3(vn);
+}
+#endif

@@ -1,0 +1,246 @@
+/* Total Lagrangian SPH for flexible bodies (O'Connor & Rogers 2021; Ganzenmueller 2015).
+ * Structure particles (the bodies and the clamp particles within 2h of them) carry fixed
+ * reference neighbour lists (CSR: pstart, pj), reference kernel gradients pgw = grad W0_ab and
+ * the kernel correction L_a, all computed once on the host. Per step: F, Green-Lagrange strain,
+ * second and first Piola-Kirchhoff stress, internal and hourglass forces, integration. Clamp
+ * particles join the sums but move only with their own (prescribed) motion. */
+
+#define S_CLAMP 1u
+#define S_BODY_SHIFT 8
+/* material table, per body */
+#define M_LAMBDA 0
+#define M_MU 1
+#define M_EY 2
+#define M_NU 3
+#define M_RHO 4
+#define M_MODEL 5
+#define M_HG 6
+#define M_PWAVE 7
+#define M_STRIDE 8
+#define MODEL_PLANE_STRAIN 0
+#define MODEL_PLANE_STRESS 1
+#define MODEL_SVK 2
+
+#if DIM == 2
+typedef real4 mat; /* row-major 2x2 in the x-z plane: (xx, xz, zx, zz) */
+inline mat outer(vec a, vec b) { return (mat)(a.x * b.x, a.x * b.y, a.y * b.x, a.y * b.y); }
+inline mat mmul(mat a, mat b) {
+  return (mat)(a.s0 * b.s0 + a.s1 * b.s2, a.s0 * b.s1 + a.s1 * b.s3,
+               a.s2 * b.s0 + a.s3 * b.s2, a.s2 * b.s1 + a.s3 * b.s3);
+}
+inline mat mtrans(mat a) { return (mat)(a.s0, a.s2, a.s1, a.s3); }
+inline vec mvec(mat a, vec v) { return (vec)(a.s0 * v.x + a.s1 * v.y, a.s2 * v.x + a.s3 * v.y); }
+inline real mdet(mat a) { return a.s0 * a.s3 - a.s1 * a.s2; }
+inline mat mident(void) { return (mat)(1, 0, 0, 1); }
+inline real mtrace(mat a) { return a.s0 + a.s3; }
+#else
+typedef real16 mat; /* row-major 3x3 in s0..s8 */
+inline mat outer(vec a, vec b) {
+  mat m = (mat)(0);
+  m.s0 = a.x * b.x; m.s1 = a.x * b.y; m.s2 = a.x * b.z;
+  m.s3 = a.y * b.x; m.s4 = a.y * b.y; m.s5 = a.y * b.z;
+  m.s6 = a.z * b.x; m.s7 = a.z * b.y; m.s8 = a.z * b.z;
+  return m;
+}
+inline mat mmul(mat a, mat b) {
+  mat m = (mat)(0);
+  m.s0 = a.s0 * b.s0 + a.s1 * b.s3 + a.s2 * b.s6;
+  m.s1 = a.s0 * b.s1 + a.s1 * b.s4 + a.s2 * b.s7;
+  m.s2 = a.s0 * b.s2 + a.s1 * b.s5 + a.s2 * b.s8;
+  m.s3 = a.s3 * b.s0 + a.s4 * b.s3 + a.s5 * b.s6;
+  m.s4 = a.s3 * b.s1 + a.s4 * b.s4 + a.s5 * b.s7;
+  m.s5 = a.s3 * b.s2 + a.s4 * b.s5 + a.s5 * b.s8;
+  m.s6 = a.s6 * b.s0 + a.s7 * b.s3 + a.s8 * b.s6;
+  m.s7 = a.s6 * b.s1 + a.s7 * b.s4 + a.s8 * b.s7;
+  m.s8 = a.s6 * b.s2 + a.s7 * b.s5 + a.s8 * b.s8;
+  return m;
+}
+inline mat mtrans(mat a) {
+  mat m = a;
+  m.s1 = a.s3; m.s3 = a.s1; m.s2 = a.s6; m.s6 = a.s2; m.s5 = a.s7; m.s7 = a.s5;
+  return m;
+}
+inline vec mvec(mat a, vec v) {
+  return (vec)(a.s0 * v.x + a.s1 * v.y + a.s2 * v.z, a.s3 * v.x + a.s4 * v.y + a.s5 * v.z,
+               a.s6 * v.x + a.s7 * v.y + a.s8 * v.z, (real)0);
+}
+inline real mdet(mat a) {
+  return a.s0 * (a.s4 * a.s8 - a.s5 * a.s7) - a.s1 * (a.s3 * a.s8 - a.s5 * a.s6) +
+         a.s2 * (a.s3 * a.s7 - a.s4 * a.s6);
+}
+inline mat mident(void) {
+  mat m = (mat)(0);
+  m.s0 = 1; m.s4 = 1; m.s8 = 1;
+  return m;
+}
+inline real mtrace(mat a) { return a.s0 + a.s4 + a.s8; }
+#endif
+
+/* Second Piola-Kirchhoff stress from the Green-Lagrange strain e. */
+inline mat pk2_stress(mat e, __global const real *m) {
+  const real lam = m[M_LAMBDA], mu = m[M_MU];
+#if DIM == 2
+  if ((int)m[M_MODEL] == MODEL_PLANE_STRESS) {
+    const real c = m[M_EY] / ((real)1 - m[M_NU] * m[M_NU]);
+    const real sxx = c * (e.s0 + m[M_NU] * e.s3), szz = c * (e.s3 + m[M_NU] * e.s0);
+    return (mat)(sxx, (real)2 * mu * e.s1, (real)2 * mu * e.s2, szz);
+  }
+#endif
+  return lam * mtrace(e) * mident() + (real)2 * mu * e;
+}
+
+inline mat green_lagrange(mat f) { return (real)0.5 * (mmul(mtrans(f), f) - mident()); }
+
+/* F_a = (- sum_b V0 x_ab (x) grad W0_ab) L_a, then P L / rho0^2 for the momentum sum. */
+__kernel void tl_deformation(const uint ns, __global const vec *x, __global const uint *pstart,
+                             __global const uint *pj, __global const vec *pgw,
+                             __global const mat *lcorr, __global const uint *sflag,
+                             __global const real *mats, __global mat *fdef,
+                             __global mat *pl) {
+  const uint a = get_global_id(0);
+  if (a >= ns) return;
+  const vec xa = x[a];
+  mat fr = (mat)(0);
+  const uint p1 = pstart[a + 1];
+  for (uint p = pstart[a]; p < p1; p++) fr += outer(xa - x[pj[p]], pgw[p]);
+  const mat la = lcorr[a];
+  const mat f = mmul((real)(-VOL0) * fr, la);
+  __global const real *m = mats + (sflag[a] >> S_BODY_SHIFT) * M_STRIDE;
+  const mat s = pk2_stress(green_lagrange(f), m);
+  const real rho0 = m[M_RHO];
+  fdef[a] = f;
+  pl[a] = mmul(mmul(f, s), la) * ((real)1 / (rho0 * rho0));
+}
+
+/* Internal (and hourglass) forces, gravity, and each particle's time-step limit. */
+__kernel void tl_forces(const uint ns, __global const vec *x0, __global const vec *x,
+                        __global const uint *pstart, __global const uint *pj,
+                        __global const vec *pgw, __global const real *phg,
+                        __global const uint *sflag, __global const real *mats,
+                        __global const mat *fdef, __global const mat *pl, __global vec *acc,
+                        __global real *dtlim
+#if COUPLED
+                        , __global const vec *afluid
+#endif
+                        ) {
+  const uint a = get_global_id(0);
+  if (a >= ns) return;
+  const uint fl = sflag[a];
+  if (fl & S_CLAMP) {
+    acc[a] = (vec)(0);
+    dtlim[a] = DT_HUGE;
+    return;
+  }
+  __global const real *m = mats + (fl >> S_BODY_SHIFT) * M_STRIDE;
+  const mat pla = pl[a];
+  const vec xa = x[a];
+#if HOURGLASS
+  const mat fa = fdef[a];
+  const vec x0a = x0[a];
+  vec fhg = (vec)(0);
+#endif
+  vec s = (vec)(0);
+  const uint p1 = pstart[a + 1];
+  for (uint p = pstart[a]; p < p1; p++) {
+    const uint b = pj[p];
+    s += mvec(pla + pl[b], pgw[p]);
+#if HOURGLASS
+    const vec xab = xa - x[b];
+    const vec x0ab = x0a - x0[b];
+    const vec err = (real)2 * xab - mvec(fa, x0ab) - mvec(fdef[b], x0ab);
+    const real r2 = dot(xab, xab);
+    /* delta_ab / r = (e_a + e_b) . x_ab / (2 r^2); the force is along x_ab / r */
+    fhg -= (phg[p] * (real)0.5 * dot(err, xab) / r2) * xab;
+#endif
+  }
+  const real rho0 = m[M_RHO];
+  const real mass = rho0 * VOL0;
+  vec a_tot = mass * s + gravity_vec();
+#if COUPLED
+  a_tot += afluid[a];
+#endif
+#if HOURGLASS
+  a_tot += (m[M_HG] / mass) * fhg;
+#endif
+  acc[a] = a_tot;
+  const real rho = rho0 / mdet(fdef[a]);
+  const real cs = sqrt(m[M_PWAVE] / fmax(rho, (real)1e-6 * rho0));
+  const real amag = sqrt(dot(a_tot, a_tot));
+  dtlim[a] = fmin(H / cs, sqrt(H / fmax(amag, (real)1e-30)));
+}
+
+/* Symplectic steps: the structure's scheme, and its sub-steps in sub-cycled coupled scenes
+ * whatever the fluid's integrator. */
+__kernel void tl_predictor(const uint ns, __global const real *state, __global const uint *sflag,
+                           __global vec *x, __global vec *v, __global const vec *acc,
+                           __global vec *x_pre, __global vec *v_pre) {
+  const uint a = get_global_id(0);
+  if (a >= ns || (sflag[a] & S_CLAMP)) return;
+  const real hdt = (real)0.5 * state[S_DT];
+  const vec x0 = x[a], v0 = v[a];
+  x_pre[a] = x0;
+  v_pre[a] = v0;
+  x[a] = x0 + hdt * v0;
+  v[a] = v0 + hdt * acc[a];
+}
+
+__kernel void tl_corrector(const uint ns, __global const real *state, __global const uint *sflag,
+                           __global vec *x, __global vec *v, __global const vec *acc,
+                           __global const vec *x_pre, __global const vec *v_pre,
+                           __global uint *counters) {
+  const uint a = get_global_id(0);
+  if (a >= ns || (sflag[a] & S_CLAMP)) return;
+  const real dt = state[S_DT];
+  const vec v0 = v_pre[a];
+  const vec vn = v0 + dt * acc[a];
+  const vec xn = x_pre[a] + ((real)0.5 * dt) * (v0 + vn);
+  v[a] = vn;
+  x[a] = xn;
+  if (!(all(isfinite(xn)) && all(isfinite(vn)))) atomic_or(&counters[C_NAN], 1u);
+}
+
+#if INTEGRATOR_VERLET
+__kernel void tl_verlet(const uint ns, __global const real *state, __global const uint *sflag,
+                        __global vec *x, __global vec *v, __global const vec *acc,
+                        __global vec *vm1, __global uint *counters) {
+  const uint a = get_global_id(0);
+  if (a >= ns || (sflag[a] & S_CLAMP)) return;
+  const real dt = state[S_DT];
+  const bool euler = (counters[C_STEP] % VERLET_STEPS) == 0;
+  const vec v0 = v[a], ac = acc[a];
+  const vec vn = euler ? v0 + dt * ac : vm1[a] + ((real)2 * dt) * ac;
+  const vec xn = x[a] + dt * v0 + ((real)0.5 * dt * dt) * ac;
+  vm1[a] = v0;
+  v[a] = vn;
+  x[a] = xn;
+  if (!(all(isfinite(xn)) && all(isfinite(vn)))) atomic_or(&counters[C_NAN], 1u);
+}
+#endif
+
+/* Output only: det F and the von Mises stress of the Cauchy stress sigma = P F^T / det F. */
+__kernel void tl_stress_output(const uint ns, __global const uint *sflag,
+                               __global const real *mats, __global const mat *fdef,
+                               __global real *von_mises, __global real *det_f) {
+  const uint a = get_global_id(0);
+  if (a >= ns) return;
+  __global const real *m = mats + (sflag[a] >> S_BODY_SHIFT) * M_STRIDE;
+  const mat f = fdef[a];
+  const mat e = green_lagrange(f);
+  const mat s = pk2_stress(e, m);
+  const real j = mdet(f);
+  const mat sig = mmul(mmul(f, s), mtrans(f)) * ((real)1 / j);
+#if DIM == 2
+  /* out-of-plane: plane strain S_yy = lambda tr(E) (F_yy = 1), plane stress sigma_yy = 0 */
+  const real syy = ((int)m[M_MODEL] == MODEL_PLANE_STRAIN) ? m[M_LAMBDA] * mtrace(e) / j : 0;
+  const real sxx = sig.s0, szz = sig.s3, sxz = sig.s1;
+  const real vm2 = (real)0.5 * ((sxx - szz) * (sxx - szz) + (szz - syy) * (szz - syy) +
+                                (syy - sxx) * (syy - sxx)) + (real)3 * sxz * sxz;
+#else
+  const real vm2 = (real)0.5 * ((sig.s0 - sig.s4) * (sig.s0 - sig.s4) +
+                                (sig.s4 - sig.s8) * (sig.s4 - sig.s8) +
+                                (sig.s8 - sig.s0) * (sig.s8 - sig.s0)) +
+                   (real)3 * (sig.s1 * sig.s1 + sig.s2 * sig.s2 + sig.s5 * sig.s5);
+#endif
+  von_mises[a] = sqrt(fmax(vm2, (real)0));
+  det_f[a] = j;
+}

@@ -1,0 +1,142 @@
+"""Command line: run, check, devices, probes, import-dsph.
+
+Exit codes: 0 success, 2 refused case (the message names the field), 1 a run that stopped.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import signal
+import sys
+from pathlib import Path
+
+from pydantic import ValidationError
+
+from schemas.case import Case
+from solver.errors import CaseError, RunStopped
+
+
+def _load(path: str) -> Case:
+    p = Path(path)
+    if not p.is_file():
+        raise CaseError(f"case file '{path}' not found")
+    try:
+        return Case.model_validate_json(p.read_text())
+    except ValidationError as exc:
+        lines = []
+        for e in exc.errors():
+            loc = ".".join(str(x) for x in e["loc"]) or "(case)"
+            lines.append(f"  {loc}: {e['msg']}")
+        raise CaseError("invalid case:\n" + "\n".join(lines)) from exc
+
+
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
+
+
+def _cmd_run(a: argparse.Namespace) -> int:
+    from solver.run import Runner
+
+    case = _load(a.case)
+    out = Path(a.output) if a.output else Path("results") / (Path(a.case).stem + ".h5")
+    runner = Runner(case, out, base_dir=Path(a.case).parent, device=a.device,
+                    precision=a.precision, end_time=a.end_time, progress=not a.quiet,
+                    checkpoint_interval=a.checkpoint_interval, resume=a.resume,
+                    live_dir=Path(a.live_dir) if a.live_dir else None)
+    # SIGTERM (a cancel, docker stop) ends the run as Ctrl-C does: what was written is kept.
+    signal.signal(signal.SIGTERM, _interrupt)
+    print(f"flexsph: {case.name}: {runner.scene.n} particles on {runner.dev_info.label} "
+          f"({runner.precision}) -> {out}", file=sys.stderr)
+    s = runner.run()
+    print(json.dumps(s.as_dict()))
+    return 0
+
+
+def _cmd_check(a: argparse.Namespace) -> int:
+    from solver.check import report
+    from solver.device import select_device
+    from solver.scene import build_scene
+
+    case = _load(a.case)
+    scene = build_scene(case, Path(a.case).parent)
+    _, info = select_device(a.device)
+    print(json.dumps(report(scene, a.precision, device_label=info.label), indent=2))
+    return 0
+
+
+def _cmd_devices(a: argparse.Namespace) -> int:
+    from solver.device import list_devices
+
+    for d in list_devices():
+        print(f"{d.index}: {d.label} [{d.kind}, {d.compute_units} CU, "
+              f"{d.global_mem / 2**30:.1f} GiB, fp64={'yes' if d.fp64 else 'no'}, {d.version}]")
+    return 0
+
+
+def _cmd_probes(a: argparse.Namespace) -> int:
+    from solver.probe_export import export_csv
+
+    for path in export_csv(Path(a.results), Path(a.csv)):
+        print(path)
+    return 0
+
+
+def _cmd_import_dsph(a: argparse.Namespace) -> int:
+    from solver.dsph_import import import_dsph
+
+    res = import_dsph(Path(a.xml))
+    out = Path(a.output) if a.output else Path(a.xml).with_suffix(".json")
+    res.write(out)
+    for line in res.notes:
+        print(line, file=sys.stderr)
+    counts = sum(1 for n in res.notes if ": not carried:" in n)
+    print(f"flexsph: wrote {out} ({len(res.case['geometry'])} geometry entries; "
+          f"{counts} item(s) not carried, listed above)", file=sys.stderr)
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m solver", description=__doc__)
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run", help="run a case")
+    r.add_argument("case")
+    r.add_argument("-o", "--output", help="results file (.h5); default results/<case>.h5")
+    r.add_argument("--end-time", type=float, help="stop at this simulated time [s]")
+    r.add_argument("--precision", choices=["single", "double"])
+    r.add_argument("--device", help="device index or name (see 'devices')")
+    r.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    r.add_argument("--checkpoint-interval", type=float, metavar="S",
+                   help="write the full state every S simulated seconds (OUT.ckpt.npz)")
+    r.add_argument("--resume", action="store_true",
+                   help="continue from OUT.ckpt.npz, appending to OUT")
+    r.add_argument("--live-dir", metavar="DIR",
+                   help="keep DIR/progress.json and DIR/probes/<name>.csv current as it runs")
+    r.set_defaults(fn=_cmd_run)
+    c = sub.add_parser("check", help="validate a case and report what it will be")
+    c.add_argument("case")
+    c.add_argument("--precision", choices=["single", "double"])
+    c.add_argument("--device", help="device whose calibration estimates the wall time")
+    c.set_defaults(fn=_cmd_check)
+    d = sub.add_parser("devices", help="list OpenCL devices")
+    d.set_defaults(fn=_cmd_devices)
+    p = sub.add_parser("probes", help="export probe series as CSV")
+    p.add_argument("results")
+    p.add_argument("--csv", required=True, help="output directory")
+    p.set_defaults(fn=_cmd_probes)
+    imp = sub.add_parser("import-dsph", help="convert a DualSPHysics CASE_Def.xml")
+    imp.add_argument("xml")
+    imp.add_argument("-o", "--output", help="case JSON to write; default: beside the XML")
+    imp.set_defaults(fn=_cmd_import_dsph)
+    a = ap.parse_args(argv)
+    try:
+        return int(a.fn(a))
+    except CaseError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except RunStopped as exc:
+        print(f"\nstopped: {exc} (results written so far are kept)", file=sys.stderr)
+        return 1
+    except ValueError as exc:  # device selection and other argument errors
+        print(f"error: {exc}", file=sys.stderr)
+        return 2

@@ -1,0 +1,216 @@
+"""Fluid and flexible structures in one scene, coupled through the dynamic boundary condition.
+
+One engine (context, queue, program) serves both solvers; they share the time state, so one
+dt (the smaller of the fluid and structure limits) advances both. Each force evaluation:
+the structure's positions and velocities are copied into the sorted fluid arrays, the fluid
+interaction runs (giving structure particles the reaction of the fluid's force on them),
+the force is brought back and the Total Lagrangian forces are added.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pyopencl as cl
+
+from solver.engine import Engine
+from solver.fluid import RED_GROUPS, RED_WG, DeviceState, FluidSolver, _round_up
+from solver.layout import unpack
+from solver.programs import build_spec
+from solver.scene import Scene
+from solver.structure import StructureSolver
+from solver.structure_model import StructureModel
+
+
+class CoupledSolver:
+    def __init__(self, scene: Scene, device: cl.Device, precision: str | None,
+                 model: StructureModel) -> None:
+        self.scene, self.model = scene, model
+        spec = build_spec(scene, precision,
+                          solid_dt=model.solid_dt(scene.h, scene.case.numerics.cfl))
+        eng = Engine.create(device, spec)
+        self.engine, self.queue, self.spec = eng, eng.queue, spec
+        body_of = np.full(scene.n, -1, dtype=np.int64)
+        free = ~model.clamp
+        body_of[model.ids[free]] = model.body[free]
+        self.fluid = FluidSolver(scene, device, precision, engine=eng, solid_body=body_of,
+                                 dt_groups=2 * RED_GROUPS)
+        f = self.fluid
+        # The structure keeps its own clock (sub_clock sets it from the fluid's each step).
+        self.sstate = cl.Buffer(eng.ctx, cl.mem_flags.READ_WRITE | cl.mem_flags.COPY_HOST_PTR,
+                                hostbuf=np.zeros(8, dtype=f.real))
+        self.struct = StructureSolver(scene, device, precision, model, engine=eng,
+                                      state=self.sstate, counters=f.b["counters"],
+                                      partial=f.b["partial"])
+        s = self.struct
+        self.real, self.dim = f.real, f.dim
+        self.slot = cl.Buffer(eng.ctx, cl.mem_flags.READ_WRITE, size=4 * scene.n)
+        ns, n = np.uint32(model.ns), np.uint32(scene.n)
+        self.k_slots, self.k_sync = [], []
+        for p in (0, 1):
+            z = f.sets[1 - p]  # the set a step of parity p sorts into and advances
+            k = cl.Kernel(eng.program, "id_slots")
+            k.set_args(n, z["id"], self.slot)
+            self.k_slots.append(k)
+            k = cl.Kernel(eng.program, "sync_solid")
+            k.set_args(ns, s.b["sid"], s.b["sflag"], self.slot, s.b["x"], s.b["v"], z["pos"],
+                       z["vel"])
+            self.k_sync.append(k)
+        self.k_force = cl.Kernel(eng.program, "gather_solid_force")
+        self.k_force.set_args(ns, s.b["sid"], s.b["sflag"], self.slot, f.b["ace"],
+                              s.b["afluid"])
+        self.g_n = (_round_up(scene.n, f.wg),)
+        self.g_s = (_round_up(model.ns, f.wg),)
+        self.l = (f.wg,)
+        self._slots(after_sort_parity=0)  # the fluid constructor sorted into set 1
+        self.subcycling = scene.case.numerics.structure_subcycling == "auto"
+        self.k = 1
+        rs = np.dtype(f.real).itemsize
+        self.k_dtf = cl.Kernel(eng.program, "dt_finish_coupled")
+        self.k_dtf.set_args(np.uint32(RED_GROUPS), np.uint32(RED_GROUPS), np.uint32(1),
+                            f.b["partial"], f.b["state"], f.b["counters"],
+                            cl.LocalMemory(2 * rs * RED_WG))
+        self.red_wg = RED_WG
+        self._clocks: dict[tuple[int, int], cl.Kernel] = {}
+        self.struct.forces()  # its dt limit before the first step
+
+    def _go(self, k: cl.Kernel, g: tuple[int, ...]) -> None:
+        cl.enqueue_nd_range_kernel(self.queue, k, g, self.l)
+
+    def _slots(self, after_sort_parity: int) -> None:
+        self._go(self.k_slots[after_sort_parity], self.g_n)
+
+    def _sync(self) -> None:
+        # During a step of parity p the advanced set is sets[1 - p].
+        self._go(self.k_sync[self.fluid.parity], self.g_s)
+
+    def _forces(self) -> None:
+        self._sync()
+        self.fluid.interact()
+        self._go(self.k_force, self.g_s)
+        self.struct.forces()
+
+    def _clock(self, k: int, j: int) -> None:
+        kern = self._clocks.get((k, j))
+        if kern is None:
+            kern = cl.Kernel(self.engine.program, "sub_clock")
+            kern.set_args(self.fluid.b["state"], self.sstate, np.uint32(k), np.uint32(j))
+            self._clocks[(k, j)] = kern
+        cl.enqueue_nd_range_kernel(self.queue, kern, (1,), (1,))
+
+    def _dt(self) -> None:
+        self.fluid.dt_partial()
+        self.struct.dt_partial()
+        cl.enqueue_nd_range_kernel(self.queue, self.k_dtf, (self.red_wg,), (self.red_wg,))
+
+    def step(self) -> None:
+        if self.k > 1:
+            self._step_subcycled()
+            return
+        f, s = self.fluid, self.struct
+        f.sort()
+        self._slots(f.parity)
+        self._forces()
+        self._dt()
+        self._clock(1, 0)
+        if f.verlet:
+            f.integrate("verlet")
+            s.integrate("verlet")
+        else:
+            f.integrate("predictor")
+            s.integrate("predictor")
+            f.move(1)
+            s.move(1)
+            self._forces()
+            f.integrate("corrector")
+            s.integrate("corrector")
+        f.move(2)
+        s.move(2)
+        f.parity = 1 - f.parity
+
+    def _step_subcycled(self) -> None:
+        """One fluid step, then k structure sub-steps under the fluid force of its second
+        evaluation (held); the fluid sees the structure as it was at the step's start."""
+        f, s, k = self.fluid, self.struct, self.k
+        f.sort()
+        self._slots(f.parity)
+        self._sync()
+        f.interact()
+        self._dt()  # the structure's limit is that of its last sub-step
+        if f.verlet:
+            self._go(self.k_force, self.g_s)  # the force that advances the fluid: a^n
+            f.integrate("verlet")
+        else:
+            f.integrate("predictor")
+            f.move(1)
+            f.interact()
+            self._go(self.k_force, self.g_s)
+            f.integrate("corrector")
+        f.move(2)
+        for j in range(k):
+            self._clock(k, j)
+            s.forces()
+            s.substep()
+        f.parity = 1 - f.parity
+
+    def choose_substeps(self, dt_fluid: float, dt_struct: float) -> int:
+        """k from the two limits; at most 64 sub-steps per fluid step."""
+        if not self.subcycling or dt_struct <= 0:
+            return 1
+        k = max(1, min(64, int(dt_fluid / dt_struct)))
+        if k != self.k:
+            self.k = k
+            self.k_dtf.set_arg(2, np.uint32(k))
+        return k
+
+    # ------------------------------------------------------------------ checkpoints
+    def save_state(self) -> dict[str, np.ndarray]:
+        return {**self.fluid.save_state(), **self.struct.save_state()}
+
+    def load_state(self, data: dict[str, np.ndarray]) -> None:
+        self.struct.load_state(data)
+        f = self.fluid
+        p = f.parity
+        f.load_state(data)  # sorts from set p into set 1 - p
+        self._slots(p)
+
+    # ------------------------------------------------------------------ host views
+    def read_state(self) -> DeviceState:
+        st = self.fluid.read_state()
+        lim = np.empty(8, dtype=self.real)
+        cl.enqueue_copy(self.queue, lim, self.fluid.b["state"], is_blocking=True)
+        self.choose_substeps(float(lim[4]), float(lim[5]))  # S_DTF, S_DTCV
+        return st
+
+    def interpolate(self, points3: np.ndarray) -> np.ndarray:
+        return self.fluid.interpolate(points3)
+
+    def fluid_load(self, body: int, point: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Total fluid force on a body and its moment about a point (host sums over the
+        body's particles; per unit depth in 2D)."""
+        st = self.struct
+        af = np.empty((self.model.ns, st.vw), st.real)
+        x = np.empty((self.model.ns, st.vw), st.real)
+        cl.enqueue_copy(self.queue, af, st.b["afluid"], is_blocking=False)
+        cl.enqueue_copy(self.queue, x, st.b["x"], is_blocking=True)
+        sel = (self.model.body == body) & ~self.model.clamp
+        mass = self.scene.case.flexible_bodies[body].density * self.scene.case.dp ** self.dim
+        f3 = unpack(af[sel], self.dim).astype(np.float64) * mass
+        r3 = unpack(x[sel], self.dim).astype(np.float64) - point
+        return f3.sum(axis=0), np.cross(r3, f3).sum(axis=0)
+
+    def pressure(self, rho: np.ndarray) -> np.ndarray:
+        return self.fluid.pressure(rho)
+
+    def read_points(self, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return self.struct.read_points(idx)
+
+    def snapshot(self) -> dict[str, np.ndarray]:
+        """The fluid arrays with the structure's end-of-step state copied in, plus the
+        structure's own fields keyed by scene particle id."""
+        f = self.fluid
+        # sync into the current set: the step flipped parity, so use the other kernel
+        self._go(self.k_sync[1 - f.parity], self.g_s)
+        snap = f.snapshot()
+        ss = self.struct.snapshot()
+        snap["structure"] = ss
+        return snap

@@ -1,0 +1,37 @@
+"""One OpenCL context, queue and specialised program, shared by the solvers of a scene."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pyopencl as cl
+
+from solver.programs import BuildSpec, build_program
+
+
+@dataclass
+class Engine:
+    device: cl.Device
+    ctx: cl.Context
+    queue: cl.CommandQueue
+    spec: BuildSpec
+    program: cl.Program
+
+    @classmethod
+    def create(cls, device: cl.Device, spec: BuildSpec) -> Engine:
+        ctx = cl.Context([device])
+        return cls(device=device, ctx=ctx, queue=cl.CommandQueue(ctx), spec=spec,
+                   program=build_program(ctx, spec))
+
+
+def snapshot_bytes(queue: cl.CommandQueue, buffers: dict[str, cl.Buffer],
+                   prefix: str) -> dict[str, np.ndarray]:
+    """Raw bytes of device buffers, keyed prefix/name (bit-exact checkpoints)."""
+    out = {}
+    for name, buf in buffers.items():
+        a = np.empty(buf.size, dtype=np.uint8)
+        cl.enqueue_copy(queue, a, buf, is_blocking=False)
+        out[f"{prefix}/{name}"] = a
+    queue.finish()
+    return out

@@ -1,0 +1,337 @@
+"""The fluid solver on the device: buffers, the kernel sequence of one step, and snapshots.
+
+Python only enqueues; nothing here waits on the device inside a step. Two sets of particle
+buffers alternate: each step sorts set A by cell into set B and advances B, so kernel
+arguments are bound once per set and never re-set in the time loop.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pyopencl as cl
+
+from solver.engine import Engine, snapshot_bytes
+from solver.layout import pack, unpack
+from solver.motion import MotionTable, build_motions
+from solver.programs import BuildSpec, build_spec
+from solver.scene import Scene
+
+T_FLUID, T_BOUND, T_MOVING, T_SOLID = 0, 1, 2, 3
+OUT_POS, OUT_RHO, OUT_NAN = 4, 8, 16
+OUT_MASK_HOST = OUT_POS | OUT_RHO | OUT_NAN
+S_DT, S_T, S_TC = 0, 1, 2
+C_NACTIVE, C_STEP, C_NAN, C_OUTPOS, C_OUTRHO, C_DTMIN = 0, 1, 2, 3, 4, 5
+WG = 32  # work-group size of the particle kernels (measured on PoCL, see solver/bench.py)
+RED_WG = 64
+RED_GROUPS = 64
+
+
+def _round_up(n: int, m: int) -> int:
+    return max(m, (n + m - 1) // m * m)
+
+
+@dataclass
+class DeviceState:
+    """The few scalars the host reads back between batches of steps."""
+
+    time: float
+    dt: float
+    step: int
+    n_active: int
+    nan: bool
+    out_position: int
+    out_density: int
+    dt_floored: int
+
+
+class FluidSolver:
+    def __init__(self, scene: Scene, device: cl.Device, precision: str | None = None,
+                 wg: int = WG, engine: Engine | None = None,
+                 solid_body: np.ndarray | None = None, dt_groups: int = RED_GROUPS,
+                 motions: MotionTable | None = None) -> None:
+        """solid_body: per scene particle, the flexible body it belongs to (-1: none); such
+        particles are moving boundaries for the fluid (coupled scenes)."""
+        self.scene = scene
+        eng = engine or Engine.create(device, build_spec(scene, precision))
+        self.engine = eng
+        self.spec: BuildSpec = eng.spec
+        self.double = self.spec.double
+        self.real = np.float64 if self.double else np.float32
+        self.dim = scene.dim
+        self.vw = 2 if self.dim == 2 else 4  # components per stored vector
+        self.ctx, self.queue, self.device, self.program = eng.ctx, eng.queue, device, eng.program
+        self.solid_body = solid_body
+        self.dt_groups = dt_groups  # partial minima reduced by dt_finish (more when coupled)
+        self.moving = self.spec.defines.get("HAS_FLUID_MOTION") == "1"
+        self.motions = motions if motions is not None else (
+            build_motions(scene.case, scene.base_dir) if self.moving else None)
+        self.wg = min(wg, device.max_work_group_size)
+        self.n = scene.n
+        self.ncells = scene.ncells[0] * scene.ncells[1] * scene.ncells[2]
+        self.scan_wg = min(256, device.max_work_group_size)
+        self._alloc()
+        self._upload_initial()
+        self._bind()
+        self.parity = 0
+        # Sort once so that the cell tables are valid for probes and output at t = 0.
+        self.sort()
+        self.parity = 1
+
+    # ------------------------------------------------------------------ buffers
+    def _buf(self, nbytes: int) -> cl.Buffer:
+        return cl.Buffer(self.ctx, cl.mem_flags.READ_WRITE, size=max(int(nbytes), 16))
+
+    def _alloc(self) -> None:
+        n, rs = self.n, np.dtype(self.real).itemsize
+        vs = rs * self.vw
+        verlet = self.scene.case.numerics.integrator == "verlet"
+        self.sets = []
+        for _ in range(2):
+            s = {"pos": self._buf(n * vs), "vel": self._buf(n * vs), "rho": self._buf(n * rs),
+                 "code": self._buf(n * 4), "id": self._buf(n * 4)}
+            if verlet:
+                s["velm1"] = self._buf(n * vs)
+                s["rhom1"] = self._buf(n * rs)
+            self.sets.append(s)
+        b = {}
+        for name, size in (("press", n * rs), ("ace", n * vs), ("drho", n * rs),
+                           ("dtlim", n * rs), ("pos_pre", n * vs), ("vel_pre", n * vs),
+                           ("rho_pre", n * rs), ("cell", n * 4), ("perm", n * 4),
+                           ("pcell", n * 4), ("count", (self.ncells + 1) * 4),
+                           ("begin", (self.ncells + 2) * 4), ("cursor", (self.ncells + 2) * 4),
+                           ("state", 8 * rs), ("counters", 8 * 4),
+                           ("partial", self.dt_groups * rs)):
+            b[name] = self._buf(size)
+        if self.solid_body is not None:
+            rho0 = self.scene.case.constants.rho0
+            ratio = np.array([rho0 / fb.density for fb in self.scene.case.flexible_bodies],
+                             dtype=self.real)
+            b["solid_ratio"] = cl.Buffer(self.ctx, cl.mem_flags.READ_ONLY
+                                         | cl.mem_flags.COPY_HOST_PTR, hostbuf=ratio)
+        if self.moving:
+            ro = cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR
+            b["x0_by_id"] = cl.Buffer(self.ctx, ro, hostbuf=self._vec(self.scene.particles.pos))
+            b["mtab"] = cl.Buffer(self.ctx, ro, hostbuf=self.motions.table.astype(self.real))
+            b["mser"] = cl.Buffer(self.ctx, ro, hostbuf=self.motions.series.astype(self.real))
+        self.b = b
+
+    def _vec(self, a3: np.ndarray) -> np.ndarray:
+        return pack(a3, self.dim, self.real)
+
+    def _unvec(self, v: np.ndarray) -> np.ndarray:
+        return unpack(v, self.dim)
+
+    def _upload_initial(self) -> None:
+        sc, q = self.scene, self.queue
+        ps = sc.particles
+        code = np.where(ps.fluid, T_FLUID, T_BOUND).astype(np.uint32)
+        if self.moving:
+            mi = self.motions.per_particle(ps.mk)
+            mv = (mi >= 0) & ~ps.fluid
+            code[mv] = (T_MOVING | (mi[mv].astype(np.uint32) << 8)).astype(np.uint32)
+        if self.solid_body is not None:
+            sb = self.solid_body >= 0
+            code[sb] = (T_SOLID | (self.solid_body[sb].astype(np.uint32) << 8)).astype(np.uint32)
+        s = self.sets[0]
+        cl.enqueue_copy(q, s["pos"], self._vec(ps.pos))
+        v0 = self._vec(sc.initial_velocity())
+        cl.enqueue_copy(q, s["vel"], v0)
+        cl.enqueue_copy(q, s["rho"], sc.rho_init.astype(self.real))
+        cl.enqueue_copy(q, s["code"], code)
+        cl.enqueue_copy(q, s["id"], np.arange(self.n, dtype=np.uint32))
+        if "velm1" in s:
+            cl.enqueue_copy(q, s["velm1"], v0)
+            cl.enqueue_copy(q, s["rhom1"], sc.rho_init.astype(self.real))
+        cl.enqueue_copy(q, self.b["state"], np.zeros(8, dtype=self.real))
+        counters = np.zeros(8, dtype=np.uint32)
+        counters[C_NACTIVE] = self.n
+        cl.enqueue_copy(q, self.b["counters"], counters)
+        q.finish()
+
+    # ------------------------------------------------------------------ kernels
+    def _k(self, name: str, *args: object) -> cl.Kernel:
+        k = cl.Kernel(self.program, name)
+        k.set_args(*args)
+        return k
+
+    def _bind(self) -> None:
+        """Kernel objects with their arguments, one group per buffer parity."""
+        b, n = self.b, np.uint32(self.n)
+        rs = np.dtype(self.real).itemsize
+        verlet = "velm1" in self.sets[0]
+        self.kernels = []
+        for p in (0, 1):
+            a, z = self.sets[p], self.sets[1 - p]
+            ks: dict[str, cl.Kernel] = {}
+            ks["cell_index"] = self._k("cell_index", n, a["pos"], a["code"], b["cell"],
+                                       b["count"], b["counters"])
+            ks["scan_cells"] = self._k("scan_cells", b["count"], b["begin"], b["cursor"],
+                                       b["counters"], cl.LocalMemory(4 * self.scan_wg))
+            ks["scatter_cells"] = self._k("scatter_cells", n, b["cell"], b["cursor"], b["perm"])
+            ks["sort_cells"] = self._k("sort_cells", b["begin"], a["id"], b["perm"], b["pcell"])
+            gargs = [n, b["perm"], a["pos"], z["pos"], a["vel"], z["vel"], a["rho"], z["rho"],
+                     a["code"], z["code"], a["id"], z["id"]]
+            if verlet:
+                gargs += [a["velm1"], z["velm1"], a["rhom1"], z["rhom1"]]
+            ks["gather"] = self._k("gather", *gargs, b["press"])
+            iargs = [b["counters"], z["pos"], z["vel"], z["rho"], b["press"], z["code"],
+                     b["pcell"], b["begin"], b["ace"], b["drho"], b["dtlim"]]
+            if self.solid_body is not None:
+                iargs.append(b["solid_ratio"])
+            ks["interact_fluid"] = self._k("interact_fluid", *iargs)
+            ks["dt_partial"] = self._k("dt_partial", b["counters"], b["dtlim"], b["partial"],
+                                       np.uint32(0), cl.LocalMemory(rs * RED_WG))
+            ks["dt_finish"] = self._k("dt_finish", np.uint32(self.dt_groups), b["partial"],
+                                      b["state"], b["counters"], cl.LocalMemory(rs * RED_WG))
+            if verlet:
+                ks["verlet_update"] = self._k(
+                    "verlet_update", b["counters"], b["state"], z["pos"], z["vel"], z["rho"],
+                    z["code"], b["ace"], b["drho"], z["velm1"], z["rhom1"])
+            else:
+                ks["symplectic_predictor"] = self._k(
+                    "symplectic_predictor", b["counters"], b["state"], z["pos"], z["vel"],
+                    z["rho"], z["code"], b["ace"], b["drho"], b["pos_pre"], b["vel_pre"],
+                    b["rho_pre"], b["press"])
+                ks["symplectic_corrector"] = self._k(
+                    "symplectic_corrector", b["counters"], b["state"], z["pos"], z["vel"],
+                    z["rho"], z["code"], b["ace"], b["drho"], b["pos_pre"], b["vel_pre"],
+                    b["rho_pre"])
+            if self.moving:
+                for which in (1, 2):
+                    ks[f"motion{which}"] = self._k(
+                        "fluid_motion", b["counters"], b["state"], np.uint32(which), z["code"],
+                        z["id"], b["x0_by_id"], b["mtab"], b["mser"], z["pos"], z["vel"])
+            self.kernels.append(ks)
+        self.g_n = (_round_up(self.n, self.wg),)
+        self.g_cells = (_round_up(self.ncells + 1, self.wg),)
+        self.zero_u32 = np.uint32(0)
+
+    def _run(self, ks: dict[str, cl.Kernel], name: str, gsize: tuple[int, ...],
+             lsize: tuple[int, ...] | None) -> None:
+        cl.enqueue_nd_range_kernel(self.queue, ks[name], gsize, lsize)
+
+    def sort(self) -> None:
+        """Sort the current set by cell into the other set (and flip the parity)."""
+        ks, q = self.kernels[self.parity], self.queue
+        cl.enqueue_fill_buffer(q, self.b["count"], self.zero_u32, 0, (self.ncells + 1) * 4)
+        self._run(ks, "cell_index", self.g_n, (self.wg,))
+        self._run(ks, "scan_cells", (self.scan_wg,), (self.scan_wg,))
+        self._run(ks, "scatter_cells", self.g_n, (self.wg,))
+        self._run(ks, "sort_cells", self.g_cells, (self.wg,))
+        self._run(ks, "gather", self.g_n, (self.wg,))
+
+    def interact(self) -> None:
+        self._run(self.kernels[self.parity], "interact_fluid", self.g_n, (self.wg,))
+
+    def dt_partial(self) -> None:
+        self._run(self.kernels[self.parity], "dt_partial", (RED_GROUPS * RED_WG,), (RED_WG,))
+
+    def dt_finish(self) -> None:
+        self._run(self.kernels[self.parity], "dt_finish", (RED_WG,), (RED_WG,))
+
+    def reduce_dt(self) -> None:
+        self.dt_partial()
+        self.dt_finish()
+
+    @property
+    def verlet(self) -> bool:
+        return "velm1" in self.sets[0]
+
+    def integrate(self, stage: str) -> None:
+        """stage: 'predictor', 'corrector' (symplectic) or 'verlet'."""
+        name = {"predictor": "symplectic_predictor", "corrector": "symplectic_corrector",
+                "verlet": "verlet_update"}[stage]
+        self._run(self.kernels[self.parity], name, self.g_n, (self.wg,))
+
+    def move(self, which: int) -> None:
+        """Prescribed motion at the step's middle (1) or end (2); nothing without motion."""
+        if self.moving:
+            self._run(self.kernels[self.parity], f"motion{which}", self.g_n, (self.wg,))
+
+    def step(self) -> None:
+        """Enqueue one full time step; returns without waiting."""
+        self.sort()
+        self.interact()
+        self.reduce_dt()
+        if self.verlet:
+            self.integrate("verlet")
+        else:
+            self.integrate("predictor")
+            self.move(1)
+            self.interact()
+            self.integrate("corrector")
+        self.move(2)
+        self.parity = 1 - self.parity
+
+    # ------------------------------------------------------------------ host views
+    @property
+    def current(self) -> dict[str, cl.Buffer]:
+        """The set that holds the latest state (the one the last step advanced)."""
+        return self.sets[self.parity]
+
+    def read_state(self) -> DeviceState:
+        st = np.empty(8, dtype=self.real)
+        ct = np.empty(8, dtype=np.uint32)
+        cl.enqueue_copy(self.queue, st, self.b["state"], is_blocking=False)
+        cl.enqueue_copy(self.queue, ct, self.b["counters"], is_blocking=True)
+        return DeviceState(
+            time=float(st[S_T]) - float(st[S_TC]), dt=float(st[S_DT]), step=int(ct[C_STEP]),
+            n_active=int(ct[C_NACTIVE]), nan=bool(ct[C_NAN]), out_position=int(ct[C_OUTPOS]),
+            out_density=int(ct[C_OUTRHO]), dt_floored=int(ct[C_DTMIN]),
+        )
+
+    def snapshot(self) -> dict[str, np.ndarray]:
+        """Every particle of the current set, in sorted order, as host arrays (3-vectors)."""
+        s, q, n = self.current, self.queue, self.n
+        pos = np.empty((n, self.vw), dtype=self.real)
+        vel = np.empty((n, self.vw), dtype=self.real)
+        rho = np.empty(n, dtype=self.real)
+        code = np.empty(n, dtype=np.uint32)
+        pid = np.empty(n, dtype=np.uint32)
+        for buf, arr in ((s["pos"], pos), (s["vel"], vel), (s["rho"], rho), (s["code"], code)):
+            cl.enqueue_copy(q, arr, buf, is_blocking=False)
+        cl.enqueue_copy(q, pid, s["id"], is_blocking=True)
+        return {"pos": self._unvec(pos), "vel": self._unvec(vel), "rho": rho, "code": code,
+                "id": pid}
+
+    # ------------------------------------------------------------------ checkpoints
+    def _carried(self) -> list[str]:
+        return ["pos", "vel", "rho", "code", "id"] + (["velm1", "rhom1"] if self.verlet else [])
+
+    def save_state(self) -> dict[str, np.ndarray]:
+        """Everything a step carries over, as raw device bytes (bit-exact restarts)."""
+        bufs = {name: self.current[name] for name in self._carried()}
+        bufs.update(state=self.b["state"], counters=self.b["counters"])
+        return snapshot_bytes(self.queue, bufs, "fluid")
+
+    def load_state(self, data: dict[str, np.ndarray]) -> None:
+        cur = self.current
+        for name in self._carried():
+            cl.enqueue_copy(self.queue, cur[name], data[f"fluid/{name}"])
+        for name in ("state", "counters"):
+            cl.enqueue_copy(self.queue, self.b[name], data[f"fluid/{name}"])
+        # Rebuild the cell tables (sorting sorted particles keeps their order).
+        self.sort()
+        self.parity = 1 - self.parity
+        self.queue.finish()
+
+    def interpolate(self, points3: np.ndarray) -> np.ndarray:
+        """Kernel sums at points: columns [sum VW, sum VW p, sum VW v (dim comps)]."""
+        npts = points3.shape[0]
+        stride = 2 + self.dim
+        pts = self._vec(points3)
+        pbuf = cl.Buffer(self.ctx, cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR, hostbuf=pts)
+        obuf = self._buf(npts * stride * np.dtype(self.real).itemsize)
+        s = self.current
+        k = self._k("interpolate_points", np.uint32(npts), pbuf, self.b["counters"], s["pos"],
+                    s["vel"], s["rho"], s["code"], self.b["begin"], obuf)
+        cl.enqueue_nd_range_kernel(self.queue, k, (_round_up(npts, self.wg),), (self.wg,))
+        out = np.empty((npts, stride), dtype=self.real)
+        cl.enqueue_copy(self.queue, out, obuf, is_blocking=True)
+        return out.astype(np.float64)
+
+    def pressure(self, rho: np.ndarray) -> np.ndarray:
+        c = self.scene.case.constants
+        return self.scene.b_eos * ((rho.astype(np.float64) / c.rho0) ** c.gamma - 1.0)

@@ -1,0 +1,162 @@
+"""Kernel specialisation: which sources and build defines a scene needs, and the build itself.
+
+As in PyFR, the kernels are templates specialised from the configuration: every physical
+constant and every optional feature becomes a build define, and only the source files a scene
+uses are compiled. pyopencl caches the built binaries on disk (keyed by source, options and
+device), so a second run of the same case does not compile again.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from importlib import resources
+
+import pyopencl as cl
+
+from solver.scene import Scene
+
+
+def _lit(x: float, double: bool) -> str:
+    """A real literal of the build's precision."""
+    if math.isinf(x):
+        x = 1e30 if double else 3e38
+    s = repr(float(x))
+    if "e" not in s and "." not in s and "inf" not in s:
+        s += ".0"
+    return f"({s})" if double else f"({s}f)"
+
+
+@dataclass(frozen=True)
+class BuildSpec:
+    defines: dict[str, str]
+    sources: tuple[str, ...]
+    double: bool
+    features: frozenset[str] = field(default_factory=frozenset)
+
+    def options(self) -> list[str]:
+        return [f"-D{k}={v}" for k, v in sorted(self.defines.items())]
+
+    def source_text(self) -> str:
+        pkg = resources.files("solver") / "cl"
+        return "\n".join((pkg / name).read_text() for name in self.sources)
+
+
+def build_spec(scene: Scene, precision: str | None = None,
+               solid_dt: float | None = None) -> BuildSpec:
+    """The specialisation of the kernels for one scene: fluid code only when it has fluid,
+    structure code only when it has flexible bodies."""
+    case, num = scene.case, scene.case.numerics
+    double = (precision or num.precision) == "double"
+    r = lambda x: _lit(x, double)  # noqa: E731
+    h, dp = scene.h, case.dp
+    ad = scene.kernel_ad()
+    g = scene.gravity()
+    has_fluid = scene.n_fluid > 0
+    has_structure = bool(case.flexible_bodies)
+    feats: set[str] = {f"kernel_{num.kernel}", f"integrator_{num.integrator}"}
+    dts = [t for t in ((0.05 * h / scene.c0 * num.cfl) if has_fluid else None,
+                       (0.05 * solid_dt) if solid_dt else None) if t]
+    d: dict[str, str] = {
+        "DIM": str(case.dimension),
+        "USE_DOUBLE": "1" if double else "0",
+        "KERNEL_WENDLAND": "1" if num.kernel == "wendland" else "0",
+        "KERNEL_CUBIC": "1" if num.kernel == "cubic" else "0",
+        "INTEGRATOR_SYMPLECTIC": "1" if num.integrator == "symplectic" else "0",
+        "INTEGRATOR_VERLET": "1" if num.integrator == "verlet" else "0",
+        "VERLET_STEPS": str(num.verlet_steps),
+        "H": r(h), "INV_H": r(1.0 / h), "SUPPORT2": r(4.0 * h * h),
+        "KERNEL_AD": r(ad), "KERNEL_FK0": r(-5.0 * ad / (h * h)),
+        "GRAV_X": r(g[0]), "GRAV_Y": r(g[1]), "GRAV_Z": r(g[2]),
+        "CFL": r(num.cfl), "DT_MIN": r(min(dts)), "DT_MAX": r(math.inf),
+        "DT_HUGE": r(math.inf),
+    }
+    sources = ["common.cl"]
+    if has_fluid:
+        feats.add("fluid")
+        d.update(_fluid_defines(scene, r))
+        sources += ["eos.cl", "cells.cl", "fluid.cl", "integrate.cl"]
+        visc, ddt = num.viscosity, num.density_diffusion
+        feats.add(f"visco_{visc.kind}")
+        if ddt.kind != "none" and ddt.delta > 0:
+            feats.add(f"ddt_{ddt.kind}")
+    coupled = has_fluid and has_structure
+    moving = {m.mk for m in case.motions}
+    clamp_mks = {c for b in case.flexible_bodies for c in b.clamp_mks}
+    fluid_motion = has_fluid and bool(moving)
+    clamp_motion = has_structure and bool(moving & clamp_mks)
+    d["HAS_FLUID_MOTION"] = "1" if fluid_motion else "0"
+    d["HAS_CLAMP_MOTION"] = "1" if clamp_motion else "0"
+    d["COUPLED"] = "1" if coupled else "0"
+    if has_structure:
+        feats.add("structure")
+        d["VOL0"] = r(dp**case.dimension)
+        hg = any(b.hourglass_factor > 0 for b in case.flexible_bodies)
+        d["HOURGLASS"] = "1" if hg else "0"
+        if hg:
+            feats.add("hourglass")
+        sources.append("structure.cl")
+    if coupled:
+        feats.add("coupling")
+        sources.append("coupling.cl")
+    if fluid_motion or clamp_motion:
+        feats.add("motion")
+        sources.append("motion.cl")
+    sources.append("reduce.cl")
+    if has_fluid:
+        sources.append("probes.cl")
+    return BuildSpec(defines=d, sources=tuple(sources), double=double,
+                     features=frozenset(feats))
+
+
+def _fluid_defines(scene: Scene, r) -> dict[str, str]:  # noqa: ANN001
+    case, num = scene.case, scene.case.numerics
+    h, dp = scene.h, case.dp
+    ad = scene.kernel_ad()
+    nx, ny, nz = scene.ncells
+    rho0, gamma = case.constants.rho0, case.constants.gamma
+    d = {
+        "NB": str(scene.cells_per_support),
+        "NCX": str(nx), "NCY": str(ny), "NCZ": str(nz), "NCELLS": f"{nx * ny * nz}u",
+        "DMIN_X": r(scene.dom_min[0]), "DMIN_Y": r(scene.dom_min[1]),
+        "DMIN_Z": r(scene.dom_min[2]), "INV_CELL": r(1.0 / scene.cell_size),
+        "DMAX_X": r(scene.dom_max[0]), "DMAX_Y": r(scene.dom_max[1]),
+        "DMAX_Z": r(scene.dom_max[2]),
+        "MIN_RR2": r(1e-12 * dp * dp), "ETA2": r(0.01 * h * h),
+        "MASS_F": r(scene.mass_fluid), "RHO0": r(rho0), "INV_RHO0": r(1.0 / rho0),
+        "B_EOS": r(scene.b_eos), "INV_B_EOS": r(1.0 / scene.b_eos),
+        "INV_GAMMA": r(1.0 / gamma), "C0": r(scene.c0),
+        "RHO_OUT_MIN": r(num.density_band[0] * rho0), "RHO_OUT_MAX": r(num.density_band[1] * rho0),
+        "PROBE_STRIDE": str(2 + case.dimension),
+    }
+    if float(gamma).is_integer():
+        d["GAMMA_INT"] = str(int(gamma))
+    else:
+        d["GAMMA_REAL"] = r(gamma)
+    if num.kernel == "cubic":
+        q = dp / h  # tensile correction needs W(dp)
+        wdp = ad * (1 - 1.5 * q * q + 0.75 * q**3) if q < 1 else ad * 0.25 * (2 - q) ** 3
+        d["INV_W_DP"] = r(1.0 / wdp)
+    visc = num.viscosity
+    if visc.kind == "artificial":
+        d["VISCO_ARTIFICIAL"] = "1"
+        d["VISC_ALPHA"] = r(visc.alpha)
+    else:
+        d["VISCO_LAMINAR"] = "1"
+        d["VISC_NU"] = r(visc.nu)
+    ddt = num.density_diffusion
+    coef = 2.0 * ddt.delta * h * scene.c0
+    if ddt.kind == "molteni" and ddt.delta > 0:
+        d["DDT_MOLTENI"] = "1"
+        d["DDT_COEF"] = r(coef)
+    elif ddt.kind == "fourtakas" and ddt.delta > 0:
+        d["DDT_FOURTAKAS"] = "1"
+        d["DDT_COEF"] = r(-coef)
+    else:
+        d["DDT_COEF"] = r(0.0)
+    return d
+
+
+def build_program(ctx: cl.Context, spec: BuildSpec) -> cl.Program:
+    """Compile (or load from pyopencl's binary cache) the specialised program."""
+    return cl.Program(ctx, spec.source_text()).build(options=spec.options())

@@ -1,0 +1,236 @@
+"""The flexible-structure solver on the device (structure-only scenes).
+
+Same contract as the fluid solver: step() only enqueues, read_state() returns the few
+scalars the loop needs, snapshots happen at output times. The reference data (pairs, kernel
+gradients, L) are uploaded once; no neighbour search runs in the time loop.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pyopencl as cl
+
+from solver.engine import Engine, snapshot_bytes
+from solver.fluid import C_NACTIVE, RED_GROUPS, RED_WG, DeviceState, _round_up
+from solver.layout import pack, pack_mat, unpack, unpack_mat, vec_width
+from solver.motion import build_motions
+from solver.programs import BuildSpec, build_spec
+from solver.scene import Scene
+from solver.structure_model import StructureModel, build_structure
+
+S_DT, S_T, S_TC = 0, 1, 2
+C_STEP, C_NAN = 1, 2
+WG = 64
+
+
+class StructureSolver:
+    def __init__(self, scene: Scene, device: cl.Device, precision: str | None = None,
+                 model: StructureModel | None = None, engine: Engine | None = None,
+                 state: cl.Buffer | None = None, counters: cl.Buffer | None = None,
+                 partial: cl.Buffer | None = None) -> None:
+        """In a coupled scene the engine, the time state and the counters are shared with the
+        fluid solver."""
+        self.scene = scene
+        self.model = model or build_structure(scene)
+        m = self.model
+        eng = engine or Engine.create(device, build_spec(
+            scene, precision, solid_dt=m.solid_dt(scene.h, scene.case.numerics.cfl)))
+        self.engine = eng
+        self.spec: BuildSpec = eng.spec
+        self.double = self.spec.double
+        self.real = np.float64 if self.double else np.float32
+        self.dim = scene.dim
+        self.vw = vec_width(self.dim)
+        self.ctx, self.queue, self.program = eng.ctx, eng.queue, eng.program
+        self.coupled = state is not None
+        self.moving = self.spec.defines.get("HAS_CLAMP_MOTION") == "1"
+        self._shared = (state, counters, partial)
+        self.ns = m.ns
+        self.wg = min(WG, device.max_work_group_size)
+        self._upload()
+        self._bind()
+
+    def _ro(self, a: np.ndarray) -> cl.Buffer:
+        return cl.Buffer(self.ctx, cl.mem_flags.READ_WRITE | cl.mem_flags.COPY_HOST_PTR,
+                         hostbuf=np.ascontiguousarray(a))
+
+    def _rw(self, nbytes: int) -> cl.Buffer:
+        return cl.Buffer(self.ctx, cl.mem_flags.READ_WRITE, size=max(int(nbytes), 16))
+
+    def _upload(self) -> None:
+        m, r, d = self.model, self.real, self.dim
+        ns, rs = self.ns, np.dtype(self.real).itemsize
+        vs, ms = rs * self.vw, rs * (4 if d == 2 else 16)
+        sflag = (m.clamp.astype(np.uint32) | (m.body.astype(np.uint32) << 8)).astype(np.uint32)
+        self.b = {
+            "x0": self._ro(pack(m.x0, d, r)), "x": self._ro(pack(m.x0, d, r)),
+            "v": self._ro(pack(self.scene.initial_velocity()[m.ids] * ~m.clamp[:, None], d, r)),
+            "pstart": self._ro(m.pstart.astype(np.uint32)), "pj": self._ro(m.pj.astype(np.uint32)),
+            "pgw": self._ro(pack(m.pgw, d, r)), "phg": self._ro(m.phg.astype(r)),
+            "lcorr": self._ro(pack_mat(m.lcorr, d, r)), "sflag": self._ro(sflag),
+            "mats": self._ro(m.materials.astype(r)),
+            "fdef": self._rw(ns * ms), "pl": self._rw(ns * ms), "acc": self._rw(ns * vs),
+            "dtlim": self._rw(ns * rs), "x_pre": self._rw(ns * vs), "v_pre": self._rw(ns * vs),
+            "vm1": self._ro(pack(self.scene.initial_velocity()[m.ids] * ~m.clamp[:, None], d, r)),
+            "state": self._ro(np.zeros(8, r)),
+            "partial": self._rw(RED_GROUPS * rs), "vm": self._rw(ns * rs),
+            "detf": self._rw(ns * rs),
+        }
+        if self.moving:
+            mt = build_motions(self.scene.case, self.scene.base_dir)
+            smot = mt.per_particle(self.scene.particles.mk[m.ids])
+            smot[~m.clamp] = -1
+            self.b["smotion"] = self._ro(smot.astype(np.int32))
+            self.b["mtab"] = self._ro(mt.table.astype(r))
+            self.b["mser"] = self._ro(mt.series.astype(r))
+        counters = np.zeros(8, dtype=np.uint32)
+        counters[C_NACTIVE] = ns
+        self.b["counters"] = self._ro(counters)
+        self.b["ctr_main"] = self.b["counters"]  # step count and NaN flag (shared if coupled)
+        if self.coupled:
+            self.b["state"], self.b["ctr_main"], self.b["partial"] = self._shared
+            self.b["afluid"] = self._ro(np.zeros((ns, self.vw), r))
+            self.b["sid"] = self._ro(m.ids.astype(np.uint32))
+
+    def _k(self, name: str, *args: object) -> cl.Kernel:
+        k = cl.Kernel(self.program, name)
+        k.set_args(*args)
+        return k
+
+    def _bind(self) -> None:
+        b, ns = self.b, np.uint32(self.ns)
+        rs = np.dtype(self.real).itemsize
+        self.k_def = self._k("tl_deformation", ns, b["x"], b["pstart"], b["pj"], b["pgw"],
+                             b["lcorr"], b["sflag"], b["mats"], b["fdef"], b["pl"])
+        fargs = [ns, b["x0"], b["x"], b["pstart"], b["pj"], b["pgw"], b["phg"], b["sflag"],
+                 b["mats"], b["fdef"], b["pl"], b["acc"], b["dtlim"]]
+        if self.coupled:
+            fargs.append(b["afluid"])
+        self.k_force = self._k("tl_forces", *fargs)
+        # Coupled: the structure's partial minima follow the fluid's in the shared buffer.
+        off = np.uint32(RED_GROUPS if self.coupled else 0)
+        self.k_dtp = self._k("dt_partial", b["counters"], b["dtlim"], b["partial"], off,
+                             cl.LocalMemory(rs * RED_WG))
+        self.k_dtf = self._k("dt_finish", np.uint32(RED_GROUPS), b["partial"], b["state"],
+                             b["counters"], cl.LocalMemory(rs * RED_WG))
+        self.k_pred = self._k("tl_predictor", ns, b["state"], b["sflag"], b["x"], b["v"],
+                              b["acc"], b["x_pre"], b["v_pre"])
+        self.k_corr = self._k("tl_corrector", ns, b["state"], b["sflag"], b["x"], b["v"],
+                              b["acc"], b["x_pre"], b["v_pre"], b["ctr_main"])
+        self.symplectic = self.scene.case.numerics.integrator == "symplectic"
+        if not self.symplectic:
+            self.k_verlet = self._k("tl_verlet", ns, b["state"], b["sflag"], b["x"], b["v"],
+                                    b["acc"], b["vm1"], b["ctr_main"])
+        if self.moving:
+            self.k_move = {w: self._k("clamp_motion", ns, b["state"], np.uint32(w), b["smotion"],
+                                      b["x0"], b["mtab"], b["mser"], b["x"], b["v"])
+                           for w in (1, 2)}
+        self.k_out = self._k("tl_stress_output", ns, b["sflag"], b["mats"], b["fdef"],
+                             b["vm"], b["detf"])
+        self.g = (_round_up(self.ns, self.wg),)
+        self.l = (self.wg,)
+
+    def _go(self, k: cl.Kernel, g: tuple[int, ...] | None = None,
+            lsz: tuple[int, ...] | None = None) -> None:
+        cl.enqueue_nd_range_kernel(self.queue, k, g or self.g, lsz or self.l)
+
+    def forces(self) -> None:
+        self._go(self.k_def)
+        self._go(self.k_force)
+
+    def dt_partial(self) -> None:
+        self._go(self.k_dtp, (RED_GROUPS * RED_WG,), (RED_WG,))
+
+    def integrate(self, stage: str) -> None:
+        """stage: 'predictor', 'corrector' (symplectic) or 'verlet'."""
+        self._go({"predictor": self.k_pred, "corrector": self.k_corr,
+                  "verlet": getattr(self, "k_verlet", None)}[stage])
+
+    def move(self, which: int) -> None:
+        """Moving clamps at the step's middle (1) or end (2)."""
+        if self.moving:
+            self._go(self.k_move[which])
+
+    def step(self) -> None:
+        self.forces()
+        self.dt_partial()
+        self._go(self.k_dtf, (RED_WG,), (RED_WG,))
+        if self.symplectic:
+            self.substep()
+        else:
+            self.integrate("verlet")
+            self.move(2)
+
+    def substep(self) -> None:
+        """A symplectic step with the forces already evaluated at its start."""
+        self.integrate("predictor")
+        self.move(1)
+        self.forces()
+        self.integrate("corrector")
+        self.move(2)
+
+    def read_state(self) -> DeviceState:
+        st = np.empty(8, dtype=self.real)
+        ct = np.empty(8, dtype=np.uint32)
+        cl.enqueue_copy(self.queue, st, self.b["state"], is_blocking=False)
+        cl.enqueue_copy(self.queue, ct, self.b["counters"], is_blocking=True)
+        return DeviceState(time=float(st[S_T]) - float(st[S_TC]), dt=float(st[S_DT]),
+                           step=int(ct[C_STEP]), n_active=self.ns, nan=bool(ct[C_NAN]),
+                           out_position=0, out_density=0, dt_floored=int(ct[5]))
+
+    def read_points(self, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Current position and velocity of a few structure particles (probe sampling)."""
+        x = np.empty((len(idx), self.vw), dtype=self.real)
+        v = np.empty((len(idx), self.vw), dtype=self.real)
+        isz = self.vw * np.dtype(self.real).itemsize
+        for k, i in enumerate(idx):
+            cl.enqueue_copy(self.queue, x[k], self.b["x"], src_offset=int(i) * isz,
+                            is_blocking=False)
+            cl.enqueue_copy(self.queue, v[k], self.b["v"], src_offset=int(i) * isz,
+                            is_blocking=False)
+        self.queue.finish()
+        return unpack(x, self.dim).astype(np.float64), unpack(v, self.dim).astype(np.float64)
+
+    def save_state(self) -> dict[str, np.ndarray]:
+        names = ["x", "v", "vm1"] + ([] if self.coupled else ["state", "counters"])
+        return snapshot_bytes(self.queue, {n: self.b[n] for n in names}, "structure")
+
+    def load_state(self, data: dict[str, np.ndarray]) -> None:
+        for key, a in data.items():
+            if key.startswith("structure/"):
+                cl.enqueue_copy(self.queue, self.b[key.split("/", 1)[1]], a)
+        self.queue.finish()
+
+    def set_positions(self, x3: np.ndarray) -> None:
+        """Impose current positions (structure order); for patch tests and restarts."""
+        cl.enqueue_copy(self.queue, self.b["x"], pack(x3, self.dim, self.real))
+
+    def set_velocities(self, v3: np.ndarray) -> None:
+        """Impose current velocities (structure order); for tests and restarts."""
+        cl.enqueue_copy(self.queue, self.b["v"], pack(v3, self.dim, self.real))
+
+    def deformation(self) -> np.ndarray:
+        """F of every structure particle at the current positions, (ns, 3, 3)."""
+        self._go(self.k_def)
+        ms = 4 if self.dim == 2 else 16
+        f = np.empty((self.ns, ms), self.real)
+        cl.enqueue_copy(self.queue, f, self.b["fdef"], is_blocking=True)
+        return unpack_mat(f, self.dim)
+
+    def snapshot(self) -> dict[str, np.ndarray]:
+        """Positions, velocities, displacement, von Mises stress and det F of the structure."""
+        # F is that of the last force evaluation (the mid-step state in the symplectic scheme);
+        # evaluate it at the end-of-step positions for output.
+        self._go(self.k_def)
+        self._go(self.k_out)
+        ns = self.ns
+        x = np.empty((ns, self.vw), self.real)
+        v = np.empty((ns, self.vw), self.real)
+        vm = np.empty(ns, self.real)
+        jd = np.empty(ns, self.real)
+        for buf, arr in ((self.b["x"], x), (self.b["v"], v), (self.b["vm"], vm)):
+            cl.enqueue_copy(self.queue, arr, buf, is_blocking=False)
+        cl.enqueue_copy(self.queue, jd, self.b["detf"], is_blocking=True)
+        pos = unpack(x, self.dim)
+        return {"pos": pos, "vel": unpack(v, self.dim), "displacement": pos - self.model.x0,
+                "von_mises": vm, "det_F": jd}

@@ -1,0 +1,172 @@
+"""The reference configuration of the flexible bodies (host, numpy, once).
+
+For each body: its particles, the clamp particles within 2h of it, fixed neighbour pairs
+(|X_ab| < 2h, within the body and its clamps), reference kernel gradients, the kernel
+correction L_a = M_a^-1 with M_a = - sum_b V0_b X_ab (x) grad W0_ab, hourglass pair
+coefficients and the material table. Also the checks that need particles: clamps that touch
+their body, bodies at least 4 particles across.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from schemas.case import FlexibleBody
+from solver.errors import CaseError
+from solver.scene import Scene
+
+MODEL_CODE = {"plane_strain": 0, "plane_stress": 1, "svk": 2}
+MIN_ACROSS = 4
+
+
+@dataclass(frozen=True)
+class StructureModel:
+    ids: np.ndarray  # (ns,) scene particle index of each structure particle
+    body: np.ndarray  # (ns,) body index
+    clamp: np.ndarray  # (ns,) bool
+    x0: np.ndarray  # (ns, 3) reference positions
+    pstart: np.ndarray  # (ns + 1,) CSR start of each particle's pairs
+    pj: np.ndarray  # (npairs,) neighbour (structure index)
+    pgw: np.ndarray  # (npairs, 3) grad W0_ab
+    phg: np.ndarray  # (npairs,) V0^2 E_Y W0_ab / |X_ab|^2 (hourglass)
+    lcorr: np.ndarray  # (ns, 3, 3) kernel correction (identity out of plane in 2D)
+    materials: np.ndarray  # (nbodies, 8) see structure.cl
+    across: list[int]  # particles across the thinnest direction, per body
+    clamp_counts: list[int]
+    body_counts: list[int]
+
+    @property
+    def ns(self) -> int:
+        return int(self.ids.shape[0])
+
+    def solid_dt(self, h: float, cfl: float) -> float:
+        """cfl * h / c_s for the stiffest body, in the reference state."""
+        cs = np.sqrt(self.materials[:, 7] / self.materials[:, 4])
+        return cfl * h / float(cs.max())
+
+
+def material_row(b: FlexibleBody) -> np.ndarray:
+    e, nu = b.youngs_modulus, b.poisson_ratio
+    mu = e / (2 * (1 + nu))
+    lam = e * nu / ((1 + nu) * (1 - 2 * nu)) if nu < 0.5 else math.inf
+    if b.constitutive_model == "plane_stress":
+        pwave = e / (1 - nu * nu)
+        lam = 0.0 if not math.isfinite(lam) else lam  # unused by plane stress
+    else:
+        pwave = e * (1 - nu) / ((1 + nu) * (1 - 2 * nu))
+    return np.array([lam, mu, e, nu, b.density, MODEL_CODE[b.constitutive_model],
+                     b.hourglass_factor, pwave])
+
+
+def _particles_across(x: np.ndarray, axes: list[int], dp: float) -> int:
+    """Rows of particles across the body's thinnest principal direction."""
+    p = x[:, axes] - x[:, axes].mean(axis=0)
+    if len(p) < 2:
+        return len(p)
+    _, _, vt = np.linalg.svd(p, full_matrices=False)
+    proj = p @ vt[-1]
+    return int(round((proj.max() - proj.min()) / dp)) + 1
+
+
+def kernel_w_fk(r: np.ndarray, h: float, dim: int, kernel: str) -> tuple[np.ndarray, np.ndarray]:
+    """W(r) and Fk(r) (grad W = Fk x), as in solver/cl/common.cl, in double precision."""
+    q = r / h
+    if kernel == "wendland":
+        ad = 7 / (4 * math.pi * h * h) if dim == 2 else 21 / (16 * math.pi * h**3)
+        w = np.where(q < 2, ad * (1 - q / 2) ** 4 * (2 * q + 1), 0.0)
+        fk = np.where(q < 2, -5 * ad * (1 - q / 2) ** 3 / (h * h), 0.0)
+    else:
+        ad = 10 / (7 * math.pi * h * h) if dim == 2 else 1 / (math.pi * h**3)
+        w = np.where(q < 1, ad * (1 - 1.5 * q**2 + 0.75 * q**3),
+                     np.where(q < 2, ad * 0.25 * (2 - q) ** 3, 0.0))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            fk = np.where(q < 1, ad * (-3 + 2.25 * q) / (h * h),
+                          np.where(q < 2, -0.75 * ad * (2 - q) ** 2 / (h * h * q), 0.0))
+    return w, fk
+
+
+def build_structure(scene: Scene) -> StructureModel:
+    case = scene.case
+    ps = scene.particles
+    dim, dp, h = case.dimension, case.dp, scene.h
+    axes = [0, 2] if dim == 2 else [0, 1, 2]
+    vol0 = dp**dim
+    ids_l, body_l, clamp_l = [], [], []
+    across, ccounts, bcounts = [], [], []
+    for k, b in enumerate(case.flexible_bodies):
+        where = f"flexible_bodies[{k}] (mk {b.mk})"
+        bidx = np.flatnonzero(ps.mk == b.mk)
+        if len(bidx) == 0:
+            raise CaseError(f"{where}.mk: the geometry draws no particle of mk {b.mk} "
+                            "(overwritten by later entries?)")
+        n_across = _particles_across(ps.pos[bidx], axes, dp)
+        if n_across < MIN_ACROSS:
+            msg = (f"{where}: the body is {n_across} particle(s) across its thinnest "
+                   f"direction; at least {MIN_ACROSS} are needed (refine dp, or set "
+                   "allow_thin: true to run it anyway)")
+            if not b.allow_thin:
+                raise CaseError(msg)
+            warnings.warn(msg, stacklevel=2)
+        tree = cKDTree(ps.pos[bidx][:, axes])
+        cidx_all = []
+        for c in b.clamp_mks:
+            cand = np.flatnonzero(ps.mk == c)
+            d, _ = tree.query(ps.pos[cand][:, axes], distance_upper_bound=2 * h)
+            near = cand[np.isfinite(d)]
+            if len(near) == 0:
+                raise CaseError(f"{where}.clamp_mks: clamp mk {c} has no particle within 2h "
+                                f"= {2 * h:.4g} m of the body")
+            cidx_all.append(near)
+        cidx = np.unique(np.concatenate(cidx_all)) if cidx_all else np.zeros(0, dtype=int)
+        ids_l += [bidx, cidx]
+        body_l += [np.full(len(bidx) + len(cidx), k)]
+        clamp_l += [np.zeros(len(bidx), bool), np.ones(len(cidx), bool)]
+        across.append(n_across)
+        ccounts.append(len(cidx))
+        bcounts.append(len(bidx))
+    ids = np.concatenate(ids_l)
+    body = np.concatenate(body_l)
+    clamp = np.concatenate(clamp_l)
+    x0 = ps.pos[ids]
+    # Fixed pairs within each body group (a body and its clamps).
+    tree = cKDTree(x0[:, axes])
+    pairs = tree.query_pairs(2 * h * (1 - 1e-12), output_type="ndarray")
+    pairs = pairs[body[pairs[:, 0]] == body[pairs[:, 1]]]
+    both = np.concatenate([pairs, pairs[:, ::-1]])
+    order = np.lexsort((both[:, 1], both[:, 0]))
+    both = both[order]
+    ns = len(ids)
+    pstart = np.zeros(ns + 1, dtype=np.int64)
+    np.add.at(pstart, both[:, 0] + 1, 1)
+    pstart = np.cumsum(pstart)
+    a, bb = both[:, 0], both[:, 1]
+    xab = x0[a] - x0[bb]
+    r = np.linalg.norm(xab, axis=1)
+    w, fk = kernel_w_fk(r, h, dim, case.numerics.kernel)
+    gw = fk[:, None] * xab
+    mats = np.stack([material_row(b) for b in case.flexible_bodies])
+    phg = vol0 * vol0 * mats[body[a], 2] * w / (r * r)
+    # M_a = - sum_b V0 X_ab (x) grad W0_ab; L_a = M_a^-1 (in-plane block in 2D).
+    m = -vol0 * np.einsum("pi,pj->pij", xab, gw)
+    msum = np.zeros((ns, 3, 3))
+    np.add.at(msum, a, m)
+    lcorr = np.tile(np.eye(3), (ns, 1, 1))
+    blk = np.ix_(axes, axes)
+    sub = msum[:, blk[0], blk[1]]
+    det = np.linalg.det(sub)
+    if np.any(np.abs(det) < 1e-12):
+        k = int(np.flatnonzero(np.abs(det) < 1e-12)[0])
+        raise CaseError(f"flexible_bodies[{int(body[k])}]: particle at {tuple(x0[k])} has too "
+                        "few neighbours for the kernel correction (isolated particle?)")
+    inv = np.linalg.inv(sub)
+    for i, ai in enumerate(axes):
+        for j, aj in enumerate(axes):
+            lcorr[:, ai, aj] = inv[:, i, j]
+    return StructureModel(ids=ids, body=body, clamp=clamp, x0=x0, pstart=pstart, pj=bb,
+                          pgw=gw, phg=phg, lcorr=lcorr, materials=mats, across=across,
+                          clamp_counts=ccounts, body_counts=bcounts)
