@@ -231,6 +231,9 @@ class TimeControl(Strict):
 
 
 # ----------------------------------------------------------------------------- structures
+# Above this Poisson ratio plane strain and SVK bodies lock volumetrically (make stability).
+NU_MAX_VOLUMETRIC = 0.495
+
 class FlexibleBody(Strict):
     """A Total Lagrangian SPH body (DualSPHysics' flexstrucbody)."""
 
@@ -244,7 +247,8 @@ class FlexibleBody(Strict):
     youngs_modulus: float = Field(..., gt=0, le=1e13, description="Young's modulus [Pa], > 0.")
     poisson_ratio: float = Field(
         ...,
-        description="Poisson ratio [-], in (-1, 0.5); plane stress also admits 0.5.",
+        description="Poisson ratio [-], in (-1, 0.495] for plane_strain and svk (nearly "
+        "incompressible solids lock), in (-1, 0.5] for plane_stress.",
     )
     constitutive_model: Literal["plane_strain", "plane_stress", "svk"] = Field(
         ..., description="plane_strain or plane_stress (2D), svk: St Venant-Kirchhoff (3D)."
@@ -265,6 +269,14 @@ class FlexibleBody(Strict):
             raise ValueError(
                 "poisson_ratio must lie in (-1, 0.5) (plane_stress also admits 0.5), "
                 f"got {nu}"
+            )
+        if nu > NU_MAX_VOLUMETRIC and self.constitutive_model != "plane_stress":
+            raise ValueError(
+                f"poisson_ratio {nu} > {NU_MAX_VOLUMETRIC} with {self.constitutive_model}: "
+                "the nearly incompressible solid locks (measured on CSM3 at 0.499: +69% mean "
+                "deflection and a spurious 8.5 Hz oscillation, docs/stability.md); use a "
+                f"poisson_ratio <= {NU_MAX_VOLUMETRIC} (0.49 gives the same deflection as 0.45 "
+                "to 0.5%) or plane_stress"
             )
         return self
 

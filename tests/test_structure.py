@@ -129,6 +129,8 @@ BAD_BODIES = [
     ({"constitutive_model": "svk"}, "constitutive_model", "for 3D cases"),
     ({"poisson_ratio": 0.5}, "poisson_ratio", "(-1, 0.5)"),
     ({"poisson_ratio": -1.0}, "poisson_ratio", "(-1, 0.5)"),
+    # nearly incompressible plane strain locks (docs/stability.md: nu = 0.499 on CSM3)
+    ({"poisson_ratio": 0.499}, "poisson_ratio", "use a poisson_ratio <= 0.495"),
     ({"mk": 7}, "flexible_bodies[0] (mk 7).mk", "no geometry entry draws mk 7"),
     ({"clamp_mks": [9]}, "clamp_mks", "no geometry entry draws mk 9"),
 ]
@@ -255,3 +257,21 @@ def test_flexible_bodies_always_advance_symplectically(tmp_path) -> None:
         with h5py.File(p, "r") as f:
             out[integ] = f["probes/point_A/displacement"][:]
     np.testing.assert_array_equal(out["verlet"], out["symplectic"])
+
+
+def test_beam_bent_past_90_degrees_stays_finite(tmp_path) -> None:
+    """A stable extreme (docs/stability.md, E/rho = 1e2): the CSM3 beam 14 times softer
+    folds down past 90 degrees at its tip within 1.5 s; no NaN, det F stays positive."""
+    d = load_case_dict("turek_hron_csm3.json")
+    d["flexible_bodies"][0]["youngs_modulus"] = 1e5
+    d["time"] = {"end": 1.5, "output_interval": 0.5}
+    out = tmp_path / "soft.h5"
+    Runner(Case.model_validate(d), out, progress=False).run()
+    with h5py.File(out, "r") as f:
+        x = f["probes/point_A/position"][:]
+        detf = f["VTKHDF/PointData/det_F"][:]
+        typ = f["VTKHDF/PointData/type"][:]
+    assert np.isfinite(x).all()
+    angle = np.degrees(np.arctan2(-(x[:, 2] - 0.2), x[:, 0] - 0.249))
+    assert angle.max() > 90, angle.max()
+    assert detf[typ == 3].min() > 0.3

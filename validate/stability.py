@@ -25,6 +25,7 @@ from typing import Any
 
 import h5py
 import numpy as np
+from pydantic import ValidationError
 
 from schemas.case import Case
 from solver.errors import CaseError, RunStopped
@@ -48,6 +49,8 @@ def beam_case(**kw: Any) -> dict:
         d["dp"] = T_BEAM / kw["across"]
     if "cfl" in kw:
         d["numerics"]["cfl"] = kw["cfl"]
+    if "precision" in kw:
+        d["numerics"]["precision"] = kw["precision"]
     return d
 
 
@@ -72,6 +75,11 @@ def _run(d: dict, end: float, name: str) -> dict[str, Any]:
         s = runner.run()
     except CaseError as exc:
         return {"outcome": "refused", "reason": str(exc).splitlines()[0][:300],
+                "wall": time.perf_counter() - t0}
+    except ValidationError as exc:
+        e = exc.errors()[0]
+        where = ".".join(str(x) for x in e["loc"])
+        return {"outcome": "refused", "reason": f"{where}: {e['msg']}"[:400],
                 "wall": time.perf_counter() - t0}
     except RunStopped as exc:
         return {"outcome": "stopped", "reason": str(exc)[:300],
@@ -134,6 +142,8 @@ def structure_rows() -> list[dict[str, Any]]:
         row(f"nu={nu}", poisson_ratio=nu)
     for er in (1e2, 1e3, 1e5, 1e6, 1e7):
         row(f"E/rho={er:g}", youngs_modulus=er * rho)
+    for er in (1e6, 1e7):
+        row(f"E/rho={er:g}, double", youngs_modulus=er * rho, precision="double")
     row("3 across", across=3)
     row("3 across, allow_thin", across=3, allow_thin=True, end=2.5, featflow=True)
     row("6 across", across=6, end=2.5, featflow=True)
@@ -237,7 +247,9 @@ def _fmt(r: dict[str, Any]) -> str:
         return f"**{r['outcome']}**: {r.get('reason', '')}"
     parts = []
     if r["group"] == "structure":
-        if "mean" in r:
+        if r["max_tip_angle_deg"] > 45:
+            parts.append("large deflection (linear theory does not apply)")
+        elif "mean" in r:
             parts.append(f"uy mean {r['mean']:.2f} mm ({r['mean_err']:+.1f}% vs "
                          f"{r['ref'][0]} {r['ref'][1]:.2f}), freq {r['freq']:.3f} Hz "
                          f"({r['freq_err']:+.1f}%)")
