@@ -45,6 +45,32 @@ def precision_guard(scene: Scene, precision: str) -> None:
             f"geometry to within about {safe:.3g} m of the origin")
 
 
+# Single precision and stiff bodies: float32 rounding in F gives accelerations of about
+# (E / rho) * eps / dp. Measured on the CSM3 beam (g = 2 m/s^2, dp = 0.005, make stability):
+# at (E / rho) eps / (dp |g|) = 0.12 single equals double (-4.0% mean, +3.3% frequency); at
+# 0.36 the tip signal is rounding noise (+92% mean). Refused above this ratio.
+STIFF_SINGLE_RATIO = 0.2
+
+
+def stiffness_guard(scene: Scene, precision: str) -> None:
+    if precision != "single" or not scene.case.flexible_bodies:
+        return
+    g = float(np.linalg.norm(scene.gravity()[list(scene.axes())]))
+    if g <= 0:
+        return
+    eps = float(np.finfo(np.float32).eps)
+    for k, b in enumerate(scene.case.flexible_bodies):
+        ratio = b.youngs_modulus / b.density * eps / (scene.case.dp * g)
+        if ratio > STIFF_SINGLE_RATIO:
+            from solver.errors import CaseError
+
+            raise CaseError(
+                f"numerics.precision: flexible_bodies[{k}] (mk {b.mk}) is too stiff for single "
+                f"precision at this dp: rounding in its deformation gradient makes "
+                f"accelerations of about {ratio * g:.2g} m/s^2 against |g| = {g:.3g} m/s^2 "
+                f"(ratio {ratio:.2f} > {STIFF_SINGLE_RATIO}); use precision 'double'")
+
+
 def fluid_limit(scene: Scene) -> str:
     """Which fluid bound sets the first dt: the sound speed (h / c0) or the forces
     (sqrt(h / |a|), gravity at t = 0)."""
@@ -59,6 +85,7 @@ def report(scene: Scene, precision: str | None = None,
     case = scene.case
     prec = precision or case.numerics.precision
     precision_guard(scene, prec)
+    stiffness_guard(scene, prec)
     dt0 = scene.first_dt()
     bodies = []
     limit = fluid_limit(scene) if scene.n_fluid else "none"

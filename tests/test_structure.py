@@ -275,3 +275,18 @@ def test_beam_bent_past_90_degrees_stays_finite(tmp_path) -> None:
     angle = np.degrees(np.arctan2(-(x[:, 2] - 0.2), x[:, 0] - 0.249))
     assert angle.max() > 90, angle.max()
     assert detf[typ == 3].min() > 0.3
+
+
+def test_stiff_body_in_single_precision_is_refused_up_front() -> None:
+    """docs/stability.md: at (E/rho) eps32 / (dp |g|) = 0.36 the CSM3 tip signal in single
+    precision is rounding noise (+92% mean); such a case is refused with the figures, and
+    runs in double."""
+    from solver.check import report
+
+    d = load_case_dict("turek_hron_csm3.json")
+    d["flexible_bodies"][0]["youngs_modulus"] = 1e8  # E/rho = 1e5: ratio 1.19
+    scene = build_scene(Case.model_validate(d))
+    with pytest.raises(CaseError, match=r"numerics.precision: flexible_bodies\[0\].*too stiff "
+                                        r"for single.*ratio 1.19.*use precision 'double'"):
+        report(scene, "single")
+    assert report(scene, "double")["particles"] == 699

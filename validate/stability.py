@@ -39,6 +39,26 @@ WORK = ROOT / "results" / "stability"
 L_FREE, T_BEAM, CLAMP_X = 0.351, 0.02, 0.249
 
 
+FRESH = False  # --fresh: rerun rows that results/stability holds
+
+
+def _key(group: str, label: str) -> Path:
+    safe = "".join(c if c.isalnum() else "_" for c in f"{group}_{label}")
+    return WORK / f"row_{safe}.json"
+
+
+def _cached(group: str, label: str) -> dict[str, Any] | None:
+    p = _key(group, label)
+    if FRESH or not p.is_file():
+        return None
+    return json.loads(p.read_text())
+
+
+def _store(r: dict[str, Any]) -> None:
+    _key(r["group"], r["row"]).write_text(json.dumps(
+        {k: v for k, v in r.items() if k != "out"}, default=str))
+
+
 def beam_case(**kw: Any) -> dict:
     d = json.loads((ROOT / "cases" / "turek_hron_csm3.json").read_text())
     body = d["flexible_bodies"][0]
@@ -126,21 +146,29 @@ def structure_rows() -> list[dict[str, Any]]:
     rho, E0, nu0 = 1000.0, 1.4e6, 0.4
 
     def row(label: str, end: float | None = None, featflow: bool = False, **kw: Any) -> None:
+        hit = _cached("structure", label)
+        if hit:
+            rows.append(hit)
+            return
         E, nu = kw.get("youngs_modulus", E0), kw.get("poisson_ratio", nu0)
+        _, f1 = linear_beam(E, nu, rho)
         if end is None:
-            _, f1 = linear_beam(E, nu, rho)
             end = min(2.4 / f1, 3.0)
-        res = _run(beam_case(**kw), end, f"beam_{label}".replace(" ", "_").replace("=", ""))
+        d = beam_case(**kw)
+        # sample point A at least 200 times per (linear) period: stiff beams ring fast
+        d["probes"][0]["interval"] = min(0.005, 1.0 / (200 * f1))
+        res = _run(d, end, f"beam_{label}".replace(" ", "_").replace("=", ""))
         r = {"group": "structure", "row": label, "end": end, **res}
         if res["outcome"] == "finished":
             r.update(_structure_metrics(res, E, nu, rho, featflow))
+        _store(r)
         rows.append(r)
         print(json.dumps({k: v for k, v in r.items() if k != "out"}, default=str), flush=True)
 
     row("base (CSM3)", end=2.5, featflow=True)
     for nu in (0.45, 0.49, 0.499):
         row(f"nu={nu}", poisson_ratio=nu)
-    for er in (1e2, 1e3, 1e5, 1e6, 1e7):
+    for er in (1e2, 1e3, 1e4, 3e4, 1e5, 1e6, 1e7):
         row(f"E/rho={er:g}", youngs_modulus=er * rho)
     for er in (1e6, 1e7):
         row(f"E/rho={er:g}, double", youngs_modulus=er * rho, precision="double")
@@ -154,8 +182,9 @@ def structure_rows() -> list[dict[str, Any]]:
     row("CSM3 to 20 s", end=20.0, featflow=True)
     # amplitude decay over 20 s: first against last full period
     last = rows[-1]
-    if last["outcome"] == "finished":
-        with h5py.File(last["out"], "r") as f:
+    h5 = WORK / "beam_CSM3_to_20_s.h5"
+    if last["outcome"] == "finished" and "amplitude_decay_pct" not in last and h5.is_file():
+        with h5py.File(h5, "r") as f:
             g = f["probes/point_A"]
             t, uy = g["time"][:], g["displacement"][:, 2] * 1e3
         mins = [m for m in minima(t, uy) if np.interp(m, t, uy) < uy.mean()]
@@ -165,6 +194,7 @@ def structure_rows() -> list[dict[str, Any]]:
         a1 = 0.5 * (uy[sel1].max() - uy[sel1].min())
         last["amplitude_decay_pct"] = 100 * (1 - a1 / a0)
         last["periods"] = len(mins) - 1
+        _store(last)
     return rows
 
 
@@ -172,6 +202,10 @@ def fluid_rows() -> list[dict[str, Any]]:
     rows = []
 
     def row(label: str, frac: int = 20, **kw: Any) -> None:
+        hit = _cached("fluid", label)
+        if hit:
+            rows.append(hit)
+            return
         case = dambreak_case(frac, 2.5, output_interval=0.005)
         d = case.model_dump()
         if "coefsound" in kw:
@@ -179,6 +213,7 @@ def fluid_rows() -> list[dict[str, Any]]:
         if "cfl" in kw:
             d["numerics"]["cfl"] = kw["cfl"]
         res = _run_fluid(d, label)
+        _store(res)
         rows.append(res)
         print(json.dumps({k: v for k, v in res.items() if k != "out"}, default=str),
               flush=True)
@@ -228,6 +263,10 @@ def precision_rows() -> list[dict[str, Any]]:
                 if k in p:
                     p[k] = [p[k][0] + off, p[k][1], p[k][2]]
         label = f"still water, {prec}, offset {off:g} m"
+        hit = _cached("precision", label)
+        if hit:
+            rows.append(hit)
+            continue
         res = _run(d, d["time"]["end"], label.replace(" ", "_").replace(",", ""))
         r = {"group": "precision", "row": label, **res}
         if res["outcome"] == "finished":
@@ -237,6 +276,7 @@ def precision_rows() -> list[dict[str, Any]]:
                 n = int(f["VTKHDF/NumberOfPoints"][-1])
             r["max_fluid_speed_last_step"] = float(np.linalg.norm(v[-n:][typ[-n:] == 0],
                                                                   axis=1).max())
+        _store(r)
         rows.append(r)
         print(json.dumps({k: v for k, v in r.items() if k != "out"}, default=str), flush=True)
     return rows
@@ -269,6 +309,12 @@ def _fmt(r: dict[str, Any]) -> str:
 
 
 def main() -> None:
+    import argparse
+
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--fresh", action="store_true", help="rerun what results/stability holds")
+    global FRESH
+    FRESH = ap.parse_args().fresh
     WORK.mkdir(parents=True, exist_ok=True)
     rows = structure_rows() + fluid_rows() + precision_rows()
     lines = ["# Stability at the extremes", "",
