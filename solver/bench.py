@@ -33,27 +33,37 @@ def dambreak(dp_div: int, integrator: str) -> Case:
     return Case.model_validate(d)
 
 
-def measure(case: Case, precision: str, device: str | None, steps: int) -> dict[str, object]:
-    dev, info = select_device(device)
-    scene = build_scene(case)
-    fs = FluidSolver(scene, dev, precision)
+def _time(sol: object, steps: int) -> tuple[float, float]:
+    """Best-of-three wall time of `steps` steps after a warm-up, and the simulated time."""
     for _ in range(20):  # warm-up: first launches, caches, the initial transient
-        fs.step()
-    fs.read_state()
+        sol.step()  # type: ignore[attr-defined]
+    sol.read_state()  # type: ignore[attr-defined]
     # Best of three: this 2-core machine's timings vary by tens of per cent between runs.
     wall = float("inf")
     for _ in range(3):
         t0 = time.perf_counter()
         for _ in range(steps):
-            fs.step()
-        st = fs.read_state()
+            sol.step()  # type: ignore[attr-defined]
+        st = sol.read_state()  # type: ignore[attr-defined]
         wall = min(wall, time.perf_counter() - t0)
-    ps = scene.n * steps / wall
-    return {"case": "dambreak2d", "particles": scene.n, "integrator": case.numerics.integrator,
+    return wall, st.time
+
+
+def _row(name: str, n: int, case: Case, precision: str, steps: int, wall: float,
+         device: str, sim_time: float) -> dict[str, object]:
+    ps = n * steps / wall
+    return {"case": name, "particles": n, "integrator": case.numerics.integrator,
             "precision": precision, "steps": steps, "best_of": 3, "wall_s": round(wall, 3),
             "steps_per_s": round(steps / wall, 1), "particle_steps_per_s": round(ps),
-            "ns_per_particle_step": round(1e9 / ps, 1), "device": info.label,
-            "sim_time": st.time}
+            "ns_per_particle_step": round(1e9 / ps, 1), "device": device,
+            "sim_time": sim_time}
+
+
+def measure(case: Case, precision: str, device: str | None, steps: int) -> dict[str, object]:
+    dev, info = select_device(device)
+    scene = build_scene(case)
+    wall, t = _time(FluidSolver(scene, dev, precision), steps)
+    return _row("dambreak2d", scene.n, case, precision, steps, wall, info.label, t)
 
 
 def measure_runner(name: str, path: Path, precision: str, device: str | None,
@@ -64,24 +74,8 @@ def measure_runner(name: str, path: Path, precision: str, device: str | None,
     case = Case.model_validate_json(path.read_text())
     r = Runner(case, Path("/dev/null"), base_dir=path.parent, device=device,
                precision=precision, progress=False)
-    sol = r.solver
-    for _ in range(20):
-        sol.step()
-    sol.read_state()
-    wall = float("inf")
-    for _ in range(3):
-        t0 = time.perf_counter()
-        for _ in range(steps):
-            sol.step()
-        st = sol.read_state()
-        wall = min(wall, time.perf_counter() - t0)
-    n = r.scene.n
-    return {"case": name, "particles": n, "integrator": case.numerics.integrator,
-            "precision": precision, "steps": steps, "best_of": 3, "wall_s": round(wall, 3),
-            "steps_per_s": round(steps / wall, 1),
-            "particle_steps_per_s": round(n * steps / wall),
-            "ns_per_particle_step": round(1e9 * wall / (n * steps), 1),
-            "device": r.dev_info.label, "sim_time": st.time}
+    wall, t = _time(r.solver, steps)
+    return _row(name, r.scene.n, case, precision, steps, wall, r.dev_info.label, t)
 
 
 def main() -> None:

@@ -69,6 +69,12 @@ _SAME_AS_FLEXSPH: dict[str, tuple[float, str]] = {
     "SavePosDouble": (0, "flexsph writes positions in the run's precision"),
 }
 
+# Parameters that pick one of a few numbered options: key -> (numerics field, options).
+_CHOICES: dict[str, tuple[str, dict[int, str]]] = {
+    "StepAlgorithm": ("integrator", {1: "verlet", 2: "symplectic"}),
+    "Kernel": ("kernel", {1: "cubic", 2: "wendland"}),
+}
+
 _FACES = {"left", "right", "bottom", "top", "front", "back"}
 
 
@@ -628,20 +634,15 @@ class _Importer:
                 except ValueError:
                     raise ImportFailure(f"{_where(p)}: {key}='{raw}' is not a number") from None
 
-            if key == "StepAlgorithm":
+            if key in _CHOICES:
+                target, options = _CHOICES[key]
                 v = int(fval())
-                if v not in (1, 2):
-                    raise ImportFailure(f"{_where(p)}: StepAlgorithm {v} is not 1 (Verlet) or "
-                                        "2 (Symplectic)")
-                num["integrator"] = "verlet" if v == 1 else "symplectic"
+                if v not in options:
+                    allowed = ", ".join(f"{k} ({n})" for k, n in options.items())
+                    raise ImportFailure(f"{_where(p)}: {key} {v} is not one of {allowed}")
+                num[target] = options[v]
             elif key == "VerletSteps":
                 num["verlet_steps"] = int(fval())
-            elif key == "Kernel":
-                v = int(fval())
-                if v not in (1, 2):
-                    raise ImportFailure(f"{_where(p)}: Kernel {v} is not 1 (cubic) or 2 "
-                                        "(Wendland)")
-                num["kernel"] = "cubic" if v == 1 else "wendland"
             elif key == "ViscoTreatment":
                 v = int(fval())
                 if v == 1:

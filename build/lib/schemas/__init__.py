@@ -1,1 +1,0 @@
-"""The case format: pydantic models, the one source of truth."""

@@ -1,1 +1,0 @@
-"""flexsph's simulation service: a REST job queue over `python -m solver run`."""
