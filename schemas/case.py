@@ -275,8 +275,8 @@ class FlexibleBody(Strict):
                 f"poisson_ratio {nu} > {NU_MAX_VOLUMETRIC} with {self.constitutive_model}: "
                 "the nearly incompressible solid locks (measured on CSM3 at 0.499: +69% mean "
                 "deflection and a spurious 8.5 Hz oscillation, docs/stability.md); use a "
-                f"poisson_ratio <= {NU_MAX_VOLUMETRIC} (0.49 gives the same deflection as 0.45 "
-                "to 0.5%) or plane_stress"
+                f"poisson_ratio <= {NU_MAX_VOLUMETRIC} (0.49 is as close to linear beam theory "
+                "as 0.45: -7.7% against -8.2%) or plane_stress"
             )
         return self
 

@@ -10,7 +10,7 @@ import numpy as np
 
 from schemas.case import Box, Case, Cylinder, Particles, Sphere
 from service.settings import Settings
-from solver.errors import CaseError
+from solver.errors import CaseError, message_field
 
 
 class Refused(ValueError):
@@ -73,7 +73,7 @@ def admit(case: Case, settings: Settings) -> dict[str, Any]:
     try:
         rep = report(build_scene(case))
     except CaseError as exc:
-        raise Refused("the case cannot be run", [_field_of(str(exc))]) from exc
+        raise Refused("the case cannot be run", [message_field(str(exc))]) from exc
     n = int(rep["particles"])  # type: ignore[arg-type]
     errors = []
     if n > settings.max_particles:
@@ -86,14 +86,6 @@ def admit(case: Case, settings: Settings) -> dict[str, Any]:
     if errors:
         raise Refused("the case is over budget", errors)
     return _plain(rep)
-
-
-def _field_of(msg: str) -> tuple[str, str]:
-    """'flexible_bodies[0].mk: rule' -> ('flexible_bodies[0].mk', 'rule')."""
-    head, sep, rest = msg.partition(": ")
-    if sep and head and " " not in head:
-        return head, rest
-    return "", msg
 
 
 def _plain(obj: Any) -> Any:

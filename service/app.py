@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import asyncio
 import io
+import json
 import math
 import secrets
 import threading
@@ -45,6 +46,7 @@ from service.monitor import Monitor, WorkerSupervisor
 from service.queue import make_queue
 from service.settings import Settings
 from service.store import JobRow, JobStore, is_job_id, new_job_id
+from solver.errors import field_rule
 
 PROBLEM = "application/problem+json"
 BEARER = HTTPBearer(auto_error=False, description="FLEXSPH_TOKEN, when configured.")
@@ -68,18 +70,6 @@ def problem(status: int, title: str, detail: str | None = None,
                    errors=[{"field": f, "rule": r} for f, r in errors or []])  # type: ignore[misc]
     return JSONResponse(body.model_dump(), status_code=status, media_type=PROBLEM,
                         headers=headers)
-
-
-def _loc(loc: tuple[Any, ...], msg: str) -> tuple[str, str]:
-    parts = [str(x) for x in loc if x != "body"]
-    path = ""
-    for p in parts:
-        path += f"[{p}]" if p.isdigit() else (f".{p}" if path else p)
-    msg = msg.removeprefix("Value error, ")
-    head, sep, rest = msg.partition(": ")
-    if not path and sep and " " not in head:
-        return head, rest  # a cross-field rule names its field first
-    return path, msg
 
 
 class BodyLimit:
@@ -151,7 +141,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     @app.exception_handler(RequestValidationError)
     async def _invalid(request: Request, exc: RequestValidationError) -> JSONResponse:
-        errs = [_loc(tuple(e.get("loc", ())), str(e.get("msg", ""))) for e in exc.errors()]
+        errs = [field_rule(tuple(e.get("loc", ())), str(e.get("msg", ""))) for e in exc.errors()]
         return problem(422, "invalid request", f"{len(errs)} field(s) break a rule", errs)
 
     @app.exception_handler(Refused)
@@ -261,8 +251,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                 for seq, typ, data in rows:
                     last = seq
                     yield {"id": str(seq), "event": typ, "data": data}
-                    if typ == "state" and any(f'"state": "{s.value}"' in data
-                                              for s in TERMINAL):
+                    if typ == "state" and JobState(json.loads(data)["state"]) in TERMINAL:
                         ended = True
                 if ended:
                     return

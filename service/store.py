@@ -12,7 +12,7 @@ import secrets
 import shutil
 import sqlite3
 import time
-from collections.abc import Iterator
+from collections.abc import Collection, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -259,7 +259,7 @@ class JobStore:
         return self.get(job_id)
 
     def requeue_stale(self, timeout_s: float, max_attempts: int,
-                      dead_workers: set[str] = frozenset()) -> list[str]:  # type: ignore[assignment]
+                      dead_workers: Collection[str] = ()) -> list[str]:
         """Running jobs whose worker went silent (or is known dead): back to the queue, or
         failed after max_attempts starts. Returns the ids to enqueue again."""
         now = time.time()

@@ -62,10 +62,10 @@ def main() -> int:
         consumer.stop(graceful=True)
         stop.set()
 
-    consumer._set_signal_handlers = lambda: None  # type: ignore[method-assign]
+    consumer.start()
+    # after start(), which installs huey's own handlers: ours stop the solver children first
     signal.signal(signal.SIGTERM, on_term)
     signal.signal(signal.SIGINT, on_term)
-    consumer.start()
     while not stop.wait(0.5):
         pass
     store.worker_gone(worker_id)

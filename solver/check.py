@@ -25,7 +25,7 @@ def estimate_memory(scene: Scene, double: bool) -> int:
 POSITION_RESOLUTION = 1e-3
 
 
-def precision_guard(scene: Scene, precision: str) -> None:
+def _far_from_origin(scene: Scene, precision: str) -> None:
     """Refuse single precision where the domain lies so far from the origin that float32
     positions cannot resolve POSITION_RESOLUTION * dp (DualSPHysics keeps cell-relative
     positions for this; flexsph keeps absolute ones and says so up front)."""
@@ -52,7 +52,7 @@ def precision_guard(scene: Scene, precision: str) -> None:
 STIFF_SINGLE_RATIO = 0.2
 
 
-def stiffness_guard(scene: Scene, precision: str) -> None:
+def _too_stiff(scene: Scene, precision: str) -> None:
     if precision != "single" or not scene.case.flexible_bodies:
         return
     g = float(np.linalg.norm(scene.gravity()[list(scene.axes())]))
@@ -71,6 +71,12 @@ def stiffness_guard(scene: Scene, precision: str) -> None:
                 f"(ratio {ratio:.2f} > {STIFF_SINGLE_RATIO}); use precision 'double'")
 
 
+def precision_guard(scene: Scene, precision: str) -> None:
+    """What single precision cannot do, refused up front (by check and by run)."""
+    _far_from_origin(scene, precision)
+    _too_stiff(scene, precision)
+
+
 def fluid_limit(scene: Scene) -> str:
     """Which fluid bound sets the first dt: the sound speed (h / c0) or the forces
     (sqrt(h / |a|), gravity at t = 0)."""
@@ -85,7 +91,6 @@ def report(scene: Scene, precision: str | None = None,
     case = scene.case
     prec = precision or case.numerics.precision
     precision_guard(scene, prec)
-    stiffness_guard(scene, prec)
     dt0 = scene.first_dt()
     bodies = []
     limit = fluid_limit(scene) if scene.n_fluid else "none"

@@ -14,7 +14,7 @@ from pathlib import Path
 from pydantic import ValidationError
 
 from schemas.case import Case
-from solver.errors import CaseError, RunStopped
+from solver.errors import CaseError, RunStopped, validation_lines
 
 
 def _load(path: str) -> Case:
@@ -24,11 +24,7 @@ def _load(path: str) -> Case:
     try:
         return Case.model_validate_json(p.read_text())
     except ValidationError as exc:
-        lines = []
-        for e in exc.errors():
-            loc = ".".join(str(x) for x in e["loc"]) or "(case)"
-            lines.append(f"  {loc}: {e['msg']}")
-        raise CaseError("invalid case:\n" + "\n".join(lines)) from exc
+        raise CaseError(validation_lines(exc, "invalid case:")) from exc
 
 
 def _interrupt(signum: int, frame: object) -> None:

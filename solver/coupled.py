@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pyopencl as cl
 
-from solver.engine import Engine
+from solver.engine import Engine, bound_kernel
 from solver.fluid import RED_GROUPS, RED_WG, DeviceState, FluidSolver, _round_up
 from solver.layout import unpack
 from solver.programs import build_spec
@@ -48,16 +48,12 @@ class CoupledSolver:
         self.k_slots, self.k_sync = [], []
         for p in (0, 1):
             z = f.sets[1 - p]  # the set a step of parity p sorts into and advances
-            k = cl.Kernel(eng.program, "id_slots")
-            k.set_args(n, z["id"], self.slot)
-            self.k_slots.append(k)
-            k = cl.Kernel(eng.program, "sync_solid")
-            k.set_args(ns, s.b["sid"], s.b["sflag"], self.slot, s.b["x"], s.b["v"], z["pos"],
-                       z["vel"])
-            self.k_sync.append(k)
-        self.k_force = cl.Kernel(eng.program, "gather_solid_force")
-        self.k_force.set_args(ns, s.b["sid"], s.b["sflag"], self.slot, f.b["ace"],
-                              s.b["afluid"])
+            self.k_slots.append(bound_kernel(eng.program, "id_slots", n, z["id"], self.slot))
+            self.k_sync.append(bound_kernel(eng.program, "sync_solid", ns, s.b["sid"],
+                                            s.b["sflag"], self.slot, s.b["x"], s.b["v"],
+                                            z["pos"], z["vel"]))
+        self.k_force = bound_kernel(eng.program, "gather_solid_force", ns, s.b["sid"],
+                                    s.b["sflag"], self.slot, f.b["ace"], s.b["afluid"])
         self.g_n = (_round_up(scene.n, f.wg),)
         self.g_s = (_round_up(model.ns, f.wg),)
         self.l = (f.wg,)
@@ -65,10 +61,10 @@ class CoupledSolver:
         self.subcycling = scene.case.numerics.structure_subcycling == "auto"
         self.k = 1
         rs = np.dtype(f.real).itemsize
-        self.k_dtf = cl.Kernel(eng.program, "dt_finish_coupled")
-        self.k_dtf.set_args(np.uint32(RED_GROUPS), np.uint32(RED_GROUPS), np.uint32(1),
-                            f.b["partial"], f.b["state"], f.b["counters"],
-                            cl.LocalMemory(2 * rs * RED_WG))
+        self.k_dtf = bound_kernel(eng.program, "dt_finish_coupled", np.uint32(RED_GROUPS),
+                                  np.uint32(RED_GROUPS), np.uint32(1), f.b["partial"],
+                                  f.b["state"], f.b["counters"],
+                                  cl.LocalMemory(2 * rs * RED_WG))
         self.red_wg = RED_WG
         self._clocks: dict[tuple[int, int], cl.Kernel] = {}
         self.struct.forces()  # its dt limit before the first step
@@ -92,8 +88,8 @@ class CoupledSolver:
     def _clock(self, k: int, j: int) -> None:
         kern = self._clocks.get((k, j))
         if kern is None:
-            kern = cl.Kernel(self.engine.program, "sub_clock")
-            kern.set_args(self.fluid.b["state"], self.sstate, np.uint32(k), np.uint32(j))
+            kern = bound_kernel(self.engine.program, "sub_clock", self.fluid.b["state"],
+                                self.sstate, np.uint32(k), np.uint32(j))
             self._clocks[(k, j)] = kern
         cl.enqueue_nd_range_kernel(self.queue, kern, (1,), (1,))
 

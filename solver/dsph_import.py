@@ -23,10 +23,10 @@ from typing import Any
 
 import numpy as np
 from lxml import etree
-from pydantic import ValidationError
+from pydantic import TypeAdapter, ValidationError
 
-from schemas.case import Case
-from solver.errors import CaseError
+from schemas.case import Case, Primitive
+from solver.errors import CaseError, validation_lines
 
 DEFAULT_BOUNDCOUNT = 240
 
@@ -107,11 +107,9 @@ def _attr(el: etree._Element, name: str, default: str | None = None) -> str:
 
 
 def _num(el: etree._Element, name: str, default: float | None = None) -> float:
-    raw = el.get(name)
-    if raw is None:
-        if default is not None:
-            return default
-        raise ImportFailure(f"{_where(el)}: attribute '{name}' is missing")
+    if default is not None and el.get(name) is None:
+        return default
+    raw = _attr(el, name)
     try:
         return float(raw)
     except ValueError:
@@ -230,8 +228,9 @@ class _Importer:
         self.motion()
         self.flexstrucs()
         self.parameters()
-        for el in _elements(self.root.find("casedef") if self.root.find("casedef") is not None
-                            else self.root):
+        casedef = self.find("casedef")
+        assert casedef is not None
+        for el in _elements(casedef):
             if el.tag not in ("constantsdef", "mkconfig", "geometry", "motion"):
                 self.note(el, "section not used by flexsph")
         ex = self.root.find("execution")
@@ -297,22 +296,13 @@ class _Importer:
 
     # --------------------------------------------------------------------- drawing
     def _partial_case(self) -> Case:
-        """The geometry drawn so far, as a valid case, so fillbox can see it."""
-        probe = dict(self.case)
-        probe["geometry"] = list(self.geometry)
-        probe["time"] = {"end": 1.0, "output_interval": 1.0}
-        probe.pop("flexible_bodies", None)
-        probe.pop("motions", None)
-        probe.pop("probes", None)
-        probe["numerics"] = {}
-        if not any(g["role"] == "fluid" for g in probe["geometry"]):
-            # a placeholder body satisfies 'something moves'; it does not change the lattice
-            mk = probe["geometry"][0]["mk"]
-            probe["flexible_bodies"] = [{"mk": mk, "density": 1.0, "youngs_modulus": 1.0,
-                                         "poisson_ratio": 0.3, "allow_thin": True,
-                                         "constitutive_model": "svk" if self.dim == 3
-                                         else "plane_strain"}]
-        return Case.model_validate(probe)
+        """The geometry drawn so far, so that fillbox can see it. Only what drawing reads
+        (dimension, dp, lattice origin, the entries) is set: the rest of the case is not
+        known yet, so the model's cross-field rules are not run."""
+        geometry = [TypeAdapter(Primitive).validate_python(g) for g in self.geometry]
+        return Case.model_construct(dimension=self.dim, dp=float(self.case["dp"]),
+                                    lattice_origin=tuple(self.case["lattice_origin"]),
+                                    geometry=geometry)
 
     def commands(self) -> None:
         ml = self.find("casedef/geometry/commands/mainlist")
@@ -730,9 +720,7 @@ def import_dsph(xml: Path, check_scene: bool = True) -> ImportResult:
     try:
         Case.model_validate(res.case)
     except ValidationError as exc:
-        lines = [f"  {'.'.join(str(x) for x in e['loc']) or '(case)'}: {e['msg']}"
-                 for e in exc.errors()]
-        raise CaseError("the imported case is refused:\n" + "\n".join(lines)) from exc
+        raise CaseError(validation_lines(exc, "the imported case is refused:")) from exc
     if check_scene:
         from solver.check import report
         from solver.scene import build_scene

@@ -25,6 +25,13 @@ class Engine:
                    program=build_program(ctx, spec))
 
 
+def bound_kernel(program: cl.Program, name: str, *args: object) -> cl.Kernel:
+    """A kernel object with its arguments set once (launches in the time loop reuse it)."""
+    k = cl.Kernel(program, name)
+    k.set_args(*args)
+    return k
+
+
 def snapshot_bytes(queue: cl.CommandQueue, buffers: dict[str, cl.Buffer],
                    prefix: str) -> dict[str, np.ndarray]:
     """Raw bytes of device buffers, keyed prefix/name (bit-exact checkpoints)."""

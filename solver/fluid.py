@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 import pyopencl as cl
 
-from solver.engine import Engine, snapshot_bytes
+from solver.engine import Engine, bound_kernel, snapshot_bytes
 from solver.layout import pack, unpack
 from solver.motion import MotionTable, build_motions
 from solver.programs import BuildSpec, build_spec
@@ -152,9 +152,7 @@ class FluidSolver:
 
     # ------------------------------------------------------------------ kernels
     def _k(self, name: str, *args: object) -> cl.Kernel:
-        k = cl.Kernel(self.program, name)
-        k.set_args(*args)
-        return k
+        return bound_kernel(self.program, name, *args)
 
     def _bind(self) -> None:
         """Kernel objects with their arguments, one group per buffer parity."""

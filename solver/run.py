@@ -16,7 +16,7 @@ import numpy as np
 
 import solver
 from schemas.case import Case
-from solver.check import precision_guard, stiffness_guard
+from solver.check import precision_guard
 from solver.coupled import CoupledSolver
 from solver.device import select_device
 from solver.errors import CaseError, RunStopped
@@ -104,7 +104,6 @@ class Runner:
         self.dev, self.dev_info = select_device(device)
         self.precision = precision or case.numerics.precision
         precision_guard(self.scene, self.precision)
-        stiffness_guard(self.scene, self.precision)
         self.end = end_time if end_time is not None else case.time.end
         self.progress = progress
         has_fluid = self.scene.n_fluid > 0

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pyopencl as cl
 
-from solver.engine import Engine, snapshot_bytes
+from solver.engine import Engine, bound_kernel, snapshot_bytes
 from solver.fluid import C_NACTIVE, RED_GROUPS, RED_WG, DeviceState, _round_up
 from solver.layout import pack, pack_mat, unpack, unpack_mat, vec_width
 from solver.motion import build_motions
@@ -92,9 +92,7 @@ class StructureSolver:
             self.b["sid"] = self._ro(m.ids.astype(np.uint32))
 
     def _k(self, name: str, *args: object) -> cl.Kernel:
-        k = cl.Kernel(self.program, name)
-        k.set_args(*args)
-        return k
+        return bound_kernel(self.program, name, *args)
 
     def _bind(self) -> None:
         b, ns = self.b, np.uint32(self.ns)
@@ -147,8 +145,9 @@ class StructureSolver:
 
     def step(self) -> None:
         """Always the symplectic scheme, whatever numerics.integrator says (that is the
-        fluid's): Verlet's two-step velocities drive an undamped solid's odd-even mode, and
-        on CSM3 gave +99% frequency error with 14 times the steps (make study)."""
+        fluid's): Verlet's two-step velocities drive an undamped solid's odd-even mode; on
+        CSM3 they gave +101% frequency and -81% mean against FEATFLOW, with 14 times the
+        steps."""
         self.forces()
         self.dt_partial()
         self._go(self.k_dtf, (RED_WG,), (RED_WG,))

@@ -117,8 +117,8 @@ def test_imported_csm3_runs_like_the_hand_written_case(tmp_path) -> None:
     a, b = series["imported"], series["hand"]
     assert a.keys() == b.keys()
     assert len(a["time"]) == 221  # 0 .. 1.1 s every 0.005 s
-    for k in a:
-        np.testing.assert_allclose(a[k], b[k], rtol=0, atol=1e-12, err_msg=k)
+    for k in a:  # the same case, the same device: bit for bit
+        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
     assert a["displacement"][:, 2].min() < -0.1  # it did swing: first minimum about -0.125 m
 
 

@@ -308,14 +308,13 @@ def test_silent_worker_is_requeued_then_failed_after_max_attempts(tmp_path) -> N
 
 def test_device_kind_nobody_offers_is_refused(server) -> None:
     with server.client() as c:
+        if any("GPU" in d["kind"].upper() for d in c.get("/v1/devices").json()):
+            pytest.skip("this host has a GPU")
         t0 = time.time()
         while not c.get("/healthz").json()["worker_slots"] and time.time() - t0 < 30:
             time.sleep(0.2)  # the embedded worker registers once it has listed its devices
         assert c.get("/healthz").json()["worker_slots"] == {"cpu": 2}
         r = c.post("/v1/jobs", params={"device_kind": "gpu"}, json=small_dambreak())
-        kinds = {k for w in [c.get("/v1/devices").json()] for k in [d["kind"] for d in w]}
-        if any("GPU" in k.upper() for k in kinds):
-            pytest.skip("this host has a GPU")
         assert r.status_code == 422
         assert r.json()["errors"][0]["field"] == "device_kind"
         assert "offered: ['cpu']" in r.json()["errors"][0]["rule"]

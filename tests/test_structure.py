@@ -245,8 +245,8 @@ def test_hourglass_control_damps_zero_energy_modes(ctx_factory) -> None:
 
 def test_flexible_bodies_always_advance_symplectically(tmp_path) -> None:
     """numerics.integrator is the fluid's: a structure-only scene gives the same history with
-    'verlet' as with 'symplectic'. (The two-step Verlet velocities, tried on CSM3 at 4
-    particles across, gave a +99% frequency error with 14 times the steps: make study.)"""
+    'verlet' as with 'symplectic'. (Verlet structure steps, tried on CSM3 at 4 particles
+    across, gave +101% frequency and -81% mean against FEATFLOW, with 14 times the steps.)"""
     out = {}
     for integ in ("symplectic", "verlet"):
         d = load_case_dict("turek_hron_csm3.json")

@@ -28,7 +28,7 @@ import numpy as np
 from pydantic import ValidationError
 
 from schemas.case import Case
-from solver.errors import CaseError, RunStopped
+from solver.errors import CaseError, RunStopped, validation_lines
 from solver.run import Runner
 from validate.dambreak import dambreak_case, front, front_errors
 from validate.periodic import last_period, minima
@@ -97,9 +97,8 @@ def _run(d: dict, end: float, name: str) -> dict[str, Any]:
         return {"outcome": "refused", "reason": str(exc).splitlines()[0][:300],
                 "wall": time.perf_counter() - t0}
     except ValidationError as exc:
-        e = exc.errors()[0]
-        where = ".".join(str(x) for x in e["loc"])
-        return {"outcome": "refused", "reason": f"{where}: {e['msg']}"[:400],
+        return {"outcome": "refused",
+                "reason": validation_lines(exc, "").strip().splitlines()[0][:400],
                 "wall": time.perf_counter() - t0}
     except RunStopped as exc:
         return {"outcome": "stopped", "reason": str(exc)[:300],
