@@ -86,6 +86,16 @@ def fluid_limit(scene: Scene) -> str:
     return "fluid sound speed (h / c0)" if dtcv <= dtf else "forces (sqrt(h / |g|))"
 
 
+def structure_substeps(scene: Scene, dt_fluid: float, dt_struct: float) -> int:
+    """k as CoupledSolver.choose_substeps picks it from the first step's limits: 1 when the
+    scene is single-rate (sub-cycling off, or no fluid), at most 64."""
+    from solver.coupled import substeps_for
+
+    if not scene.n_fluid or scene.case.numerics.structure_subcycling != "auto":
+        return 1
+    return substeps_for(dt_fluid, dt_struct)
+
+
 def report(scene: Scene, precision: str | None = None,
            device_label: str | None = None) -> dict[str, object]:
     case = scene.case
@@ -94,12 +104,21 @@ def report(scene: Scene, precision: str | None = None,
     dt0 = scene.first_dt()
     bodies = []
     limit = fluid_limit(scene) if scene.n_fluid else "none"
+    substeps = None
     if case.flexible_bodies:
         from solver.structure_model import build_structure
 
         model = build_structure(scene)
         dts = model.solid_dt(scene.h, case.numerics.cfl)
-        if scene.n_fluid == 0 or dts < dt0:
+        substeps = structure_substeps(scene, dt0, dts)
+        if scene.n_fluid == 0:
+            dt0, limit = dts, "structure sound speed"
+        elif substeps > 1:
+            # as dt_finish_coupled: the fluid step is min(fluid limit, k structure limits)
+            if substeps * dts < dt0:
+                dt0, limit = substeps * dts, "structure sound speed"
+            limit += f" (the structure takes {substeps} sub-steps per fluid step)"
+        elif dts < dt0:
             dt0, limit = dts, "structure sound speed"
         for k, b in enumerate(case.flexible_bodies):
             row = {"mk": b.mk, "particles": model.body_counts[k],
@@ -141,6 +160,7 @@ def report(scene: Scene, precision: str | None = None,
         "dt_limited_by": limit,
         "flexible_bodies": bodies,
         "estimated_steps": steps,
+        "structure_substeps_per_step": substeps,
         "estimated_particle_steps": steps * scene.n,
         "estimated_wall_s": est_wall,
         "estimated_wall_note": cal_note,

@@ -20,6 +20,16 @@ from solver.scene import Scene
 from solver.structure import StructureSolver
 from solver.structure_model import StructureModel
 
+MAX_SUBSTEPS = 64
+
+
+def substeps_for(dt_fluid: float, dt_struct: float) -> int:
+    """Structure sub-steps per fluid step from the two time-step limits (1 to MAX_SUBSTEPS):
+    the fluid step then is min(dt_fluid, k dt_struct), as dt_finish_coupled applies it."""
+    if dt_struct <= 0:
+        return 1
+    return max(1, min(MAX_SUBSTEPS, int(dt_fluid / dt_struct)))
+
 
 class CoupledSolver:
     def __init__(self, scene: Scene, device: cl.Device, precision: str | None,
@@ -147,10 +157,10 @@ class CoupledSolver:
         f.parity = 1 - f.parity
 
     def choose_substeps(self, dt_fluid: float, dt_struct: float) -> int:
-        """k from the two limits; at most 64 sub-steps per fluid step."""
-        if not self.subcycling or dt_struct <= 0:
+        """k from the two limits (substeps_for), or 1 with sub-cycling off."""
+        if not self.subcycling:
             return 1
-        k = max(1, min(64, int(dt_fluid / dt_struct)))
+        k = substeps_for(dt_fluid, dt_struct)
         if k != self.k:
             self.k = k
             self.k_dtf.set_arg(2, np.uint32(k))

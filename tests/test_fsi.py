@@ -137,3 +137,21 @@ def test_dambreak_fsi_case_counts() -> None:
     c = scene.particles.counts_per_mk()
     assert scene.n == 27956
     assert c == {0: 1250, 1: 3566, 2: 250, 3: 3090, 240: 19800}
+
+
+def test_check_reports_the_substeps_and_the_fluid_step_they_allow() -> None:
+    """check models sub-cycling as dt_finish_coupled applies it: the slides' dam break FSI has
+    a fluid limit h / c0 (CFL 0.2) of 2.02e-5 s and a plate limit of 4.98e-6 s, so k = 4
+    and the fluid step is 4 plate limits; with sub-cycling off every step is one plate limit."""
+    from solver.check import report
+
+    d = load_case_dict("dambreak2d_fsi.json")
+    auto = report(build_scene(Case.model_validate(d), CASES))
+    d["numerics"]["structure_subcycling"] = "off"
+    off = report(build_scene(Case.model_validate(d), CASES))
+    assert auto["structure_substeps_per_step"] == 4 and off["structure_substeps_per_step"] == 1
+    assert auto["first_dt"] == pytest.approx(4 * off["first_dt"], rel=1e-12)
+    assert auto["first_dt"] == pytest.approx(1.99e-5, rel=0.01)
+    assert "4 sub-steps" in auto["dt_limited_by"] and off["dt_limited_by"] == \
+        "structure sound speed"
+    assert auto["estimated_steps"] < 0.26 * off["estimated_steps"]
