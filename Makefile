@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 CASE ?= cases/dambreak2d.json
 OUT ?= results/$(basename $(notdir $(CASE))).h5
 
-.PHONY: run test lint bench schema validate validate-fsi study stability serve bench-service clean
+.PHONY: run test lint bench schema validate validate-fsi validate-subcycling study stability serve bench-service clean
 
 $(VENV)/.installed: pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -35,6 +35,10 @@ validate: $(VENV)/.installed
 
 validate-fsi: $(VENV)/.installed
 	$(PY) -m validate.fsi --cases dambreak2d_fsi,rolling_tank_deep,rolling_tank_hanging
+
+# the deep rolling tank at dp = 1 mm, single-rate and sub-cycled (about 70 min here)
+validate-subcycling: $(VENV)/.installed
+	$(PY) -m validate.subcycling --case rolling_tank_deep --end 0.8
 
 study: $(VENV)/.installed
 	$(PY) -m validate.study
