@@ -42,8 +42,7 @@ def plate(tmp_path_factory) -> dict:
         t, w = g["time"][:], g["displacement"][:, 2]
         gl = f["probes/plate_load"]
         tl, fz = gl["time"][:], gl["force"][:, 2]
-    return {"summary": s, "t": t, "w": w, "tl": tl, "fz": fz, "n_fluid": runner.scene.n_fluid,
-            "case": case}
+    return {"summary": s, "t": t, "w": w, "tl": tl, "fz": fz}
 
 
 def _whole_periods(t: np.ndarray, y: np.ndarray) -> np.ndarray:

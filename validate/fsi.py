@@ -57,6 +57,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--cases", default="dambreak2d_fsi")
     ap.add_argument("--end", type=float, help="shorter simulated time than the case's")
+    ap.add_argument("--plot-only", action="store_true",
+                    help="plot and record results/validate/<case>.h5 as it stands (a run "
+                    "made in segments with `solver run --checkpoint-interval` / `--resume`)")
     a = ap.parse_args()
     OUT.mkdir(parents=True, exist_ok=True)
     work = ROOT / "results" / "validate"
@@ -65,6 +68,18 @@ def main() -> None:
         path = ROOT / "cases" / f"{name}.json"
         case = Case.model_validate(json.loads(path.read_text()))
         out = work / f"{name}.h5"
+        if a.plot_only:
+            with h5py.File(out, "r") as f:
+                tm = json.loads(f.attrs.get("timing", "{}"))
+            png = plot(out, name, *CASES[name])
+            (OUT / f"{name}.md").write_text(
+                f"# {name}\n\n{tm.get('n_particles')} particles, "
+                f"{tm.get('sim_time', 0):.3f} s simulated in {tm.get('steps')} steps with the "
+                f"case's settings (single precision, PoCL), run in segments from checkpoints; "
+                f"the last segment took {tm.get('wall_time', 0):.0f} s wall. Excluded "
+                f"particles: {tm.get('n_excluded')}.\n\n![{name}]({png.name})\n")
+            print(f"{name}: {tm} -> {png}")
+            continue
         t0 = time.perf_counter()
         s = Runner(case, out, base_dir=path.parent, end_time=a.end).run()
         wall = time.perf_counter() - t0
