@@ -45,6 +45,15 @@ class RunSummary:
         return dict(self.__dict__)
 
 
+def format_duration(seconds: float) -> str:
+    """H:MM:SS with as many hours as it takes (gmtime would wrap at a day)."""
+    if not math.isfinite(seconds):
+        return "--:--:--"
+    m, sec = divmod(int(round(seconds)), 60)
+    h, m = divmod(m, 60)
+    return f"{h:02d}:{m:02d}:{sec:02d}"
+
+
 class Progress:
     """A one-line progress bar on stderr: simulated time, per cent, steps/s, ETA."""
 
@@ -52,6 +61,11 @@ class Progress:
         self.end, self.enabled = end, enabled
         self.t0 = time.perf_counter()
         self.last = 0.0
+        self.start: tuple[float, int] | None = None  # (time, step) where this run began
+
+    def begin(self, st: DeviceState) -> None:
+        """Rates and the ETA count from here: a resumed run starts part-way through."""
+        self.t0, self.start = time.perf_counter(), (st.time, st.step)
 
     def update(self, st: DeviceState, force: bool = False) -> None:
         now = time.perf_counter()
@@ -59,10 +73,12 @@ class Progress:
             return
         self.last = now
         el = now - self.t0
+        t_start, step_start = self.start or (0.0, 0)
         frac = min(1.0, st.time / self.end) if self.end > 0 else 1.0
-        sps = st.step / el if el > 0 else 0.0
-        eta = el * (1 - frac) / frac if frac > 0 else math.inf
-        eta_s = time.strftime("%H:%M:%S", time.gmtime(eta)) if math.isfinite(eta) else "--:--:--"
+        sps = (st.step - step_start) / el if el > 0 else 0.0
+        done = st.time - t_start
+        eta = el * max(self.end - st.time, 0.0) / done if done > 0 else math.inf
+        eta_s = format_duration(eta)
         bar = "#" * int(30 * frac)
         sys.stderr.write(f"\r[{bar:<30}] t={st.time:.4f}/{self.end:g} s {100 * frac:5.1f}% "
                          f"{sps:7.0f} steps/s ETA {eta_s} ")
@@ -247,6 +263,7 @@ class Runner:
             dt_est = self.structure.solid_dt(self.scene.h, case.numerics.cfl)
         stopped: str | None = None
         step0 = st.step
+        prog.begin(st)
 
         def flush_probes() -> None:
             ser = self.probes.series()

@@ -55,3 +55,20 @@ def test_resumed_run_equals_uninterrupted(tmp_path, name: str) -> None:
     assert a.keys() == b.keys()
     for k in a:
         np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+
+
+def test_progress_of_a_resumed_run_counts_from_where_it_resumed(monkeypatch, capsys) -> None:
+    """A run resumed at t = 2 s of 5 s (step 100,000) that does 1,000 steps and 0.1 s in
+    10 s of wall: 100 steps/s and 4 min 50 s to go (2.9 s left at 0.01 s per wall second), not
+    the whole run's steps over this segment's wall time. ETAs past a day keep their hours."""
+    from solver import run as run_mod
+    from solver.fluid import DeviceState
+
+    clock = iter([0.0, 0.0, 10.0])  # construction, begin, update
+    monkeypatch.setattr(run_mod.time, "perf_counter", lambda: next(clock))
+    prog = run_mod.Progress(5.0, True)
+    prog.begin(DeviceState(2.0, 1e-4, 100_000, 10, False, 0, 0, 0))
+    prog.update(DeviceState(2.1, 1e-4, 101_000, 10, False, 0, 0, 0), force=True)
+    line = capsys.readouterr().err
+    assert "100 steps/s" in line and "ETA 00:04:50" in line, line
+    assert run_mod.format_duration(1.5 * 86400) == "36:00:00"
