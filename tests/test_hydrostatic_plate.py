@@ -24,7 +24,7 @@ import pytest
 
 from solver.run import Runner
 from validate.hydrostatic_plate import Plate, plate_case
-from validate.periodic import minima
+from validate.periodic import deep_minima, whole_periods
 
 CI_PLATE = Plate(water_depth=0.1, density=1000.0, youngs_modulus=6.7e7, c0=20.0)
 ACROSS = 20
@@ -46,10 +46,9 @@ def plate(tmp_path_factory) -> dict:
 
 
 def _whole_periods(t: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Samples between the first and the last deep minimum: whole swings about the mean."""
-    mins = [m for m in minima(t, y) if np.interp(m, t, y) < y.mean()]
+    mins = deep_minima(t, y)
     assert len(mins) >= 3, f"fewer than two periods in {t[-1]:.2f} s: {mins}"
-    return (t >= mins[0]) & (t <= mins[-1])
+    return whole_periods(t, y)
 
 
 def test_plate_settles_to_the_analytic_deflection(plate) -> None:

@@ -19,8 +19,8 @@ def minima(t: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.asarray(out)
 
 
-def _deep_minima(t: np.ndarray, y: np.ndarray) -> np.ndarray:
-    # ignore shallow wiggles: keep minima below the signal's mean
+def deep_minima(t: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Minima below the signal's mean (shallow wiggles ignored); at least two."""
     mins = np.asarray([m for m in minima(t, y) if np.interp(m, t, y) < y.mean()])
     if len(mins) < 2:
         raise ValueError("fewer than two minima: run longer")
@@ -28,19 +28,26 @@ def _deep_minima(t: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 
 def last_period(t: np.ndarray, y: np.ndarray) -> dict[str, float]:
-    mins = _deep_minima(t, y)
-    return _period(t, y, mins[-2], mins[-1])
+    mins = deep_minima(t, y)
+    return period_between(t, y, mins[-2], mins[-1])
 
 
 def period_at(t: np.ndarray, y: np.ndarray, when: float) -> dict[str, float]:
     """The full period (minimum to minimum) that contains the time `when`: a reference
     history measured over the same window as a shorter signal's last period."""
-    mins = _deep_minima(t, y)
+    mins = deep_minima(t, y)
     k = int(np.clip(np.searchsorted(mins, when), 1, len(mins) - 1))
-    return _period(t, y, mins[k - 1], mins[k])
+    return period_between(t, y, mins[k - 1], mins[k])
 
 
-def _period(t: np.ndarray, y: np.ndarray, t0: float, t1: float) -> dict[str, float]:
+def whole_periods(t: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Mask of the samples between the first and the last deep minimum: whole swings, whose
+    mean is the level an undamped signal oscillates about."""
+    mins = deep_minima(t, y)
+    return (t >= mins[0]) & (t <= mins[-1])
+
+
+def period_between(t: np.ndarray, y: np.ndarray, t0: float, t1: float) -> dict[str, float]:
     sel = (t >= t0) & (t <= t1)
     hi, lo = float(y[sel].max()), float(y[sel].min())
     return {"t0": float(t0), "t1": float(t1), "mean": 0.5 * (hi + lo),

@@ -18,11 +18,10 @@ import time
 from pathlib import Path
 
 import h5py
-import numpy as np
 
 from solver.run import Runner
 from validate.hydrostatic_plate import Plate, plate_case
-from validate.periodic import minima
+from validate.periodic import whole_periods
 
 WATER = Plate(water_depth=0.5, youngs_modulus=5e8, c0=25.0)
 ALONE = Plate(water_depth=0.0)
@@ -57,11 +56,7 @@ def run_plate(across: int, water: bool, work: Path, cached, store) -> dict:  # n
     with h5py.File(out, "r") as f:
         g = f["probes/mid_span"]
         t, w = g["time"][:], g["displacement"][:, 2]
-    if water:
-        sel = t >= 0.5
-    else:
-        mins = [m for m in minima(t, w) if np.interp(m, t, w) < w.mean()]
-        sel = (t >= mins[0]) & (t <= mins[-1])
+    sel = t >= 0.5 if water else whole_periods(t, w)
     defl = float(w[sel].mean())
     row = {"label": label, "across": across, "water": water, "particles": s.n_particles,
            "steps": s.steps, "wall": wall, "t_end": t_end, "deflection": defl,

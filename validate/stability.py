@@ -31,7 +31,7 @@ from schemas.case import Case
 from solver.errors import CaseError, RunStopped, validation_lines
 from solver.run import Runner
 from validate.dambreak import dambreak_case, front, front_errors
-from validate.periodic import last_period, minima
+from validate.periodic import deep_minima, last_period, period_between
 
 ROOT = Path(__file__).resolve().parent.parent
 SHARED = ROOT.parent / "shared" / "validation"
@@ -186,11 +186,9 @@ def structure_rows() -> list[dict[str, Any]]:
         with h5py.File(h5, "r") as f:
             g = f["probes/point_A"]
             t, uy = g["time"][:], g["displacement"][:, 2] * 1e3
-        mins = [m for m in minima(t, uy) if np.interp(m, t, uy) < uy.mean()]
-        sel0 = (t >= mins[0]) & (t <= mins[1])
-        sel1 = (t >= mins[-2]) & (t <= mins[-1])
-        a0 = 0.5 * (uy[sel0].max() - uy[sel0].min())
-        a1 = 0.5 * (uy[sel1].max() - uy[sel1].min())
+        mins = deep_minima(t, uy)
+        a0 = period_between(t, uy, mins[0], mins[1])["amplitude"]
+        a1 = period_between(t, uy, mins[-2], mins[-1])["amplitude"]
         last["amplitude_decay_pct"] = 100 * (1 - a1 / a0)
         last["periods"] = len(mins) - 1
         _store(last)

@@ -45,9 +45,8 @@ def run_mode(name: str, mode: str, end: float, work: Path) -> dict[str, object]:
     with h5py.File(out, "r") as f:
         g = f["probes"][TIP[name]]
         t, pos, disp = g["time"][:], g["position"][:], g["displacement"][:]
-    if name.startswith("rolling_tank"):
-        series = path.parent / "data" / f"dsph_{name.replace('_tank', 'tank')}_roll_angle.csv"
-        bend = tip_deflection(t, pos, pos[0] - disp[0], series)
+    if name.startswith("rolling_tank"):  # the tank's own roll series
+        bend = tip_deflection(t, pos, pos[0] - disp[0], path.parent / case.motions[0].file)
     else:
         bend = disp[:, 0]
     return {"mode": mode, "steps": s.steps, "sim_time": s.sim_time, "wall_s": wall,
