@@ -2,13 +2,15 @@
 practical ceiling, and what PoCL made of it at the instruction level.
 
 The dam break of the bench (single precision, about 25,000 particles) is advanced a few
-steps; then one interaction pass (interact_fluid) is timed on its own, and the same sorted
-arrays are handed to bench/interaction_ceiling.c, the same arithmetic as a plain C loop,
-compiled with gcc -O3 -march=native -fopenmp with the kernel's own build defines and run on
-every core. Both must give the same accelerations and density rates (checked). The fraction
-of the ceiling is t_C / t_OpenCL. PoCL's compiled kernel (its cache, redirected to a scratch
-directory) is disassembled with objdump: packed (vector) against scalar floating-point
-instructions says whether PoCL vectorised the work-items.
+steps; then one interaction pass (interact_fluid) is timed on its own, in both builds of
+solver/cl/fluid.cl: neighbours one by one (what GPUs build) and 8 at a time as SIMD lanes
+(what CPUs build). The same sorted arrays are handed to bench/interaction_ceiling.c, the same
+arithmetic as a plain C loop (neighbours one by one), compiled with gcc -O3 -march=native
+-fopenmp with the kernel's own build defines and run on every core. All must give the same
+accelerations and density rates (checked). The fraction of the ceiling is t_C / t_OpenCL.
+PoCL's compiled kernels (its cache, redirected to a scratch directory) are disassembled with
+objdump: packed (vector) against scalar floating-point instructions says whether the pair
+arithmetic runs on SIMD lanes.
 """
 
 from __future__ import annotations
@@ -62,11 +64,10 @@ def _read(fs, name: str, shape: tuple[int, ...]) -> np.ndarray:  # noqa: ANN001
     return a
 
 
-def _disassembly(cache: Path, kernel: str) -> dict[str, object]:
-    sos = sorted(cache.rglob(f"{kernel}/*/{kernel}.so"))
-    if not sos or not shutil.which("objdump"):
+def _disassembly(so: Path) -> dict[str, object]:
+    if not shutil.which("objdump"):
         return {"found": False}
-    text = subprocess.run(["objdump", "-d", "--no-show-raw-insn", str(sos[-1])],
+    text = subprocess.run(["objdump", "-d", "--no-show-raw-insn", str(so)],
                           capture_output=True, text=True, check=True).stdout
     ops: Counter[str] = Counter()
     calls: Counter[str] = Counter()
@@ -82,7 +83,7 @@ def _disassembly(cache: Path, kernel: str) -> dict[str, object]:
     packed = sum(v for k, v in fp.items() if k.endswith(("ps", "pd")))
     scalar = sum(v for k, v in fp.items() if k.endswith(("ss", "sd")))
     wide = sum(1 for line in text.splitlines() if "%ymm" in line or "%zmm" in line)
-    return {"found": True, "binary": str(sos[-1].relative_to(cache)),
+    return {"found": True, "binary": so.name,
             "instructions": sum(ops.values()), "fp_packed": packed, "fp_scalar": scalar,
             "ymm_or_zmm_lines": wide, "calls": calls.most_common(6),
             "top": ops.most_common(12)}
@@ -103,10 +104,32 @@ def main() -> None:
         shutil.rmtree(work, ignore_errors=True)
 
 
+def _binaries(work: Path) -> set[Path]:
+    """PoCL's compiled interact_fluid kernels so far (one per build of the program)."""
+    return set((work / "pocl").rglob("interact_fluid/*/interact_fluid.so"))
+
+
+def _time_passes(fs, kernel, passes: int) -> float:  # noqa: ANN001
+    """Best of 3 mean times of `passes` interaction passes on the solver's current state."""
+    import pyopencl as cl
+
+    best = float("inf")
+    for _ in range(3):
+        t0 = time.perf_counter()
+        for _ in range(passes):
+            cl.enqueue_nd_range_kernel(fs.queue, kernel, fs.g_n, (fs.wg,))
+        fs.queue.finish()
+        best = min(best, (time.perf_counter() - t0) / passes)
+    return best
+
+
 def _measure(a: argparse.Namespace, work: Path) -> None:
+    import pyopencl as cl
+
     from solver.bench import dambreak
     from solver.device import select_device
     from solver.fluid import FluidSolver
+    from solver.programs import build_program
     from solver.scene import build_scene
 
     dev, info = select_device(a.device)
@@ -117,21 +140,32 @@ def _measure(a: argparse.Namespace, work: Path) -> None:
     fs.read_state()
     fs.sort()  # the tables and the set the next interaction reads
     fs.queue.finish()
-    best = float("inf")
-    for _ in range(3):
-        t0 = time.perf_counter()
-        for _ in range(a.passes):
-            fs.interact()
-        fs.queue.finish()
-        best = min(best, (time.perf_counter() - t0) / a.passes)
-    n, _ = _dump(fs, work)
-    ace_cl = _read(fs, "ace", (fs.n, fs.vw))[:n]
-    drho_cl = _read(fs, "drho", (fs.n,))[:n]
+    # the two builds of fluid.cl on the same state: neighbours one by one (GPUs) and
+    # 8 at a time as SIMD lanes (CPUs); the device's own choice is the solver's
+    chosen = int(fs.spec.defines["NEIGHBOUR_LANES"])
+    seen = _binaries(work)  # the solver's own build, run by the steps above
+    so_of = {chosen: max(seen)} if seen else {}
+    builds: dict[int, tuple[float, dict[str, np.ndarray], dict[str, object]]] = {}
+    for lanes in (1, 8):
+        k = cl.Kernel(build_program(fs.ctx, fs.spec.for_device(dev, lanes)), "interact_fluid")
+        k.set_args(*fs.interact_args(fs.parity))
+        t = _time_passes(fs, k, a.passes)
+        n, _ = _dump(fs, work)
+        out = {"ace": _read(fs, "ace", (fs.n, fs.vw))[:n], "drho": _read(fs, "drho", (fs.n,))[:n]}
+        new = _binaries(work) - seen
+        if lanes not in so_of and new:
+            so_of[lanes] = max(new)
+            seen |= new
+        builds[lanes] = (t, out, _disassembly(so_of[lanes]) if lanes in so_of
+                         else {"found": False})
+    best = builds[chosen][0]
 
     exe = work / "interaction_ceiling"
     cc = shutil.which("gcc") or shutil.which("cc")
-    row: dict[str, object] = {"particles": n, "device": info.label,
-                              "opencl_pass_ms": round(best * 1e3, 3)}
+    row: dict[str, object] = {"particles": n, "device": info.label, "lanes": chosen,
+                              "opencl_pass_ms": round(best * 1e3, 3),
+                              "opencl_one_by_one_ms": round(builds[1][0] * 1e3, 3),
+                              "opencl_lanes8_ms": round(builds[8][0] * 1e3, 3)}
     if cc is None:
         row["c_pass_ms"] = None
         row["note"] = "no C compiler: ceiling not measured"
@@ -147,28 +181,38 @@ def _measure(a: argparse.Namespace, work: Path) -> None:
                                         text=True, check=True, env=env).stdout)
         ace_c = np.fromfile(work / "c_ace.bin", fs.real).reshape(n, fs.vw)
         drho_c = np.fromfile(work / "c_drho.bin", fs.real)
-        scale_a = np.abs(ace_cl).max()
-        scale_d = np.abs(drho_cl).max()
+        diffs = {}
+        for lanes, (_, out, _) in builds.items():
+            diffs[lanes] = max(float(np.abs(ace_c - out["ace"]).max() / np.abs(ace_c).max()),
+                               float(np.abs(drho_c - out["drho"]).max()
+                                     / np.abs(drho_c).max()))
         row.update(c_pass_ms=round(res["best_ms"], 3), c_threads=res["threads"],
                    c_flags=" ".join(flags[:3]),
                    fraction_of_ceiling=round(res["best_ms"] / (best * 1e3), 3),
-                   max_ace_diff_rel=float(np.abs(ace_c - ace_cl).max() / scale_a),
-                   max_drho_diff_rel=float(np.abs(drho_c - drho_cl).max() / scale_d),
+                   fraction_one_by_one=round(res["best_ms"] / (builds[1][0] * 1e3), 3),
+                   max_diff_rel_one_by_one=diffs[1], max_diff_rel_lanes8=diffs[8],
                    ns_per_particle_opencl=round(best * 1e9 / n, 1),
                    ns_per_particle_c=round(res["best_ms"] * 1e6 / n, 1))
-    row["pocl_interact_fluid"] = _disassembly(work / "pocl", "interact_fluid")
+    row["pocl_one_by_one"] = builds[1][2]
+    row["pocl_lanes8"] = builds[8][2]
     print(json.dumps(row), flush=True)
-    print(f"\ninteraction pass, {n} particles, {info.label}:")
-    print(f"  OpenCL kernel   {row['opencl_pass_ms']:>8} ms")
+    print(f"\ninteraction pass, {n} particles, {info.label} (the solver uses "
+          f"{'8 lanes' if chosen == 8 else 'one by one'}):")
+    for lanes, label in ((1, "neighbours one by one"), (8, "8 neighbours as SIMD lanes")):
+        t = builds[lanes][0] * 1e3
+        line = f"  OpenCL, {label:<27}{t:>8.3f} ms"
+        if row.get("c_pass_ms") is not None:
+            line += (f"  {row['c_pass_ms'] / t:.2f} of the C loop; results agree with it to "
+                     f"{diffs[lanes]:.1e}")
+        print(line)
+        d = builds[lanes][2]
+        if d.get("found"):
+            print(f"    PoCL binary: {d['instructions']} instructions, floating point packed "
+                  f"{d['fp_packed']} / scalar {d['fp_scalar']}, lines on ymm/zmm "
+                  f"{d['ymm_or_zmm_lines']}; calls {d['calls']}")
     if row.get("c_pass_ms") is not None:
-        print(f"  plain C ceiling {row['c_pass_ms']:>8} ms  ({row['c_threads']} threads, "
-              f"{row['c_flags']}); fraction reached {row['fraction_of_ceiling']:.2f}; "
-              f"results agree to {max(row['max_ace_diff_rel'], row['max_drho_diff_rel']):.1e}")
-    d = row["pocl_interact_fluid"]
-    if d.get("found"):
-        print(f"  PoCL binary: {d['instructions']} instructions, floating point packed "
-              f"{d['fp_packed']} / scalar {d['fp_scalar']}, lines on ymm/zmm "
-              f"{d['ymm_or_zmm_lines']}; calls {d['calls']}")
+        print(f"  plain C loop {'':<27}{row['c_pass_ms']:>8.3f} ms  ({row['c_threads']} "
+              f"threads, {row['c_flags']}, neighbours one by one)")
 
 
 if __name__ == "__main__":

@@ -19,8 +19,11 @@ class Engine:
     program: cl.Program
 
     @classmethod
-    def create(cls, device: cl.Device, spec: BuildSpec) -> Engine:
+    def create(cls, device: cl.Device, spec: BuildSpec, lanes: int | None = None) -> Engine:
+        """lanes: neighbours per SIMD step of the fluid interaction (None: the device's
+        choice, see BuildSpec.for_device)."""
         ctx = cl.Context([device])
+        spec = spec.for_device(device, lanes)
         return cls(device=device, ctx=ctx, queue=cl.CommandQueue(ctx), spec=spec,
                    program=build_program(ctx, spec))
 

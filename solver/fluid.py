@@ -188,11 +188,7 @@ class FluidSolver:
             if verlet:
                 gargs += [a["velm1"], z["velm1"], a["rhom1"], z["rhom1"]]
             ks["gather"] = self._k("gather", *gargs, b["press"])
-            iargs = [b["counters"], z["pos"], z["vel"], z["rho"], b["press"], z["code"],
-                     b["pcell"], b["begin"], b["ace"], b["drho"], b["dtlim"]]
-            if self.solid_body is not None:
-                iargs.append(b["solid_ratio"])
-            ks["interact_fluid"] = self._k("interact_fluid", *iargs)
+            ks["interact_fluid"] = self._k("interact_fluid", *self.interact_args(p))
             ks["dt_partial"] = self._k("dt_partial", b["counters"], b["dtlim"], b["partial"],
                                        np.uint32(0), cl.LocalMemory(rs * RED_WG))
             ks["dt_finish"] = self._k("dt_finish", np.uint32(self.dt_groups), b["partial"],
@@ -225,6 +221,16 @@ class FluidSolver:
         self.g_n = (_round_up(self.n, self.wg),)
         self.g_cells = (_round_up(self.ncells + 1, self.wg),)
         self.zero_u32 = np.uint32(0)
+
+    def interact_args(self, parity: int) -> list[object]:
+        """interact_fluid's arguments for a step of this parity (it reads the set the sort
+        wrote)."""
+        b, z = self.b, self.sets[1 - parity]
+        args = [b["counters"], z["pos"], z["vel"], z["rho"], b["press"], z["code"],
+                b["pcell"], b["begin"], b["ace"], b["drho"], b["dtlim"]]
+        if self.solid_body is not None:
+            args.append(b["solid_ratio"])
+        return args
 
     def _run(self, ks: dict[str, cl.Kernel], name: str, gsize: tuple[int, ...],
              lsize: tuple[int, ...] | None) -> None:

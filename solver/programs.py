@@ -9,7 +9,7 @@ device), so a second run of the same case does not compile again.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from importlib import resources
 
 import pyopencl as cl
@@ -34,6 +34,21 @@ class BuildSpec:
     sources: tuple[str, ...]
     double: bool
     features: frozenset[str] = field(default_factory=frozenset)
+    particles: int = 0
+
+    def for_device(self, device: cl.Device, lanes: int | None = None) -> BuildSpec:
+        """The spec as built for one device: on a CPU the fluid interaction takes its
+        neighbours 8 at a time as SIMD vectors (fluid.cl; about 2x faster on PoCL, measured
+        by solver/bench_ceiling.py), one at a time elsewhere. Lanes read 8 consecutive
+        particles, so a scene needs at least 8. `lanes` overrides the choice (tests, bench)."""
+        if lanes is None:
+            lanes = 8 if device.type & cl.device_type.CPU else 1
+        if lanes not in (1, 8):
+            raise ValueError(f"lanes must be 1 or 8, not {lanes}")
+        if self.particles < 8:
+            lanes = 1
+        return replace(self, defines={**self.defines, "NEIGHBOUR_LANES": str(lanes),
+                                      "N_PARTICLES": f"{self.particles}u"})
 
     def options(self) -> list[str]:
         return [f"-D{k}={v}" for k, v in sorted(self.defines.items())]
@@ -114,7 +129,7 @@ def build_spec(scene: Scene, precision: str | None = None,
     if has_fluid:
         sources.append("probes.cl")
     return BuildSpec(defines=d, sources=tuple(sources), double=double,
-                     features=frozenset(feats))
+                     features=frozenset(feats), particles=scene.n)
 
 
 def rigid_force_mks(case: Case) -> list[int]:

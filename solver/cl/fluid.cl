@@ -3,7 +3,102 @@
  * structure particles are dynamic boundaries here: they take the continuity sum over fluid
  * neighbours only; their momentum is not solved in this kernel. A boundary particle's ace
  * is the fluid's force on it per fluid particle mass (BOUND_FORCE scenes only), never used to
- * move it. */
+ * move it.
+ *
+ * The pair terms are written once for NEIGHBOUR_LANES neighbours at a time. With 1 (GPUs) a
+ * work-item takes its neighbours one by one and skips those outside the support. With 8 (CPU
+ * devices) it takes 8 consecutive particles of a cell row as one SIMD vector and masks the
+ * lanes outside the support or the row: PoCL cannot vectorise across work-items whose
+ * neighbour loops differ in length, so without this every pair runs on scalar instructions
+ * (see solver/bench_ceiling.py). */
+
+#ifndef NEIGHBOUR_LANES
+#define NEIGHBOUR_LANES 1
+#endif
+
+#if NEIGHBOUR_LANES == 1
+typedef real realv;
+typedef uint uintv;
+typedef int maskv;
+#define UMASK(m) (m)
+#define ANY(m) (m)
+#define HSUM(v) (v)
+#define HMAX(v) (v)
+#define VSQRT(x) RSQRT(x)
+#elif NEIGHBOUR_LANES == 8
+typedef real8 realv;
+typedef uint8 uintv;
+#if USE_DOUBLE
+typedef long8 maskv;
+#define UMASK(m) convert_long8(m) /* uint8 comparisons give int8; double8 selects need long8 */
+#else
+typedef int8 maskv;
+#define UMASK(m) (m)
+#endif
+/* any() and sqrt() on vectors also stay library calls; clang's builtins (where it has them)
+ * are single instructions */
+#if defined(__has_builtin) && __has_builtin(__builtin_reduce_or)
+#define ANY(m) (__builtin_reduce_or(m) < 0)
+#else
+#define ANY(m) any(m)
+#endif
+#define HSUM4(v) ((v).s0 + (v).s1 + (v).s2 + (v).s3)
+#define HSUM(v) HSUM4((v).lo + (v).hi)
+#define HMAX(v) hmax8(v)
+#if defined(__has_builtin) && __has_builtin(__builtin_elementwise_sqrt)
+#define VSQRT(x) __builtin_elementwise_sqrt(x)
+#elif defined(__clang__) && defined(__AVX__) && !USE_DOUBLE
+#define VSQRT(x) __builtin_ia32_sqrtps256(x)
+#elif defined(__clang__) && defined(__AVX__)
+#define VSQRT(x) ((real8)(__builtin_ia32_sqrtpd256((x).lo), __builtin_ia32_sqrtpd256((x).hi)))
+#else
+#define VSQRT(x) sqrt(x)
+#endif
+/* vload8/vload16 stay calls into PoCL's kernel library; clang's unaligned vector types give
+ * plain (unaligned) vector loads */
+#if defined(__clang__)
+typedef real8 __attribute__((aligned(sizeof(real)))) real8u;
+typedef real16 __attribute__((aligned(sizeof(real)))) real16u;
+typedef uint8 __attribute__((aligned(4))) uint8u;
+#define LOAD8(p) (*(__global const real8u *)(p))
+#define LOAD16(p) (*(__global const real16u *)(p))
+#define LOAD8U(p) (*(__global const uint8u *)(p))
+#else
+#define LOAD8(p) vload8(0, p)
+#define LOAD16(p) vload16(0, p)
+#define LOAD8U(p) vload8(0, p)
+#endif
+inline real hmax8(const real8 v) {
+  const real4 a = RMAX(v.lo, v.hi);
+  const real2 b = RMAX(a.lo, a.hi);
+  return RMAX(b.x, b.y);
+}
+#else
+#error "NEIGHBOUR_LANES must be 1 or 8"
+#endif
+#define ZERO ((realv)(0))
+
+/* Fk(r) of the kernel, lane by lane: grad_a W_ab = Fk * x_ab. */
+inline realv kernel_fk_v(const realv rr2) {
+  const realv q = VSQRT(rr2) * INV_H;
+#if KERNEL_WENDLAND
+  const realv w = (real)1 - (real)0.5 * q;
+  return KERNEL_FK0 * w * w * w; /* KERNEL_FK0 = -5 aD / h^2 */
+#else
+  const realv w = (real)2 - q;
+  return (KERNEL_AD * INV_H * INV_H) *
+         (q < (real)1 ? (real)-3 + (real)2.25 * q : (real)-0.75 * w * w / q);
+#endif
+}
+
+#if KERNEL_CUBIC
+inline realv kernel_w_v(const realv rr2) {
+  const realv q = VSQRT(rr2) * INV_H;
+  const realv w = (real)2 - q;
+  return KERNEL_AD * (q < (real)1 ? (real)1 - (real)1.5 * q * q + (real)0.75 * q * q * q
+                                  : (real)0.25 * w * w * w);
+}
+#endif
 
 __kernel void interact_fluid(__global const uint *counters,
                              __global const vec *pos, __global const vec *vel,
@@ -32,58 +127,130 @@ __kernel void interact_fluid(__global const uint *counters,
 #if KERNEL_CUBIC
   const real tens_a = pra / (rhoa * rhoa) * (pra > (real)0 ? (real)0.01 : (real)-0.2);
 #endif
-  vec acc = (vec)(0);
-  real arc = 0, ddt = 0, visc = 0;
+  realv accx = ZERO, accz = ZERO, arc = ZERO, ddt = ZERO, visc = ZERO;
+#if DIM == 3
+  realv accy = ZERO;
+#endif
+#if NEIGHBOUR_LANES > 1
+  const uintv lane = (uintv)(0, 1, 2, 3, 4, 5, 6, 7);
+  /* 8 particles from j0, or the arrays' last 8 where fewer remain (the host uses lanes only
+   * when there are at least 8): never read past the arrays; lanes outside [j0, je) masked */
+#endif
   FOR_NEIGHBOUR_RANGES(c, jb, je)
-      for (uint j = jb; j < je; j++) {
-        const vec dx = pa - pos[j];
-        const real rr2 = VDOT(dx, dx);
-        if (rr2 >= SUPPORT2 || rr2 < MIN_RR2) continue;
-        const bool fb = (code[j] & TYPE_MASK) == T_FLUID;
-        if (!fa && !fb) continue;
-        const vec gw = kernel_fk(rr2) * dx;
-        const vec dv = va - vel[j];
-        const real rhob = rho[j];
-        const real inv_rhob = (real)1 / rhob;
-        const real volb = MASS_F * inv_rhob;
-        const real inv_r2e = (real)1 / (rr2 + ETA2);
-        arc += volb * VDOT(dv, gw);
-        const real dvdx = VDOT(dv, dx);
-        const real dot_rr2 = dvdx * inv_r2e;
-        visc = RMAX(visc, dot_rr2 < (real)0 ? -dot_rr2 : dot_rr2);
+      for (uint j0 = jb; j0 < je; j0 += NEIGHBOUR_LANES) {
+#if NEIGHBOUR_LANES == 1
+        const uint j = j0;
+        const vec pb = pos[j], vb = vel[j];
+        const realv xb = pb.x, zb = VZ(pb), vxb = vb.x, vzb = VZ(vb);
+#if DIM == 3
+        const realv yb = pb.y, vyb = vb.y;
+#endif
+        const realv rhob = rho[j], prb = press[j];
+        const uintv codeb = code[j];
+        const maskv in_row = 1;
+#else
+        const uint j = j0 < N_PARTICLES - NEIGHBOUR_LANES ? j0 : N_PARTICLES - NEIGHBOUR_LANES;
+        const uintv jl = j + lane;
+        const maskv in_row = UMASK((jl >= j0) & (jl < je));
+        __global const real *pp = (__global const real *)(pos + j);
+        __global const real *vp = (__global const real *)(vel + j);
+#if DIM == 2
+        const real16 p16 = LOAD16(pp), v16 = LOAD16(vp);
+        const realv xb = p16.even, zb = p16.odd, vxb = v16.even, vzb = v16.odd;
+#else
+        const real16 p0 = LOAD16(pp), p1 = LOAD16(pp + 16);
+        const real16 v0 = LOAD16(vp), v1 = LOAD16(vp + 16);
+        const realv xb = (realv)(p0.s048c, p1.s048c), yb = (realv)(p0.s159d, p1.s159d);
+        const realv zb = (realv)(p0.s26ae, p1.s26ae);
+        const realv vxb = (realv)(v0.s048c, v1.s048c), vyb = (realv)(v0.s159d, v1.s159d);
+        const realv vzb = (realv)(v0.s26ae, v1.s26ae);
+#endif
+        const realv rhob = LOAD8(rho + j), prb = LOAD8(press + j);
+        const uintv codeb = LOAD8U(code + j);
+#endif
+        const realv dx = pa.x - xb, dz = VZ(pa) - zb;
+#if DIM == 3
+        const realv dy = pa.y - yb;
+        const realv rr2 = dx * dx + dy * dy + dz * dz;
+#else
+        const realv rr2 = dx * dx + dz * dz;
+#endif
+        const maskv fb = UMASK((codeb & TYPE_MASK) == T_FLUID);
+        maskv m = in_row & (rr2 < SUPPORT2) & (rr2 >= MIN_RR2);
+        if (!fa) m &= fb;
+        if (!ANY(m)) continue;
+        /* lanes outside: Fk = 0 zeroes every term below (all of them carry grad W) */
+        const realv fk = m ? kernel_fk_v(rr2) : ZERO;
+        const realv gwx = fk * dx, gwz = fk * dz;
+        const realv dvx = va.x - vxb, dvz = VZ(va) - vzb;
+#if DIM == 3
+        const realv gwy = fk * dy, dvy = va.y - vyb;
+        const realv dv_gw = dvx * gwx + dvy * gwy + dvz * gwz;
+        const realv dvdx = dvx * dx + dvy * dy + dvz * dz;
+        const realv dx_gw = dx * gwx + dy * gwy + dz * gwz;
+#else
+        const realv dv_gw = dvx * gwx + dvz * gwz;
+        const realv dvdx = dvx * dx + dvz * dz;
+        const realv dx_gw = dx * gwx + dz * gwz;
+#endif
+        const realv inv_rhob = (real)1 / rhob;
+        const realv volb = MASS_F * inv_rhob;
+        const realv inv_r2e = (real)1 / (rr2 + ETA2);
+        arc += volb * dv_gw;
+        const realv dot_rr2 = dvdx * inv_r2e;
+        visc = RMAX(visc, m ? (dot_rr2 < (real)0 ? -dot_rr2 : dot_rr2) : ZERO);
         if (fa || sa || ba) {
-          const real prb = press[j];
-          real pi = (pra + prb) * inv_rhoa * inv_rhob;
+          realv pi = (pra + prb) * inv_rhoa * inv_rhob;
 #if KERNEL_CUBIC
-          real fab = kernel_w(rr2) * INV_W_DP;
+          realv fab = kernel_w_v(rr2) * INV_W_DP;
           fab *= fab;
           fab *= fab;
-          pi += fab * (tens_a + prb * inv_rhob * inv_rhob * (prb > (real)0 ? (real)0.01 : (real)-0.2));
+          pi += fab * (tens_a + prb * inv_rhob * inv_rhob *
+                                    (prb > (real)0 ? (realv)((real)0.01) : (realv)((real)-0.2)));
 #endif
 #if VISCO_ARTIFICIAL
-          if (dvdx < (real)0) pi -= VISC_ALPHA * C0 * H * dot_rr2 * (real)2 / (rhoa + rhob);
+          pi -= dvdx < (real)0 ? VISC_ALPHA * C0 * H * dot_rr2 * (real)2 / (rhoa + rhob) : ZERO;
 #endif
-          acc -= (MASS_F * pi) * gw;
+          const realv mpi = MASS_F * pi;
+          accx -= mpi * gwx;
+          accz -= mpi * gwz;
+#if DIM == 3
+          accy -= mpi * gwy;
+#endif
 #if VISCO_LAMINAR
-          acc += (MASS_F * (real)4 * VISC_NU * VDOT(dx, gw) * inv_r2e / (rhoa + rhob)) * dv;
+          const realv lam = MASS_F * (real)4 * VISC_NU * dx_gw * inv_r2e / (rhoa + rhob);
+          accx += lam * dvx;
+          accz += lam * dvz;
+#if DIM == 3
+          accy += lam * dvy;
+#endif
 #endif
 #if DDT_MOLTENI
-          if (fa && fb) ddt += (rhoa * inv_rhob - (real)1) * VDOT(dx, gw) * inv_r2e * MASS_F;
+          if (fa) ddt += fb ? (rhoa * inv_rhob - (real)1) * dx_gw * inv_r2e * MASS_F : ZERO;
 #elif DDT_FOURTAKAS
-          if (fa && fb) {
-            const real gz = -VDOT(gravity_vec(), dx); /* |g| (z_a - z_b) */
+          if (fa) {
+#if DIM == 3
+            const realv gz = -(GRAV_X * dx + GRAV_Y * dy + GRAV_Z * dz); /* |g| (z_a - z_b) */
+#else
+            const realv gz = -(GRAV_X * dx + GRAV_Z * dz); /* |g| (z_a - z_b) */
+#endif
             /* rho0 [(1 + x)^(1/gamma) - 1] with x = rho0 g z_ab / B < 1e-3 over a kernel
              * support: its second-order expansion equals it to round-off, without a pow. */
-            const real x = RHO0 * gz * INV_B_EOS;
-            const real rhoh = RHO0 * INV_GAMMA * x * ((real)1 + (real)0.5 * (INV_GAMMA - (real)1) * x);
-            ddt += ((rhob - rhoa) - rhoh) * VDOT(dx, gw) * inv_r2e * volb;
+            const realv x = RHO0 * gz * INV_B_EOS;
+            const realv rhoh = RHO0 * INV_GAMMA * x * ((real)1 + (real)0.5 * (INV_GAMMA - (real)1) * x);
+            ddt += fb ? ((rhob - rhoa) - rhoh) * dx_gw * inv_r2e * volb : ZERO;
           }
 #endif
         }
       }
   END_NEIGHBOUR_RANGES
-  drho[i] = rhoa * arc + DDT_COEF * ddt;
-  const real dtcv = H / (C0 + H * visc);
+#if DIM == 3
+  const vec acc = (vec)(HSUM(accx), HSUM(accy), HSUM(accz), (real)0);
+#else
+  const vec acc = (vec)(HSUM(accx), HSUM(accz));
+#endif
+  drho[i] = rhoa * HSUM(arc) + DDT_COEF * HSUM(ddt);
+  const real dtcv = H / (C0 + H * HMAX(visc));
   if (fa) {
     const vec a = acc + gravity_vec();
     ace[i] = a;
