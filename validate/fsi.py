@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 
 import h5py
+import numpy as np
 
 from schemas.case import Case
 from solver.run import Runner
@@ -48,6 +49,31 @@ def plot(h5: Path, name: str, tip: str, force: str | None) -> Path:
     return path
 
 
+def peaks(h5: Path, tip: str, force: str | None) -> str:
+    """The largest tip displacement (and fluid force) of the run, with when it happened."""
+    with h5py.File(h5, "r") as f:
+        g = f[f"probes/{tip}"]
+        t, u = g["time"][:], g["displacement"][:]
+        k = int(np.argmax(np.abs(u[:, 0])))
+        text = (f"Largest tip displacement (by magnitude) ux = {u[k, 0] * 1e3:.1f} mm at "
+                f"t = {t[k]:.3f} s")
+        if force:
+            gf = f[f"probes/{force}"]
+            fx = gf["force"][:, 0]
+            j = int(np.argmax(np.abs(fx)))
+            text += (f"; largest fluid force (by magnitude) Fx = {fx[j]:.0f} N/m at "
+                     f"t = {gf['time'][j]:.3f} s")
+    return text + "."
+
+
+def write_record(name: str, h5: Path, how: str) -> Path:
+    """docs/validation/<name>.md and .png: how the run was made, its peaks and the plot."""
+    png = plot(h5, name, *CASES[name])
+    (OUT / f"{name}.md").write_text(f"# {name}\n\n{how} {peaks(h5, *CASES[name])}\n\n"
+                                    f"![{name}]({png.name})\n")
+    return png
+
+
 CASES = {"dambreak2d_fsi": ("plate_tip", "plate_force"),
          "rolling_tank_deep": ("flap_tip", None),
          "rolling_tank_hanging": ("flap_tip", None)}
@@ -71,26 +97,22 @@ def main() -> None:
         if a.plot_only:
             with h5py.File(out, "r") as f:
                 tm = json.loads(f.attrs.get("timing", "{}"))
-            png = plot(out, name, *CASES[name])
-            (OUT / f"{name}.md").write_text(
-                f"# {name}\n\n{tm.get('n_particles')} particles, "
-                f"{tm.get('sim_time', 0):.3f} s simulated in {tm.get('steps')} steps with the "
-                f"case's settings (single precision, PoCL), run in segments from checkpoints; "
-                f"the last segment took {tm.get('wall_time', 0):.0f} s wall. Excluded "
-                f"particles: {tm.get('n_excluded')}.\n\n![{name}]({png.name})\n")
+            png = write_record(name, out, (
+                f"{tm.get('n_particles')} particles, {tm.get('sim_time', 0):.3f} s simulated "
+                f"in {tm.get('steps')} steps with the case's settings (single precision, "
+                f"PoCL), run in segments from checkpoints; the last segment took "
+                f"{tm.get('wall_time', 0):.0f} s wall. Excluded particles: "
+                f"{tm.get('n_excluded')}."))
             print(f"{name}: {tm} -> {png}")
             continue
         t0 = time.perf_counter()
         s = Runner(case, out, base_dir=path.parent, end_time=a.end).run()
         wall = time.perf_counter() - t0
-        png = plot(out, name, *CASES[name])
-        (OUT / f"{name}.md").write_text(
-            f"# {name}\n\n{s.n_particles} particles, {s.sim_time:.3f} s simulated in "
-            f"{s.steps} steps, {wall:.0f} s wall with the case's settings "
-            f"(single precision, PoCL). Excluded particles: {s.n_excluded}.\n\n"
-            f"![{name}]({png.name})\n")
+        png = write_record(name, out, (
+            f"{s.n_particles} particles, {s.sim_time:.3f} s simulated in {s.steps} steps, "
+            f"{wall:.0f} s wall with the case's settings (single precision, PoCL). Excluded "
+            f"particles: {s.n_excluded}."))
         print(f"{name}: {wall:.0f} s wall, {s.steps} steps -> {png}")
-
 
 if __name__ == "__main__":
     main()
