@@ -60,11 +60,11 @@ def _pass(fs: FluidSolver, lanes: int) -> dict[str, np.ndarray]:
     k = cl.Kernel(prog, "interact_fluid")
     k.set_args(*fs.interact_args(fs.parity))
     cl.enqueue_nd_range_kernel(fs.queue, k, fs.g_n, (fs.wg,))
-    out = {}
+    n, out = fs.read_state().n_active, {}
     for name, shape in (("ace", (fs.n, fs.vw)), ("drho", (fs.n,)), ("dtlim", (fs.n,))):
         a = np.empty(shape, fs.real)
         cl.enqueue_copy(fs.queue, a, fs.b[name], is_blocking=True)
-        out[name] = a[:fs.read_state().n_active].astype(np.float64)
+        out[name] = a[:n].astype(np.float64)
     return out
 
 

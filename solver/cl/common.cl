@@ -86,29 +86,36 @@ inline vec gravity_vec(void) {
 #endif
 }
 
-/* W(r) and Fk(r) with grad_a W_ab = Fk * x_ab; support 2h. */
-inline real kernel_w(real rr2) {
-  const real q = RSQRT(rr2) * INV_H;
+/* W(r) and Fk(r) with grad_a W_ab = Fk * x_ab; support 2h. Written once for a type T and
+ * its square root: real here, the SIMD lanes' vector in fluid.cl (branches as selects, which
+ * hold for both). */
 #if KERNEL_WENDLAND
-  const real w = (real)1 - (real)0.5 * q;
-  const real w2 = w * w;
-  return KERNEL_AD * w2 * w2 * ((real)2 * q + (real)1);
+#define DEFINE_KERNEL_FUNCTIONS(T, SQRT, SUFFIX)                                           \
+  inline T kernel_w##SUFFIX(const T rr2) {                                               \
+    const T q = SQRT(rr2) * INV_H;                                                       \
+    const T w = (real)1 - (real)0.5 * q;                                                 \
+    const T w2 = w * w;                                                                  \
+    return KERNEL_AD * w2 * w2 * ((real)2 * q + (real)1);                                \
+  }                                                                                      \
+  inline T kernel_fk##SUFFIX(const T rr2) {                                              \
+    const T q = SQRT(rr2) * INV_H;                                                       \
+    const T w = (real)1 - (real)0.5 * q;                                                 \
+    return KERNEL_FK0 * w * w * w; /* KERNEL_FK0 = -5 aD / h^2 */                        \
+  }
 #else
-  if (q < (real)1) return KERNEL_AD * ((real)1 - (real)1.5 * q * q + (real)0.75 * q * q * q);
-  const real w = (real)2 - q;
-  return KERNEL_AD * (real)0.25 * w * w * w;
+#define DEFINE_KERNEL_FUNCTIONS(T, SQRT, SUFFIX)                                           \
+  inline T kernel_w##SUFFIX(const T rr2) {                                               \
+    const T q = SQRT(rr2) * INV_H;                                                       \
+    const T w = (real)2 - q;                                                             \
+    return KERNEL_AD * (q < (real)1 ? (real)1 - (real)1.5 * q * q + (real)0.75 * q * q * q \
+                                    : (real)0.25 * w * w * w);                           \
+  }                                                                                      \
+  inline T kernel_fk##SUFFIX(const T rr2) {                                              \
+    const T q = SQRT(rr2) * INV_H;                                                       \
+    const T w = (real)2 - q;                                                             \
+    return (KERNEL_AD * INV_H * INV_H) *                                                 \
+           (q < (real)1 ? (real)-3 + (real)2.25 * q : (real)-0.75 * w * w / q);          \
+  }
 #endif
-}
-
-inline real kernel_fk(real rr2) {
-  const real q = RSQRT(rr2) * INV_H;
-#if KERNEL_WENDLAND
-  const real w = (real)1 - (real)0.5 * q;
-  return KERNEL_FK0 * w * w * w; /* KERNEL_FK0 = -5 aD / h^2 */
-#else
-  if (q < (real)1) return KERNEL_AD * INV_H * INV_H * ((real)-3 + (real)2.25 * q);
-  const real w = (real)2 - q;
-  return KERNEL_AD * INV_H * INV_H * ((real)-0.75 * w * w) / q;
-#endif
-}
+DEFINE_KERNEL_FUNCTIONS(real, RSQRT, )
 

@@ -78,26 +78,11 @@ inline real hmax8(const real8 v) {
 #endif
 #define ZERO ((realv)(0))
 
-/* Fk(r) of the kernel, lane by lane: grad_a W_ab = Fk * x_ab. */
-inline realv kernel_fk_v(const realv rr2) {
-  const realv q = VSQRT(rr2) * INV_H;
-#if KERNEL_WENDLAND
-  const realv w = (real)1 - (real)0.5 * q;
-  return KERNEL_FK0 * w * w * w; /* KERNEL_FK0 = -5 aD / h^2 */
+#if NEIGHBOUR_LANES == 1
+#define kernel_fk_v kernel_fk
+#define kernel_w_v kernel_w
 #else
-  const realv w = (real)2 - q;
-  return (KERNEL_AD * INV_H * INV_H) *
-         (q < (real)1 ? (real)-3 + (real)2.25 * q : (real)-0.75 * w * w / q);
-#endif
-}
-
-#if KERNEL_CUBIC
-inline realv kernel_w_v(const realv rr2) {
-  const realv q = VSQRT(rr2) * INV_H;
-  const realv w = (real)2 - q;
-  return KERNEL_AD * (q < (real)1 ? (real)1 - (real)1.5 * q * q + (real)0.75 * q * q * q
-                                  : (real)0.25 * w * w * w);
-}
+DEFINE_KERNEL_FUNCTIONS(realv, VSQRT, _v)
 #endif
 
 __kernel void interact_fluid(__global const uint *counters,
