@@ -15,6 +15,7 @@ from schemas.case import Case
 from solver import calibration
 from solver.device import select_device
 from solver.fluid import FluidSolver
+from solver.run import MAX_BATCH, Runner
 from solver.scene import build_scene
 
 L = 0.146
@@ -34,17 +35,17 @@ def dambreak(dp_div: int, integrator: str) -> Case:
 
 
 def _time(sol: object, steps: int) -> tuple[float, float]:
-    """Best-of-three wall time of `steps` steps after a warm-up, and the simulated time."""
-    for _ in range(20):  # warm-up: first launches, caches, the initial transient
-        sol.step()  # type: ignore[attr-defined]
+    """Best-of-three wall time of `steps` steps after a warm-up, and the simulated time. The
+    steps go in batches with a read of the state between, as the run loop sends them."""
+    sol.steps(20)  # type: ignore[attr-defined]  # warm-up: first launches, caches, transient
     sol.read_state()  # type: ignore[attr-defined]
     # Best of three: this 2-core machine's timings vary by tens of per cent between runs.
     wall = float("inf")
     for _ in range(3):
         t0 = time.perf_counter()
-        for _ in range(steps):
-            sol.step()  # type: ignore[attr-defined]
-        st = sol.read_state()  # type: ignore[attr-defined]
+        for done in range(0, steps, MAX_BATCH):
+            sol.steps(min(MAX_BATCH, steps - done))  # type: ignore[attr-defined]
+            st = sol.read_state()  # type: ignore[attr-defined]
         wall = min(wall, time.perf_counter() - t0)
     return wall, st.time
 
@@ -67,11 +68,12 @@ def measure(case: Case, precision: str, device: str | None, steps: int) -> dict[
 
 
 def measure_runner(name: str, path: Path, precision: str, device: str | None,
-                   steps: int) -> dict[str, object]:
-    """A whole case's step (structure or coupled) through the Runner's solver."""
-    from solver.run import Runner
-
+                   steps: int, dp_factor: float = 1.0) -> dict[str, object]:
+    """A whole case's step (structure or coupled) through the Runner's solver; dp_factor
+    refines the case's dp."""
     case = Case.model_validate_json(path.read_text())
+    if dp_factor != 1.0:
+        case = case.model_copy(update={"dp": case.dp * dp_factor})
     r = Runner(case, Path("/dev/null"), base_dir=path.parent, device=device,
                precision=precision, progress=False)
     wall, t = _time(r.solver, steps)
@@ -104,13 +106,24 @@ def main() -> None:
                 if div == a.dp_div:
                     rows.append(r)
     if not a.no_structures:
-        # CSM3 (699 particles): per-step overhead decides; the dam break FSI (27,956 with a
-        # flexible plate, sub-cycled): one fluid step and its k structure sub-steps
-        for name, fname, steps in (("turek_hron_csm3", "turek_hron_csm3.json", 5000),
-                                   ("dambreak2d_fsi", "dambreak2d_fsi.json", 50)):
-            r = measure_runner(name, cases / fname, "single", a.device, steps)
-            print(json.dumps(r), flush=True)
-            rows.append(r)
+        # CSM3 (699 particles; 1,554 at 8 across for the calibration): per-step overhead
+        # decides; structure-only scenes get their own calibration in `check`
+        for prec in ("single", "double"):
+            for factor in (1.0, 0.5):
+                r = measure_runner("turek_hron_csm3", cases / "turek_hron_csm3.json", prec,
+                                   a.device, 5000 if factor == 1.0 else 2000, factor)
+                print(json.dumps(r), flush=True)
+                calibration.record(str(r["device"]), prec, calibration.STRUCTURE,
+                                   float(r["particle_steps_per_s"]),  # type: ignore[arg-type]
+                                   int(r["particles"]))  # type: ignore[arg-type]
+                if factor == 1.0 and prec == "single":
+                    rows.append(r)
+        # the dam break FSI (27,956 with a flexible plate, sub-cycled): one fluid step and
+        # its k structure sub-steps
+        r = measure_runner("dambreak2d_fsi", cases / "dambreak2d_fsi.json", "single", a.device,
+                           50)
+        print(json.dumps(r), flush=True)
+        rows.append(r)
     print(f"\n{'case':<17}{'integrator':<11}{'precision':<10}{'particles':>10}{'steps/s':>10}"
           f"{'M p-steps/s':>13}{'ns/p-step':>11}")
     for r in rows:

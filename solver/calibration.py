@@ -4,7 +4,9 @@ case's wall time. A JSON file: $FLEXSPH_CALIBRATION, else ~/.cache/flexsph/calib
 Throughput depends on the scene's size (on PoCL here, symplectic single: 3.6, 4.0 and 3.8 M
 particle-steps/s at 2k, 6.5k and 25k particles), so the bench records it at several particle
 counts and a case's rate is interpolated in log(particles) between them, clamped at the
-ends."""
+ends. Structure-only scenes have their own rows (integrator STRUCTURE, from the bench's
+CSM3): their cost per particle-step is unlike a fluid's, and their small sizes run as one
+fused work-group."""
 
 from __future__ import annotations
 
@@ -14,6 +16,9 @@ import math
 import os
 import time
 from pathlib import Path
+
+
+STRUCTURE = "structure-only"
 
 
 def path() -> Path:

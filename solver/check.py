@@ -134,8 +134,15 @@ def report(scene: Scene, precision: str | None = None,
     if device_label:
         from solver import calibration
 
-        r = calibration.rate(device_label, prec, case.numerics.integrator, scene.n)
-        if r:
+        structure_only = not scene.n_fluid
+        key = calibration.STRUCTURE if structure_only else case.numerics.integrator
+        r = calibration.rate(device_label, prec, key, scene.n)
+        if r and structure_only:
+            est_wall = steps * scene.n / r
+            cal_note = (f"from {r / 1e6:.2f} M particle-steps/s at {scene.n} particles, "
+                        f"interpolated from `make bench`'s CSM3 runs on {device_label}; "
+                        "probes and output add to it")
+        elif r:
             est_wall = steps * scene.n / r
             cal_note = (f"a lower bound, from {r / 1e6:.2f} M particle-steps/s at {scene.n} "
                         f"particles, interpolated from `make bench`'s dam breaks on "

@@ -108,6 +108,11 @@ class CoupledSolver:
         self.struct.dt_partial()
         cl.enqueue_nd_range_kernel(self.queue, self.k_dtf, (self.red_wg,), (self.red_wg,))
 
+    def steps(self, n: int) -> None:
+        """Enqueue n steps; returns without waiting."""
+        for _ in range(n):
+            self.step()
+
     def step(self) -> None:
         if self.k > 1 or self.fluid.verlet:
             # a Verlet fluid step carries symplectic structure sub-steps (k >= 1): the

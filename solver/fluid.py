@@ -274,6 +274,11 @@ class FluidSolver:
         if self.moving:
             self._run(self.kernels[self.parity], f"motion{which}", self.g_n, (self.wg,))
 
+    def steps(self, n: int) -> None:
+        """Enqueue n steps; returns without waiting."""
+        for _ in range(n):
+            self.step()
+
     def step(self) -> None:
         """Enqueue one full time step; returns without waiting."""
         self.sort()

@@ -128,6 +128,8 @@ def build_spec(scene: Scene, precision: str | None = None,
     sources.append("reduce.cl")
     if has_fluid:
         sources.append("probes.cl")
+    if has_structure and not coupled:
+        sources.append("structure_fused.cl")
     return BuildSpec(defines=d, sources=tuple(sources), double=double,
                      features=frozenset(feats), particles=scene.n)
 

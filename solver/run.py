@@ -281,8 +281,7 @@ class Runner:
                 # run samples exactly where an uninterrupted one does).
                 nsteps = int(min(MAX_BATCH, max(1, math.floor(0.95 * (target - st.time)
                                                               / dt_est))))
-                for _ in range(nsteps):
-                    sol.step()
+                sol.steps(nsteps)
                 st = sol.read_state()
                 if st.step > 0 and st.dt > 0:
                     dt_est = st.dt

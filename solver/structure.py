@@ -21,15 +21,21 @@ from solver.structure_model import StructureModel, build_structure
 S_DT, S_T, S_TC = 0, 1, 2
 C_STEP, C_NAN = 1, 2
 WG = 64
+# The fused step runs on one work-group, so on one core of a CPU: it pays while launches
+# cost more than the second core gives. PoCL, 2 cores, CSM3 single (steps/s, fused against
+# 8 launches): 464 particles 21,087 / 8,541; 1,554: 5,835 / 5,332; 3,285: 2,541 / 2,892.
+FUSED_MAX_PARTICLES = 2048
+FUSED_WG_CPU = 64  # PoCL runs a work-group as a loop on one thread; 64 measured best above
 
 
 class StructureSolver:
     def __init__(self, scene: Scene, device: cl.Device, precision: str | None = None,
                  model: StructureModel | None = None, engine: Engine | None = None,
                  state: cl.Buffer | None = None, counters: cl.Buffer | None = None,
-                 partial: cl.Buffer | None = None) -> None:
+                 partial: cl.Buffer | None = None, fused: bool | None = None) -> None:
         """In a coupled scene the engine, the time state and the counters are shared with the
-        fluid solver."""
+        fluid solver. fused: whole steps in one work-group (structure_fused.cl); None chooses
+        it for structure-only scenes of at most FUSED_MAX_PARTICLES."""
         self.scene = scene
         self.model = model or build_structure(scene)
         m = self.model
@@ -46,6 +52,10 @@ class StructureSolver:
         self.moving = self.spec.defines.get("HAS_CLAMP_MOTION") == "1"
         self._shared = (state, counters, partial)
         self.ns = m.ns
+        if fused and self.coupled:
+            raise ValueError("the fused structure step is for structure-only scenes")
+        self.fused = (not self.coupled and self.ns <= FUSED_MAX_PARTICLES) if fused is None \
+            else fused
         self.wg = min(WG, device.max_work_group_size)
         self._upload()
         self._bind()
@@ -103,10 +113,10 @@ class StructureSolver:
         self.k_def = self._k("tl_deformation", ns, b["x"], b["pstart"], b["pj"], b["pgw"],
                              b["lcorr"], b["sflag"], b["mats"], b["fdef"], b["pl"], *per)
         fargs = [ns, b["x0"], b["x"], b["pstart"], b["pj"], b["pgw"], b["phg"], b["sflag"],
-                 b["mats"], b["fdef"], b["pl"], b["acc"], b["dtlim"], *per]
+                 b["mats"], b["fdef"], b["pl"], b["acc"], *per]
         if self.coupled:
             fargs.append(b["afluid"])
-        self.k_force = self._k("tl_forces", *fargs)
+        self.k_force = self._k("tl_forces", *fargs, b["dtlim"])
         # Coupled: the structure's partial minima follow the fluid's in the shared buffer.
         off = np.uint32(RED_GROUPS if self.coupled else 0)
         self.k_dtp = self._k("dt_partial", b["counters"], b["dtlim"], b["partial"], off,
@@ -121,6 +131,21 @@ class StructureSolver:
             self.k_move = {w: self._k("clamp_motion", ns, b["state"], np.uint32(w), b["smotion"],
                                       b["x0"], b["mtab"], b["mser"], b["x"], b["v"])
                            for w in (1, 2)}
+        if not self.coupled:
+            k = cl.Kernel(self.program, "tl_steps")
+            dev = self.queue.device
+            limit = min(dev.max_work_group_size, k.get_work_group_info(
+                cl.kernel_work_group_info.WORK_GROUP_SIZE, dev))
+            # a power of two (the dt reduction halves it), no larger than the scene needs
+            need = FUSED_WG_CPU if dev.type & cl.device_type.CPU else self.ns
+            self.fused_wg = min(1 << (int(limit).bit_length() - 1),
+                                1 << max(int(need - 1).bit_length(), 0))
+            self.k_steps = k
+            k.set_args(np.uint32(0), ns, b["x0"], b["x"], b["v"], b["pstart"], b["pj"],
+                b["pgw"], b["phg"], b["lcorr"], b["sflag"], b["mats"], b["fdef"], b["pl"],
+                b["acc"], b["x_pre"], b["v_pre"], b["state"], b["counters"],
+                cl.LocalMemory(rs * self.fused_wg), *per,
+                *([b["smotion"], b["mtab"], b["mser"]] if self.moving else []))
         self.k_out = self._k("tl_stress_output", ns, b["sflag"], b["mats"], b["fdef"],
                              b["vm"], b["detf"])
         self.g = (_round_up(self.ns, self.wg),)
@@ -145,6 +170,16 @@ class StructureSolver:
         """Moving clamps at the step's middle (1) or end (2)."""
         if self.moving:
             self._go(self.k_move[which])
+
+    def steps(self, n: int) -> None:
+        """n steps: one launch of the fused step (structure_fused.cl) when it is on, else n
+        times step()."""
+        if not self.fused:
+            for _ in range(n):
+                self.step()
+            return
+        self.k_steps.set_arg(0, np.uint32(n))
+        self._go(self.k_steps, (self.fused_wg,), (self.fused_wg,))
 
     def step(self) -> None:
         """Always the symplectic scheme, whatever numerics.integrator says (that is the

@@ -86,8 +86,8 @@ def test_check_estimates_wall_time_from_the_bench_calibration(tmp_path) -> None:
 
     env = {**os.environ, "FLEXSPH_CALIBRATION": str(tmp_path / "cal.json")}
 
-    def check() -> dict:
-        r = subprocess.run([sys.executable, "-m", "solver", "check", "cases/dambreak2d.json"],
+    def check(case: str = "cases/dambreak2d.json") -> dict:
+        r = subprocess.run([sys.executable, "-m", "solver", "check", case],
                            cwd=ROOT, capture_output=True, text=True, timeout=300, env=env)
         assert r.returncode == 0, r.stderr
         return json.loads(r.stdout)
@@ -108,6 +108,13 @@ def test_check_estimates_wall_time_from_the_bench_calibration(tmp_path) -> None:
         calibration.record(label, "single", "symplectic", 1.0e6, 1700)
         assert calibration.rate(label, "single", "symplectic", 100) == 1.0e6
         assert calibration.rate(label, "single", "symplectic", 10**6) == 2.0e6
+        # a structure-only scene is not priced at a fluid's rate: it has rows of its own
+        csm3 = "cases/turek_hron_csm3.json"
+        assert check(csm3)["estimated_wall_s"] is None
+        calibration.record(label, "single", calibration.STRUCTURE, 1.5e7, 699)
+        rep = check(csm3)
+        assert abs(rep["estimated_wall_s"] - rep["estimated_particle_steps"] / 1.5e7) < 1e-6
+        assert "CSM3" in rep["estimated_wall_note"]
     finally:
         del os.environ["FLEXSPH_CALIBRATION"]
     rep = check()

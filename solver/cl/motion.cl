@@ -117,17 +117,22 @@ __kernel void fluid_motion(__global const uint *counters, __global const real *s
 #endif
 
 #if HAS_CLAMP_MOTION
-__kernel void clamp_motion(const uint ns, __global const real *state, const uint which,
-                           __global const int *smotion, __global const vec *x0,
-                           __global const real *mtab, __global const real *mser,
-                           __global vec *x, __global vec *v) {
-  const uint s = get_global_id(0);
-  if (s >= ns) return;
+#define CLAMP_MOTION_PARAMS                                                                    \
+  __global const int *smotion, __global const vec *x0, __global const real *mtab,              \
+      __global const real *mser, __global vec *x, __global vec *v
+inline void clamp_motion_at(const uint s, const real t, CLAMP_MOTION_PARAMS) {
   const int m = smotion[s];
   if (m < 0) return;
   real4 xn, vn;
-  motion_apply(mtab, mser, (uint)m, motion_time(state, which), to3(x0[s]), &xn, &vn);
+  motion_apply(mtab, mser, (uint)m, t, to3(x0[s]), &xn, &vn);
   x[s] = from3(xn);
   v[s] = from3(vn);
+}
+
+__kernel void clamp_motion(const uint ns, __global const real *state, const uint which,
+                           CLAMP_MOTION_PARAMS) {
+  const uint s = get_global_id(0);
+  if (s >= ns) return;
+  clamp_motion_at(s, motion_time(state, which), smotion, x0, mtab, mser, x, v);
 }
 #endif

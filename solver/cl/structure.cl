@@ -95,19 +95,28 @@ inline mat green_lagrange(mat f) { return (real)0.5 * (mmul(mtrans(f), f) - mide
 #if PERIODIC_Y
 #define PAIR_DX(xa, xb, p) ((xa) - (xb) + (vec)((real)0, pshift[p], (real)0, (real)0))
 #define PSHIFT_ARG , __global const real *pshift
+#define PSHIFT_PASS , pshift
 #else
 #define PAIR_DX(xa, xb, p) ((xa) - (xb))
 #define PSHIFT_ARG
+#define PSHIFT_PASS
+#endif
+#if COUPLED
+#define AFLUID_ARG , __global const vec *afluid
+#define AFLUID_PASS , afluid
+#else
+#define AFLUID_ARG
+#define AFLUID_PASS
 #endif
 
-/* F_a = (- sum_b V0 x_ab (x) grad W0_ab) L_a, then P L / rho0^2 for the momentum sum. */
-__kernel void tl_deformation(const uint ns, __global const vec *x, __global const uint *pstart,
-                             __global const uint *pj, __global const vec *pgw,
-                             __global const mat *lcorr, __global const uint *sflag,
-                             __global const real *mats, __global mat *fdef,
-                             __global mat *pl PSHIFT_ARG) {
-  const uint a = get_global_id(0);
-  if (a >= ns) return;
+/* F_a = (- sum_b V0 x_ab (x) grad W0_ab) L_a, then P L / rho0^2 for the momentum sum.
+ * Each pass is a per-particle function so that the kernels below and the fused step
+ * (structure_fused.cl) run the same arithmetic. */
+#define DEFORMATION_PARAMS                                                                     \
+  __global const vec *x, __global const uint *pstart, __global const uint *pj,                 \
+      __global const vec *pgw, __global const mat *lcorr, __global const uint *sflag,          \
+      __global const real *mats, __global mat *fdef, __global mat *pl PSHIFT_ARG
+inline void deformation_at(const uint a, DEFORMATION_PARAMS) {
   const vec xa = x[a];
   mat fr = (mat)(0);
   const uint p1 = pstart[a + 1];
@@ -121,24 +130,24 @@ __kernel void tl_deformation(const uint ns, __global const vec *x, __global cons
   pl[a] = mmul(mmul(f, s), la) * ((real)1 / (rho0 * rho0));
 }
 
-/* Internal (and hourglass) forces, gravity, and each particle's time-step limit. */
-__kernel void tl_forces(const uint ns, __global const vec *x0, __global const vec *x,
-                        __global const uint *pstart, __global const uint *pj,
-                        __global const vec *pgw, __global const real *phg,
-                        __global const uint *sflag, __global const real *mats,
-                        __global const mat *fdef, __global const mat *pl, __global vec *acc,
-                        __global real *dtlim PSHIFT_ARG
-#if COUPLED
-                        , __global const vec *afluid
-#endif
-                        ) {
+__kernel void tl_deformation(const uint ns, DEFORMATION_PARAMS) {
   const uint a = get_global_id(0);
   if (a >= ns) return;
+  deformation_at(a, x, pstart, pj, pgw, lcorr, sflag, mats, fdef, pl PSHIFT_PASS);
+}
+
+/* Internal (and hourglass) forces, gravity; returns the particle's time-step limit. */
+#define FORCES_PARAMS                                                                          \
+  __global const vec *x0, __global const vec *x, __global const uint *pstart,                  \
+      __global const uint *pj, __global const vec *pgw, __global const real *phg,              \
+      __global const uint *sflag, __global const real *mats, __global const mat *fdef,         \
+      __global const mat *pl, __global vec *acc PSHIFT_ARG AFLUID_ARG
+#define FORCES_PASS x0, x, pstart, pj, pgw, phg, sflag, mats, fdef, pl, acc PSHIFT_PASS AFLUID_PASS
+inline real forces_at(const uint a, FORCES_PARAMS) {
   const uint fl = sflag[a];
   if (fl & S_CLAMP) {
     acc[a] = (vec)(0);
-    dtlim[a] = DT_HUGE;
-    return;
+    return DT_HUGE;
   }
   __global const real *m = mats + (fl >> S_BODY_SHIFT) * M_STRIDE;
   const mat pla = pl[a];
@@ -175,17 +184,21 @@ __kernel void tl_forces(const uint ns, __global const vec *x0, __global const ve
   const real rho = rho0 / mdet(fdef[a]);
   const real cs = sqrt(m[M_PWAVE] / fmax(rho, (real)1e-6 * rho0));
   const real amag = sqrt(dot(a_tot, a_tot));
-  dtlim[a] = fmin(H / cs, sqrt(H / fmax(amag, (real)1e-30)));
+  return fmin(H / cs, sqrt(H / fmax(amag, (real)1e-30)));
+}
+
+__kernel void tl_forces(const uint ns, FORCES_PARAMS, __global real *dtlim) {
+  const uint a = get_global_id(0);
+  if (a >= ns) return;
+  dtlim[a] = forces_at(a, FORCES_PASS);
 }
 
 /* Symplectic steps: the structure's only scheme, whatever the fluid's integrator (Verlet's
  * two-step velocities excite an undamped solid's odd-even mode). */
-__kernel void tl_predictor(const uint ns, __global const real *state, __global const uint *sflag,
-                           __global vec *x, __global vec *v, __global const vec *acc,
-                           __global vec *x_pre, __global vec *v_pre) {
-  const uint a = get_global_id(0);
-  if (a >= ns || (sflag[a] & S_CLAMP)) return;
-  const real hdt = (real)0.5 * state[S_DT];
+inline void predict_at(const uint a, const real hdt, __global const uint *sflag, __global vec *x,
+                       __global vec *v, __global const vec *acc, __global vec *x_pre,
+                       __global vec *v_pre) {
+  if (sflag[a] & S_CLAMP) return;
   const vec x0 = x[a], v0 = v[a];
   x_pre[a] = x0;
   v_pre[a] = v0;
@@ -193,13 +206,18 @@ __kernel void tl_predictor(const uint ns, __global const real *state, __global c
   v[a] = v0 + hdt * acc[a];
 }
 
-__kernel void tl_corrector(const uint ns, __global const real *state, __global const uint *sflag,
+__kernel void tl_predictor(const uint ns, __global const real *state, __global const uint *sflag,
                            __global vec *x, __global vec *v, __global const vec *acc,
-                           __global const vec *x_pre, __global const vec *v_pre,
-                           __global uint *counters) {
+                           __global vec *x_pre, __global vec *v_pre) {
   const uint a = get_global_id(0);
-  if (a >= ns || (sflag[a] & S_CLAMP)) return;
-  const real dt = state[S_DT];
+  if (a >= ns) return;
+  predict_at(a, (real)0.5 * state[S_DT], sflag, x, v, acc, x_pre, v_pre);
+}
+
+inline void correct_at(const uint a, const real dt, __global const uint *sflag, __global vec *x,
+                       __global vec *v, __global const vec *acc, __global const vec *x_pre,
+                       __global const vec *v_pre, __global uint *counters) {
+  if (sflag[a] & S_CLAMP) return;
   const vec v0 = v_pre[a];
   const vec vn = v0 + dt * acc[a];
   const vec xn = x_pre[a] + ((real)0.5 * dt) * (v0 + vn);
@@ -208,6 +226,14 @@ __kernel void tl_corrector(const uint ns, __global const real *state, __global c
   if (!(all(isfinite(xn)) && all(isfinite(vn)))) atomic_or(&counters[C_NAN], 1u);
 }
 
+__kernel void tl_corrector(const uint ns, __global const real *state, __global const uint *sflag,
+                           __global vec *x, __global vec *v, __global const vec *acc,
+                           __global const vec *x_pre, __global const vec *v_pre,
+                           __global uint *counters) {
+  const uint a = get_global_id(0);
+  if (a >= ns) return;
+  correct_at(a, state[S_DT], sflag, x, v, acc, x_pre, v_pre, counters);
+}
 
 /* Output only: det F and the von Mises stress of the Cauchy stress sigma = P F^T / det F. */
 __kernel void tl_stress_output(const uint ns, __global const uint *sflag,
