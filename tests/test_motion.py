@@ -16,7 +16,7 @@ from solver.fluid import FluidSolver
 from solver.scene import build_scene
 from solver.structure import StructureSolver
 
-from .conftest import load_case_dict
+from .conftest import clamp_block_dict, load_case_dict
 
 TIMES = [0.0, 0.01, 0.02, 0.05]
 ANGLES = [0.0, 8.0, 3.0, -5.0]  # degrees
@@ -70,24 +70,9 @@ def test_moving_clamp_carries_its_body_without_stress(ctx_factory) -> None:
     0.2 s ramp), so the body follows rigidly: displacement equal to the clamp's to 20 um (the
     undamped residual vibration left by the ramp measured 8 um, of a 5 mm move) and
     von Mises stress below 1e-3 E (what the ramp's inertia needs is ~1e-6 E)."""
-    d = {
-        "dimension": 2, "dp": 0.005,
-        "geometry": [
-            {"shape": "box", "mk": 0, "role": "boundary", "point": [0, 0, -0.01],
-             "size": [0.02, 0, 0.04]},
-            {"shape": "box", "mk": 1, "role": "boundary", "point": [0.01, 0, 0],
-             "size": [0.05, 0, 0.02]},
-        ],
-        "flexible_bodies": [{"mk": 1, "clamp_mks": [0], "density": 1000,
-                             "youngs_modulus": 1e6, "poisson_ratio": 0.3,
-                             "constitutive_model": "plane_strain"}],
-        "constants": {"gravity": [0, 0, 0]}, "numerics": {"cfl": 0.2},
-        "time": {"end": 1.0, "output_interval": 1.0},
-    }
     ts = np.linspace(0.0, 0.2, 201)
     ramp = 0.5 * (1 - np.cos(np.pi * ts / 0.2))
-    d["motions"] = [{"kind": "translation_series", "mk": 0, "times": ts.tolist(),
-                     "values": [[0.005 * r, 0.0, 0.003 * r] for r in ramp]}]
+    d = clamp_block_dict([[0.005 * r, 0.0, 0.003 * r] for r in ramp], ts.tolist())
     scene = build_scene(Case.model_validate(d))
     sol = StructureSolver(scene, ctx_factory().devices[0], "double")
     st = sol.read_state()

@@ -15,7 +15,7 @@ from schemas.case import Case
 from solver.scene import build_scene
 from solver.structure import FUSED_MAX_PARTICLES, StructureSolver
 
-from .conftest import load_case_dict
+from .conftest import clamp_block_dict, load_case_dict
 
 
 def _csm3_hourglass() -> dict:
@@ -25,24 +25,12 @@ def _csm3_hourglass() -> dict:
 
 
 def _moving_clamp() -> dict:
-    """test_motion's clamp block moved along a ramp (clamp motion at the step's middle and
-    end), stiff enough that the body also bends."""
+    """test_motion's clamp block moved faster (clamp motion at the step's middle and end), so
+    that the body also bends, under gravity."""
     ts = np.linspace(0.0, 0.01, 11)
-    return {
-        "dimension": 2, "dp": 0.005,
-        "geometry": [
-            {"shape": "box", "mk": 0, "role": "boundary", "point": [0, 0, -0.01],
-             "size": [0.02, 0, 0.04]},
-            {"shape": "box", "mk": 1, "role": "boundary", "point": [0.01, 0, 0],
-             "size": [0.05, 0, 0.02]},
-        ],
-        "flexible_bodies": [{"mk": 1, "clamp_mks": [0], "density": 1000,
-                             "youngs_modulus": 1e6, "poisson_ratio": 0.3,
-                             "constitutive_model": "plane_strain"}],
-        "motions": [{"kind": "translation_series", "mk": 0, "times": ts.tolist(),
-                     "values": [[0.02 * t, 0.0, 0.05 * t] for t in ts]}],
-        "time": {"end": 1.0, "output_interval": 1.0},
-    }
+    d = clamp_block_dict([[0.02 * t, 0.0, 0.05 * t] for t in ts], ts.tolist())
+    d["constants"] = {"gravity": [0, 0, -9.81]}
+    return d
 
 
 SCENES = {
