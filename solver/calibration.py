@@ -17,7 +17,6 @@ import os
 import time
 from pathlib import Path
 
-
 STRUCTURE = "structure-only"
 
 

@@ -74,7 +74,7 @@ class CoupledSolver:
         self.k_dtf = bound_kernel(eng.program, "dt_finish_coupled", np.uint32(RED_GROUPS),
                                   np.uint32(RED_GROUPS), np.uint32(1), f.b["partial"],
                                   f.b["state"], f.b["counters"],
-                                  cl.LocalMemory(2 * rs * RED_WG))
+                                  cl.LocalMemory(rs * RED_WG))
         self.red_wg = RED_WG
         self._clocks: dict[tuple[int, int], cl.Kernel] = {}
         self.struct.forces()  # its dt limit before the first step

@@ -19,33 +19,34 @@ inline void commit_dt(real dt, __global real *state, __global uint *counters) {
   counters[C_STEP]++;
 }
 
-__kernel void dt_partial(__global const uint *counters, __global const real *dtlim,
-                         __global real *partial, const uint offset, __local real *tmp) {
-  const uint n = counters[C_NACTIVE];
+/* The minimum of m over the work-group (power-of-two local size), in every work-item; the
+ * caller passes a barrier before it uses tmp again. */
+inline real workgroup_min(real m, __local real *tmp) {
   const uint lid = get_local_id(0), nl = get_local_size(0);
-  real m = DT_HUGE;
-  for (uint i = get_global_id(0); i < n; i += get_global_size(0)) m = fmin(m, dtlim[i]);
   tmp[lid] = m;
   barrier(CLK_LOCAL_MEM_FENCE);
   for (uint s = nl / 2; s > 0; s >>= 1) {
     if (lid < s) tmp[lid] = fmin(tmp[lid], tmp[lid + s]);
     barrier(CLK_LOCAL_MEM_FENCE);
   }
-  if (lid == 0) partial[offset + get_group_id(0)] = tmp[0];
+  return tmp[0];
+}
+
+__kernel void dt_partial(__global const uint *counters, __global const real *dtlim,
+                         __global real *partial, const uint offset, __local real *tmp) {
+  const uint n = counters[C_NACTIVE];
+  real m = DT_HUGE;
+  for (uint i = get_global_id(0); i < n; i += get_global_size(0)) m = fmin(m, dtlim[i]);
+  m = workgroup_min(m, tmp);
+  if (get_local_id(0) == 0) partial[offset + get_group_id(0)] = m;
 }
 
 __kernel void dt_finish(const uint ngroups, __global const real *partial,
                         __global real *state, __global uint *counters, __local real *tmp) {
-  const uint lid = get_local_id(0), nl = get_local_size(0);
   real m = DT_HUGE;
-  for (uint k = lid; k < ngroups; k += nl) m = fmin(m, partial[k]);
-  tmp[lid] = m;
-  barrier(CLK_LOCAL_MEM_FENCE);
-  for (uint s = nl / 2; s > 0; s >>= 1) {
-    if (lid < s) tmp[lid] = fmin(tmp[lid], tmp[lid + s]);
-    barrier(CLK_LOCAL_MEM_FENCE);
-  }
-  if (lid == 0) commit_dt(CFL * tmp[0], state, counters);
+  for (uint k = get_local_id(0); k < ngroups; k += get_local_size(0)) m = fmin(m, partial[k]);
+  m = workgroup_min(m, tmp);
+  if (get_local_id(0) == 0) commit_dt(CFL * m, state, counters);
 }
 
 #if COUPLED
@@ -60,18 +61,11 @@ __kernel void dt_finish_coupled(const uint ngf, const uint ngs, const uint ksub,
   real mf = DT_HUGE, ms = DT_HUGE;
   for (uint k = lid; k < ngf; k += nl) mf = fmin(mf, partial[k]);
   for (uint k = lid; k < ngs; k += nl) ms = fmin(ms, partial[ngf + k]);
-  tmp[lid] = mf;
-  tmp[nl + lid] = ms;
+  mf = workgroup_min(mf, tmp);
   barrier(CLK_LOCAL_MEM_FENCE);
-  for (uint s = nl / 2; s > 0; s >>= 1) {
-    if (lid < s) {
-      tmp[lid] = fmin(tmp[lid], tmp[lid + s]);
-      tmp[nl + lid] = fmin(tmp[nl + lid], tmp[nl + lid + s]);
-    }
-    barrier(CLK_LOCAL_MEM_FENCE);
-  }
+  ms = workgroup_min(ms, tmp);
   if (lid == 0) {
-    const real dtf = CFL * tmp[0], dts = CFL * tmp[nl];
+    const real dtf = CFL * mf, dts = CFL * ms;
     state[S_DTF] = dtf;
     state[S_DTCV] = dts;
     commit_dt(fmin(dtf, (real)ksub * dts), state, counters);

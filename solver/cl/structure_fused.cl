@@ -43,14 +43,9 @@ __kernel void tl_steps(const uint nsteps, const uint ns, __global const vec *x0,
   for (uint k = 0; k < nsteps; k++) {
     real dtmin = DT_HUGE;
     FORCE_PASS(dtmin);
-    tmp[lid] = dtmin;
-    barrier(CLK_LOCAL_MEM_FENCE);
-    for (uint s = nl / 2; s > 0; s >>= 1) {
-      if (lid < s) tmp[lid] = fmin(tmp[lid], tmp[lid + s]);
-      barrier(CLK_LOCAL_MEM_FENCE);
-    }
-    if (lid == 0) commit_dt(CFL * tmp[0], state, counters);
-    barrier(CLK_GLOBAL_MEM_FENCE);
+    dtmin = workgroup_min(dtmin, tmp);
+    if (lid == 0) commit_dt(CFL * dtmin, state, counters);
+    barrier(CLK_GLOBAL_MEM_FENCE | CLK_LOCAL_MEM_FENCE);
     const real dt = state[S_DT];
     for (uint a = lid; a < ns; a += nl) predict_at(a, (real)0.5 * dt, sflag, x, v, acc, x_pre, v_pre);
     barrier(CLK_GLOBAL_MEM_FENCE);
