@@ -22,10 +22,13 @@ S_DT, S_T, S_TC = 0, 1, 2
 C_STEP, C_NAN = 1, 2
 WG = 64
 # The fused step runs on one work-group, so on one core of a CPU: it pays while launches
-# cost more than the second core gives. PoCL, 2 cores, CSM3 single (steps/s, fused against
-# 8 launches): 464 particles 21,087 / 8,541; 1,554: 5,835 / 5,332; 3,285: 2,541 / 2,892.
+# cost more than the second core gives. PoCL, 2 cores, CSM3 single (structure particles:
+# steps/s fused against 8 launches per step): 464: 21,087 / 8,541; 1,554: 5,835 / 5,332;
+# 2,340: 3,506 / 3,467; 3,285: 2,541 / 2,892.
 FUSED_MAX_PARTICLES = 2048
-FUSED_WG_CPU = 64  # PoCL runs a work-group as a loop on one thread; 64 measured best above
+# PoCL runs a work-group as a loop on one thread: 64 work-items ran 5% faster than 512 at
+# 464 particles and the same at 1,554 and 1,746. GPUs take one work-item per particle.
+FUSED_WG_CPU = 64
 
 
 class StructureSolver:
