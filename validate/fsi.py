@@ -86,6 +86,9 @@ def main() -> None:
     ap.add_argument("--plot-only", action="store_true",
                     help="plot and record results/validate/<case>.h5 as it stands (a run "
                     "made in segments with `solver run --checkpoint-interval` / `--resume`)")
+    ap.add_argument("--note", default="",
+                    help="with --plot-only: a sentence added to the record (how the segments "
+                    "ran, what their wall time includes)")
     a = ap.parse_args()
     OUT.mkdir(parents=True, exist_ok=True)
     work = ROOT / "results" / "validate"
@@ -102,7 +105,7 @@ def main() -> None:
                 f"in {tm.get('steps')} steps with the case's settings (single precision, "
                 f"PoCL), run in segments from checkpoints; the last segment took "
                 f"{tm.get('wall_time', 0):.0f} s wall. Excluded particles: "
-                f"{tm.get('n_excluded')}."))
+                f"{tm.get('n_excluded')}." + (f" {a.note}" if a.note else "")))
             print(f"{name}: {tm} -> {png}")
             continue
         t0 = time.perf_counter()

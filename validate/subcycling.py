@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import time
 from pathlib import Path
 
 import h5py
@@ -27,44 +26,69 @@ ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "docs" / "validation"
 TIP = {"rolling_tank_deep": "flap_tip", "rolling_tank_hanging": "flap_tip",
        "dambreak2d_fsi": "plate_tip"}
+BEND_TEXT = {"rolling_tank_deep": "Tip bending (the tip's offset from the rigidly rolled flap)",
+             "rolling_tank_hanging": "Tip bending (the tip's offset from the rigidly rolled flap)",
+             "dambreak2d_fsi": "Tip displacement along x"}
 TOLERANCE = 0.05  # largest history difference, as a fraction of the largest tip bending
 
 
-def run_mode(name: str, mode: str, end: float, work: Path) -> dict[str, object]:
+def run_mode(name: str, mode: str, end: float, work: Path, cfl: float | None = None,
+             tag: str = "") -> dict[str, object]:
     path = ROOT / "cases" / f"{name}.json"
     d = json.loads(path.read_text())
     d["numerics"]["structure_subcycling"] = mode
+    if cfl is not None:
+        d["numerics"]["cfl"] = cfl
     d["time"]["output_interval"] = max(d["time"]["output_interval"], end / 4)
     case = Case.model_validate(d)
-    out = work / f"{name}_{mode}.h5"
+    out = work / f"{name}_{mode}{tag}.h5"
     runner = Runner(case, out, base_dir=path.parent, end_time=end, progress=False)
-    t0 = time.perf_counter()
-    s = runner.run()
-    wall = time.perf_counter() - t0
-    k = getattr(runner.solver, "k", 1)
-    with h5py.File(out, "r") as f:
+    runner.run()
+    return load_mode(name, mode, work, int(getattr(runner.solver, "k", 1)), tag)
+
+
+def load_mode(name: str, mode: str, work: Path, k: int | None = None,
+              tag: str = "") -> dict[str, object]:
+    """A finished run's figures from its results file (--from-results rebuilds the record
+    without running again; k, the last sub-step count, is then read from the step ratio)."""
+    path = ROOT / "cases" / f"{name}.json"
+    case = Case.model_validate_json(path.read_text())
+    with h5py.File(work / f"{name}_{mode}{tag}.h5", "r") as f:
+        tm = json.loads(f.attrs["timing"])
         g = f["probes"][TIP[name]]
         t, pos, disp = g["time"][:], g["position"][:], g["displacement"][:]
     if name.startswith("rolling_tank"):  # the tank's own roll series
         bend = tip_deflection(t, pos, pos[0] - disp[0], path.parent / case.motions[0].file)
     else:
         bend = disp[:, 0]
-    return {"mode": mode, "steps": s.steps, "sim_time": s.sim_time, "wall_s": wall,
-            "k_last": int(k), "excluded": s.n_excluded, "stopped": s.stopped,
-            "particles": s.n_particles, "t": t, "bend": bend}
+    return {"mode": mode, "steps": tm["steps"], "sim_time": tm["sim_time"],
+            "wall_s": tm["wall_time"], "k_last": k, "excluded": tm["n_excluded"],
+            "stopped": tm["stopped"], "particles": tm["n_particles"], "t": t, "bend": bend}
 
 
 def compare(a: dict, b: dict) -> dict[str, float]:
-    """b (sub-cycled) against a (single-rate) on a's sample times."""
+    """b (sub-cycled) against a (single-rate) on a's sample times; also each run's peak and
+    the lag of b behind a (within 20 ms, 0.5 ms steps) that best aligns the two histories,
+    so that a shift in time is told apart from a difference in shape."""
     ub = np.interp(a["t"], b["t"], b["bend"])
     peak = float(np.abs(a["bend"]).max())
     diff = float(np.abs(ub - a["bend"]).max())
+    ia, ib = int(np.argmax(np.abs(a["bend"]))), int(np.argmax(np.abs(b["bend"])))
+    best = (diff, 0.0)
+    for lag in np.arange(-0.02, 0.02001, 0.0005):
+        sel = (a["t"] + lag >= b["t"][0]) & (a["t"] + lag <= b["t"][-1])
+        d = float(np.abs(np.interp(a["t"][sel] + lag, b["t"], b["bend"])
+                         - a["bend"][sel]).max())
+        best = min(best, (d, float(lag)))
     return {"peak_mm": peak * 1e3, "max_diff_mm": diff * 1e3,
             "max_diff_rel_peak": diff / peak if peak > 0 else float("nan"),
+            "peak_a_mm": float(a["bend"][ia]) * 1e3, "peak_a_t": float(a["t"][ia]),
+            "peak_b_mm": float(b["bend"][ib]) * 1e3, "peak_b_t": float(b["t"][ib]),
+            "lag_ms": best[1] * 1e3, "aligned_diff_mm": best[0] * 1e3,
             "wall_ratio": b["wall_s"] / a["wall_s"], "step_ratio": b["steps"] / a["steps"]}
 
 
-def plot(a: dict, b: dict, name: str) -> Path:
+def plot(a: dict, b: dict, name: str, tag: str = "") -> Path:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -79,7 +103,7 @@ def plot(a: dict, b: dict, name: str) -> Path:
     ax.set_title(f"{name}: structure sub-cycling against single-rate")
     ax.legend()
     fig.tight_layout()
-    path = OUT / f"{name}_subcycling.png"
+    path = OUT / f"{name}_subcycling{tag}.png"
     fig.savefig(path, dpi=110)
     return path
 
@@ -89,11 +113,20 @@ def main() -> None:
     ap.add_argument("--case", default="rolling_tank_deep", choices=sorted(TIP))
     ap.add_argument("--end", type=float, default=0.4, help="simulated time [s]")
     ap.add_argument("--no-record", action="store_true", help="print only")
+    ap.add_argument("--cfl", type=float, help="the case's numerics.cfl replaced (both runs)")
+    ap.add_argument("--from-results", action="store_true",
+                    help="rebuild the record from results/validate/<case>_{off,auto}.h5")
     a = ap.parse_args()
     work = ROOT / "results" / "validate"
     work.mkdir(parents=True, exist_ok=True)
-    single = run_mode(a.case, "off", a.end, work)
-    sub = run_mode(a.case, "auto", a.end, work)
+    tag = f"_cfl{a.cfl:g}" if a.cfl is not None else ""
+    if a.from_results:
+        single = load_mode(a.case, "off", work, 1, tag)
+        sub = load_mode(a.case, "auto", work, None, tag)
+        sub["k_last"] = round(single["steps"] / sub["steps"])
+    else:
+        single = run_mode(a.case, "off", a.end, work, a.cfl, tag)
+        sub = run_mode(a.case, "auto", a.end, work, a.cfl, tag)
     c = compare(single, sub)
     for r in (single, sub):
         print(json.dumps({k: v for k, v in r.items() if k not in ("t", "bend")}), flush=True)
@@ -101,24 +134,32 @@ def main() -> None:
     if a.no_record:
         return
     OUT.mkdir(parents=True, exist_ok=True)
-    png = plot(single, sub, a.case)
-    (OUT / f"{a.case}_subcycling.md").write_text(
+    png = plot(single, sub, a.case, tag)
+    cfl_arg = f" --cfl {a.cfl:g}" if a.cfl is not None else ""
+    (OUT / f"{a.case}_subcycling{tag}.md").write_text(
         f"# {a.case}: structure sub-cycling against single-rate\n\n"
         f"{single['particles']:,} particles, {a.end:g} s simulated, single precision, PoCL on "
-        f"this 2-core machine; `make validate-subcycling` (this record from one such run).\n\n"
+        f"this 2-core machine; `python -m validate.subcycling --case {a.case} "
+        f"--end {a.end:g}{cfl_arg}` "
+        "(this record from one such run).\n\n"
         "| scheme | fluid steps | structure sub-steps per fluid step | wall [s] |\n"
         "|---|---|---|---|\n"
         f"| single-rate | {single['steps']:,} | 1 | {single['wall_s']:.0f} |\n"
         f"| sub-cycled | {sub['steps']:,} | {sub['k_last']} | {sub['wall_s']:.0f} |\n\n"
         f"Wall-time ratio {c['wall_ratio']:.2f}, fluid-step ratio {c['step_ratio']:.2f}. "
-        f"Tip bending (the tip's offset from the rigidly rolled flap): largest "
+        f"{BEND_TEXT[a.case]}: largest "
         f"{c['peak_mm']:.2f} mm single-rate; the two histories differ by at most "
         f"{c['max_diff_mm']:.3f} mm ({100 * c['max_diff_rel_peak']:.1f}% of that; "
         f"tolerance {100 * TOLERANCE:.0f}%, as tests/test_fsi.py holds the coarse dam break "
         f"FSI to: {'met' if c['max_diff_rel_peak'] < TOLERANCE else 'NOT met'}). "
+        f"Peaks: {c['peak_a_mm']:.2f} mm at t = {c['peak_a_t']:.3f} s single-rate, "
+        f"{c['peak_b_mm']:.2f} mm at {c['peak_b_t']:.3f} s sub-cycled. Shifted by the lag that "
+        f"best aligns them ({c['lag_ms']:+.1f} ms, sub-cycled behind), the histories differ by "
+        f"at most {c['aligned_diff_mm']:.2f} mm "
+        f"({100 * c['aligned_diff_mm'] / c['peak_mm']:.1f}% of the peak). "
         f"Excluded particles: {single['excluded']} and {sub['excluded']}.\n\n"
         f"![{a.case}]({png.name})\n")
-    print(f"-> {OUT / (a.case + '_subcycling.md')}")
+    print(f"-> {OUT / f'{a.case}_subcycling{tag}.md'}")
 
 
 if __name__ == "__main__":
