@@ -213,7 +213,11 @@ class Numerics(Strict):
     structure_subcycling: Literal["off", "auto"] = Field(
         "auto",
         description="Coupled scenes: 'auto' advances flexible bodies in k sub-steps per fluid "
-        "step, k = floor(fluid dt limit / structure dt limit), the fluid force held over them.",
+        "step, k = floor(fluid dt limit / structure dt limit), the fluid force held over them. "
+        "The fluid then steps at its own limit, which costs impact timing: on the dam break "
+        "FSI (k = 3) the plate's peak came within 1% but 6 ms later than single-rate at cfl "
+        "0.2, 2.5 ms at cfl 0.1 (docs/validation/dambreak2d_fsi_subcycling*.md); 'off' for "
+        "the single-rate scheme.",
     )
     initial_density: Literal["hydrostatic", "uniform"] = Field(
         "hydrostatic",
