@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pyopencl as cl
 
-from solver.engine import Engine, bound_kernel
+from solver.engine import Engine, StepLoop, bound_kernel
 from solver.fluid import RED_GROUPS, RED_WG, DeviceState, FluidSolver, _round_up
 from solver.layout import unpack
 from solver.programs import build_spec
@@ -31,7 +31,7 @@ def substeps_for(dt_fluid: float, dt_struct: float) -> int:
     return max(1, min(MAX_SUBSTEPS, int(dt_fluid / dt_struct)))
 
 
-class CoupledSolver:
+class CoupledSolver(StepLoop):
     def __init__(self, scene: Scene, device: cl.Device, precision: str | None,
                  model: StructureModel) -> None:
         self.scene, self.model = scene, model
@@ -107,11 +107,6 @@ class CoupledSolver:
         self.fluid.dt_partial()
         self.struct.dt_partial()
         cl.enqueue_nd_range_kernel(self.queue, self.k_dtf, (self.red_wg,), (self.red_wg,))
-
-    def steps(self, n: int) -> None:
-        """Enqueue n steps; returns without waiting."""
-        for _ in range(n):
-            self.step()
 
     def step(self) -> None:
         if self.k > 1 or self.fluid.verlet:

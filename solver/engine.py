@@ -28,6 +28,18 @@ class Engine:
                    program=build_program(ctx, spec))
 
 
+class StepLoop:
+    """steps(n) as n calls of step(); a solver that can do better overrides it."""
+
+    def step(self) -> None:
+        raise NotImplementedError
+
+    def steps(self, n: int) -> None:
+        """Enqueue n steps; returns without waiting."""
+        for _ in range(n):
+            self.step()
+
+
 def bound_kernel(program: cl.Program, name: str, *args: object) -> cl.Kernel:
     """A kernel object with its arguments set once (launches in the time loop reuse it)."""
     k = cl.Kernel(program, name)

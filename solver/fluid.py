@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 import pyopencl as cl
 
-from solver.engine import Engine, bound_kernel, snapshot_bytes
+from solver.engine import Engine, StepLoop, bound_kernel, snapshot_bytes
 from solver.layout import pack, unpack
 from solver.motion import MotionTable, build_motions
 from solver.programs import BuildSpec, build_spec, rigid_force_mks
@@ -47,7 +47,7 @@ class DeviceState:
     dt_floored: int
 
 
-class FluidSolver:
+class FluidSolver(StepLoop):
     def __init__(self, scene: Scene, device: cl.Device, precision: str | None = None,
                  wg: int = WG, engine: Engine | None = None,
                  solid_body: np.ndarray | None = None, dt_groups: int = RED_GROUPS,
@@ -273,11 +273,6 @@ class FluidSolver:
         """Prescribed motion at the step's middle (1) or end (2); nothing without motion."""
         if self.moving:
             self._run(self.kernels[self.parity], f"motion{which}", self.g_n, (self.wg,))
-
-    def steps(self, n: int) -> None:
-        """Enqueue n steps; returns without waiting."""
-        for _ in range(n):
-            self.step()
 
     def step(self) -> None:
         """Enqueue one full time step; returns without waiting."""

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pyopencl as cl
 
-from solver.engine import Engine, bound_kernel, snapshot_bytes
+from solver.engine import Engine, StepLoop, bound_kernel, snapshot_bytes
 from solver.fluid import C_NACTIVE, RED_GROUPS, RED_WG, DeviceState, _round_up
 from solver.layout import pack, pack_mat, unpack, unpack_mat, vec_width
 from solver.motion import build_motions
@@ -31,7 +31,7 @@ FUSED_MAX_PARTICLES = 2048
 FUSED_WG_CPU = 64
 
 
-class StructureSolver:
+class StructureSolver(StepLoop):
     def __init__(self, scene: Scene, device: cl.Device, precision: str | None = None,
                  model: StructureModel | None = None, engine: Engine | None = None,
                  state: cl.Buffer | None = None, counters: cl.Buffer | None = None,
@@ -178,8 +178,7 @@ class StructureSolver:
         """n steps: one launch of the fused step (structure_fused.cl) when it is on, else n
         times step()."""
         if not self.fused:
-            for _ in range(n):
-                self.step()
+            super().steps(n)
             return
         self.k_steps.set_arg(0, np.uint32(n))
         self._go(self.k_steps, (self.fused_wg,), (self.fused_wg,))

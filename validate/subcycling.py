@@ -26,9 +26,6 @@ ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "docs" / "validation"
 TIP = {"rolling_tank_deep": "flap_tip", "rolling_tank_hanging": "flap_tip",
        "dambreak2d_fsi": "plate_tip"}
-BEND_TEXT = {"rolling_tank_deep": "Tip bending (the tip's offset from the rigidly rolled flap)",
-             "rolling_tank_hanging": "Tip bending (the tip's offset from the rigidly rolled flap)",
-             "dambreak2d_fsi": "Tip displacement along x"}
 TOLERANCE = 0.05  # largest history difference, as a fraction of the largest tip bending
 
 
@@ -64,6 +61,13 @@ def load_mode(name: str, mode: str, work: Path, k: int | None = None,
     return {"mode": mode, "steps": tm["steps"], "sim_time": tm["sim_time"],
             "wall_s": tm["wall_time"], "k_last": k, "excluded": tm["n_excluded"],
             "stopped": tm["stopped"], "particles": tm["n_particles"], "t": t, "bend": bend}
+
+
+def bend_text(name: str) -> str:
+    """What load_mode's "bend" is for this case."""
+    if name.startswith("rolling_tank"):
+        return "Tip bending (the tip's offset from the rigidly rolled flap)"
+    return "Tip displacement along x"
 
 
 def compare(a: dict, b: dict) -> dict[str, float]:
@@ -147,7 +151,7 @@ def main() -> None:
         f"| single-rate | {single['steps']:,} | 1 | {single['wall_s']:.0f} |\n"
         f"| sub-cycled | {sub['steps']:,} | {sub['k_last']} | {sub['wall_s']:.0f} |\n\n"
         f"Wall-time ratio {c['wall_ratio']:.2f}, fluid-step ratio {c['step_ratio']:.2f}. "
-        f"{BEND_TEXT[a.case]}: largest "
+        f"{bend_text(a.case)}: largest "
         f"{c['peak_mm']:.2f} mm single-rate; the two histories differ by at most "
         f"{c['max_diff_mm']:.3f} mm ({100 * c['max_diff_rel_peak']:.1f}% of that; "
         f"tolerance {100 * TOLERANCE:.0f}%, as tests/test_fsi.py holds the coarse dam break "
