@@ -1,5 +1,8 @@
 """Turek-Hron CSM3 to 5 s at dp = 0.005 and 0.0025 against FEATFLOW (`make validate`).
 
+The case's coefh is 1 (as DualSPHysics' input); a third run at dp = 0.0025 with coefh 1.2
+shows what the wider kernel buys (the study, docs/accuracy.md, has the trade at 2.5 s).
+
 Writes docs/validation/csm3.md (table) and docs/validation/csm3_uy.png (uy(t) against the
 FEATFLOW history). References: ../shared/validation/turek_hron_csm3_reference_values.csv and
 turek_hron_csm3_featflow_l4_dt0p005.csv.
@@ -34,11 +37,16 @@ def reference_values() -> dict[str, dict[str, float]]:
     return rows
 
 
-def run(dp: float, end: float, precision: str, workdir: Path) -> tuple[dict, float]:
+def run(dp: float, coefh: float | None, end: float, precision: str,
+        workdir: Path) -> tuple[dict, float]:
     d = json.loads((ROOT / "cases" / "turek_hron_csm3.json").read_text())
     d["dp"] = dp
     d["time"] = {"end": end, "output_interval": 0.1}
-    out = workdir / f"csm3_dp{dp}.h5"
+    tag = ""
+    if coefh is not None:
+        d["coefh"] = coefh
+        tag = f"_coefh{coefh:g}"
+    out = workdir / f"csm3_dp{dp}{tag}.h5"
     t0 = time.perf_counter()
     summary = Runner(Case.model_validate(d), out, precision=precision, progress=True).run()
     wall = time.perf_counter() - t0
@@ -50,7 +58,8 @@ def run(dp: float, end: float, precision: str, workdir: Path) -> tuple[dict, flo
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--dps", default="0.005,0.0025")
+    ap.add_argument("--dps", default="0.005,0.0025,0.0025@1.2",
+                    help="runs, each dp or dp@coefh (default: the case's coefh)")
     ap.add_argument("--end", type=float, default=5.0)
     ap.add_argument("--precision", default="single")
     a = ap.parse_args()
@@ -67,13 +76,17 @@ def main() -> None:
              "taken at 10 s) and, in brackets, measured the same way from its history file "
              "over the same window (its period around the middle of flexsph's last one); "
              "errors against the table and, in brackets, against that window.", "",
-             "| dp | quantity | flexsph mean | FEATFLOW mean | err | flexsph amplitude | "
+             "| dp | coefh | quantity | flexsph mean | FEATFLOW mean | err | flexsph amplitude | "
              "FEATFLOW amplitude | err | flexsph freq [Hz] | FEATFLOW freq | err | wall [s] | "
-             "steps/s |", "|" + "---|" * 13]
+             "steps/s |", "|" + "---|" * 14]
     curves = {}
-    for dp in (float(x) for x in a.dps.split(",")):
-        res, wall = run(dp, a.end, a.precision, work)
-        curves[dp] = res
+    case_coefh = json.loads((ROOT / "cases" / "turek_hron_csm3.json").read_text())["coefh"]
+    for tok in a.dps.split(","):
+        dp_s, _, ch_s = tok.partition("@")
+        dp, coefh = float(dp_s), (float(ch_s) if ch_s else None)
+        res, wall = run(dp, coefh, a.end, a.precision, work)
+        ch = coefh if coefh is not None else case_coefh
+        curves[(dp, ch)] = res
         for q, col in (("ux", 0), ("uy", 2)):
             s = last_period(res["t"], res["u"][:, col] * 1e3)
             r = ref[f"{q}_A_mm"]
@@ -90,7 +103,7 @@ def main() -> None:
             for k, fmt in (("mean", ".3f"), ("amplitude", ".3f"), ("freq", ".4f")):
                 cells += [f"{s[k]:{fmt}}", f"{r[k]:{fmt}} ({h[k]:{fmt}})",
                           f"{err(s[k], r[k])} ({err(s[k], h[k])})"]
-            lines.append(f"| {dp} | {q} | " + " | ".join(cells)
+            lines.append(f"| {dp} | {ch:g} | {q} | " + " | ".join(cells)
                          + f" | {wall:.1f} | {res['steps'] / wall:.0f} |")
         print(lines[-2], lines[-1], sep="\n", flush=True)
     (OUT / "csm3.md").write_text("\n".join(lines) + "\n")
@@ -102,8 +115,9 @@ def main() -> None:
 
         fig, ax = plt.subplots(figsize=(9, 4))
         ax.plot(hist[:, 0], hist[:, 2] * 1e3, "k-", lw=1.5, label="FEATFLOW (level 4)")
-        for dp, res in curves.items():
-            ax.plot(res["t"], res["u"][:, 2] * 1e3, lw=1, label=f"flexsph dp = {dp}")
+        for (dp, ch), res in curves.items():
+            ax.plot(res["t"], res["u"][:, 2] * 1e3, lw=1,
+                    label=f"flexsph dp = {dp}, coefh {ch:g}")
         ax.set_xlabel("t [s]")
         ax.set_ylabel("uy at point A [mm]")
         ax.set_title("Turek-Hron CSM3")

@@ -2,9 +2,10 @@
 
 Turek-Hron CSM3 (point A's uy against FEATFLOW): a resolution sweep at 4, 6, 8 and 12
 particles across the beam in single and double precision, and at 4 and 8 across one factor
-changed at a time from the base (Wendland, symplectic, hourglass 0): cubic kernel, Verlet,
-hourglass 0.1. Each run goes to --csm3-end seconds (default 2.5 s: the first two full
-periods) and is measured over its last full period; FEATFLOW's history
+changed at a time from the base (Wendland, coefh 1, symplectic, hourglass 0): cubic kernel,
+hourglass 0.1, coefh 1.2 (a wider kernel: h = 1.2 sqrt(2) dp). Each run goes to --csm3-end
+seconds (default 2.5 s: the first two full periods) and is measured over its last full
+period; FEATFLOW's history
 (../shared/validation/turek_hron_csm3_featflow_l4_dt0p005.csv) is measured over the same
 window, so the comparison is like for like. Observed order of convergence from the
 resolution sweep (errors against the finest run and against FEATFLOW).
@@ -61,6 +62,7 @@ class Csm3Run:
     amplitude: float
     freq: float
     device: str
+    coefh: float = 1.0  # runs cached before coefh was a factor ran at the case's 1.0
 
 
 def featflow_window(end: float) -> dict[str, float]:
@@ -83,8 +85,10 @@ def store(label: str, row: dict) -> None:
 
 
 def run_csm3(across: int, precision: str, kernel: str, integrator: str, hourglass: float,
-             end: float, fresh: bool = False) -> Csm3Run:
+             end: float, fresh: bool = False, coefh: float = 1.0) -> Csm3Run:
     label = f"csm3_n{across}_{precision}_{kernel}_{integrator}_hg{hourglass}"
+    if coefh != 1.0:
+        label += f"_coefh{coefh:g}"
     hit = cached(f"{label}_end{end:g}", fresh)
     if hit:
         return Csm3Run(**hit)
@@ -93,6 +97,7 @@ def run_csm3(across: int, precision: str, kernel: str, integrator: str, hourglas
     d["time"] = {"end": end, "output_interval": end}
     d["numerics"].update(kernel=kernel, integrator=integrator, precision=precision)
     d["flexible_bodies"][0]["hourglass_factor"] = hourglass
+    d["coefh"] = coefh
     out = WORK / f"{label}.h5"
     runner = Runner(Case.model_validate(d), out, progress=False)
     t0 = time.perf_counter()
@@ -103,7 +108,8 @@ def run_csm3(across: int, precision: str, kernel: str, integrator: str, hourglas
         t, uy = g["time"][:], g["displacement"][:, 2] * 1e3
     m = last_period(t, uy)
     run = Csm3Run(label, across, precision, kernel, integrator, hourglass, wall, s.steps,
-                  s.n_particles, m["mean"], m["amplitude"], m["freq"], runner.dev_info.label)
+                  s.n_particles, m["mean"], m["amplitude"], m["freq"], runner.dev_info.label,
+                  coefh)
     store(f"{label}_end{end:g}", run.__dict__)
     return run
 
@@ -164,8 +170,10 @@ def main() -> None:
     # (no Verlet here: flexible bodies always advance symplectically; Verlet is a fluid
     # setting and is measured on the dam break below)
     for n in (int(x) for x in a.factors_at.split(",") if x):
-        for kernel, hg in (("cubic", 0.0), ("wendland", 0.1)):
-            runs.append(run_csm3(n, "single", kernel, "symplectic", hg, a.csm3_end, a.fresh))
+        for kernel, hg, ch in (("cubic", 0.0, 1.0), ("wendland", 0.1, 1.0),
+                               ("wendland", 0.0, 1.2)):
+            runs.append(run_csm3(n, "single", kernel, "symplectic", hg, a.csm3_end, a.fresh,
+                                 ch))
             print(runs[-1], flush=True)
     dam = []
     fracs = [int(x) for x in a.dambreak.split(",") if x]
@@ -197,17 +205,18 @@ def write_report(runs: list[Csm3Run], dam: list[dict], ff: dict[str, float],
              f"window, against FEATFLOW level 4 measured over the same window (mean "
              f"{ff['mean']:.3f} mm, amplitude {ff['amplitude']:.3f} mm, frequency "
              f"{ff['freq']:.4f} Hz).", "",
-             "| run | across | precision | kernel | integrator | hourglass | particles | "
-             "steps | wall [s] | mean err | amplitude err | frequency err |",
-             "|" + "---|" * 12]
+             "| run | across | precision | kernel | coefh | integrator | hourglass | "
+             "particles | steps | wall [s] | mean err | amplitude err | frequency err |",
+             "|" + "---|" * 13]
     for r in runs:
         lines.append(
-            f"| {r.label} | {r.across} | {r.precision} | {r.kernel} | {r.integrator} | "
+            f"| {r.label} | {r.across} | {r.precision} | {r.kernel} | {r.coefh:g} | "
+            f"{r.integrator} | "
             f"{r.hourglass} | {r.particles} | {r.steps} | {r.wall:.1f} | "
             f"{_pct(r.mean, ff['mean']):+.2f}% | {_pct(r.amplitude, ff['amplitude']):+.2f}% | "
             f"{_pct(r.freq, ff['freq']):+.2f}% |")
     base = [r for r in runs if r.kernel == "wendland" and r.integrator == "symplectic"
-            and r.hourglass == 0.0]
+            and r.hourglass == 0.0 and r.coefh == 1.0]
     lines += ["", "## Observed order of convergence (base settings)", "",
               "Slope of log|error| against log(dp) over the resolution sweep: against "
               "FEATFLOW (which includes FEATFLOW's own and the window's error), and against "
@@ -266,17 +275,18 @@ def guide(runs: list[Csm3Run], dam: list[dict], ff: dict[str, float]) -> list[st
 
     for n in sorted({r.across for r in runs}):
         s = find(across=n, precision="single", kernel="wendland", integrator="symplectic",
-                 hourglass=0.0)
+                 hourglass=0.0, coefh=1.0)
         d = find(across=n, precision="double", kernel="wendland", integrator="symplectic",
-                 hourglass=0.0)
+                 hourglass=0.0, coefh=1.0)
         if s and d:
             out.append(f"- Double precision at {n} across: worst error {err(d):.2f}% against "
                        f"{err(s):.2f}% in single, for {d.wall / s.wall:.2f}x the wall time.")
         for lab, kw in (("the cubic kernel", {"kernel": "cubic"}),
                         ("Verlet", {"integrator": "verlet"}),
-                        ("hourglass 0.1", {"hourglass": 0.1})):
+                        ("hourglass 0.1", {"hourglass": 0.1}),
+                        ("coefh 1.2 (h = 1.70 dp)", {"coefh": 1.2})):
             base = {"across": n, "precision": "single", "kernel": "wendland",
-                    "integrator": "symplectic", "hourglass": 0.0}
+                    "integrator": "symplectic", "hourglass": 0.0, "coefh": 1.0}
             v = find(**{**base, **kw})
             if s and v:
                 out.append(f"- {lab.capitalize()} at {n} across: worst error {err(v):.2f}% "
@@ -327,6 +337,8 @@ def plot(runs: list[Csm3Run], ff: dict[str, float]) -> None:
             col = "C2"
         if r.hourglass:
             col = "C3"
+        if r.coefh != 1.0:
+            col = "C4"
         ax.scatter(r.wall, e, marker=mark, color=col)
         ax.annotate(str(r.across), (r.wall, e), textcoords="offset points", xytext=(4, 2),
                     fontsize=7)
@@ -338,7 +350,8 @@ def plot(runs: list[Csm3Run], ff: dict[str, float]) -> None:
     from matplotlib.lines import Line2D
 
     ax.legend(handles=[Line2D([], [], color=c, marker="o", ls="", label=lab) for c, lab in
-                       (("C0", "single"), ("C1", "double"), ("C3", "hourglass 0.1"))] +
+                       (("C0", "single"), ("C1", "double"), ("C3", "hourglass 0.1"),
+                        ("C4", "coefh 1.2"))] +
               [Line2D([], [], color="k", marker="s", ls="", label="cubic kernel")],
               fontsize=8)
     fig.tight_layout()

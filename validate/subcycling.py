@@ -7,6 +7,12 @@ docs/validation/.
 The CI test (tests/test_fsi.py) makes the same comparison on a coarse dam break FSI; this is
 the deep rolling tank at dp = 1 mm, where the flap's sound-speed limit is 2.4 times smaller
 than the fluid's (k = 2).
+
+Two things differ between the schemes: the structure's coupling (the fluid force held over k
+sub-steps, the structure seen by the fluid once per fluid step) and the fluid's step (k times
+larger). --control tells them apart with a third run: the sub-cycled coupling with the fluid
+held at the single-rate step (k sub-steps of a k-th of it). Control against single-rate is
+the coupling's own error; sub-cycled against control is the fluid's larger step.
 """
 
 from __future__ import annotations
@@ -19,6 +25,7 @@ import h5py
 import numpy as np
 
 from schemas.case import Case
+from solver.coupled import CoupledSolver
 from solver.run import Runner
 from validate.rolling_tank import tip_deflection
 
@@ -29,17 +36,28 @@ TIP = {"rolling_tank_deep": "flap_tip", "rolling_tank_hanging": "flap_tip",
 TOLERANCE = 0.05  # largest history difference, as a fraction of the largest tip bending
 
 
+def hold_fluid_step(solver: CoupledSolver, k: int) -> None:
+    """The control: k structure sub-steps per fluid step, while dt_finish_coupled keeps the
+    fluid at the single-rate step (its ksub argument stays 1: min(fluid, structure limit))."""
+    solver.subcycling = True
+    solver.k = k
+    solver.choose_substeps = lambda dt_fluid, dt_struct: k  # type: ignore[method-assign]
+
+
 def run_mode(name: str, mode: str, end: float, work: Path, cfl: float | None = None,
-             tag: str = "") -> dict[str, object]:
+             tag: str = "", control_k: int = 0) -> dict[str, object]:
     path = ROOT / "cases" / f"{name}.json"
     d = json.loads(path.read_text())
-    d["numerics"]["structure_subcycling"] = mode
+    d["numerics"]["structure_subcycling"] = "off" if mode == "control" else mode
     if cfl is not None:
         d["numerics"]["cfl"] = cfl
     d["time"]["output_interval"] = max(d["time"]["output_interval"], end / 4)
     case = Case.model_validate(d)
     out = work / f"{name}_{mode}{tag}.h5"
     runner = Runner(case, out, base_dir=path.parent, end_time=end, progress=False)
+    if mode == "control":
+        assert isinstance(runner.solver, CoupledSolver)
+        hold_fluid_step(runner.solver, control_k)
     runner.run()
     return load_mode(name, mode, work, int(getattr(runner.solver, "k", 1)), tag)
 
@@ -92,7 +110,7 @@ def compare(a: dict, b: dict) -> dict[str, float]:
             "wall_ratio": b["wall_s"] / a["wall_s"], "step_ratio": b["steps"] / a["steps"]}
 
 
-def plot(a: dict, b: dict, name: str, tag: str = "") -> Path:
+def plot(a: dict, b: dict, name: str, tag: str = "", control: dict | None = None) -> Path:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -102,6 +120,10 @@ def plot(a: dict, b: dict, name: str, tag: str = "") -> Path:
     ax.plot(a["t"], a["bend"] * 1e3, label=f"single-rate ({a['steps']} steps)")
     ax.plot(b["t"], b["bend"] * 1e3, "--",
             label=f"sub-cycled, k = {b['k_last']} ({b['steps']} steps)")
+    if control:
+        ax.plot(control["t"], control["bend"] * 1e3, ":",
+                label=f"control: k = {control['k_last']} at the single-rate step "
+                f"({control['steps']} steps)")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("tip bending [mm]")
     ax.set_title(f"{name}: structure sub-cycling against single-rate")
@@ -119,7 +141,12 @@ def main() -> None:
     ap.add_argument("--no-record", action="store_true", help="print only")
     ap.add_argument("--cfl", type=float, help="the case's numerics.cfl replaced (both runs)")
     ap.add_argument("--from-results", action="store_true",
-                    help="rebuild the record from results/validate/<case>_{off,auto}.h5")
+                    help="rebuild the record from results/validate/<case>_{off,auto}.h5 "
+                    "(and _control.h5 with --control)")
+    ap.add_argument("--control", action="store_true",
+                    help="a third run: the sub-cycled coupling at the single-rate fluid step")
+    ap.add_argument("--note", default="",
+                    help="how the runs were made, for the record (e.g. what shared the cores)")
     a = ap.parse_args()
     work = ROOT / "results" / "validate"
     work.mkdir(parents=True, exist_ok=True)
@@ -131,25 +158,56 @@ def main() -> None:
     else:
         single = run_mode(a.case, "off", a.end, work, a.cfl, tag)
         sub = run_mode(a.case, "auto", a.end, work, a.cfl, tag)
+    control = None
+    if a.control:
+        k = int(sub["k_last"])
+        if a.from_results and (work / f"{a.case}_control{tag}.h5").is_file():
+            control = load_mode(a.case, "control", work, k, tag)
+        else:
+            control = run_mode(a.case, "control", a.end, work, a.cfl, tag, control_k=k)
     c = compare(single, sub)
-    for r in (single, sub):
+    for r in (single, sub) + ((control,) if control else ()):
         print(json.dumps({k: v for k, v in r.items() if k not in ("t", "bend")}), flush=True)
     print(json.dumps(c))
+    cc = cs = None
+    if control:
+        cc, cs = compare(single, control), compare(control, sub)
+        print(json.dumps({"control_vs_single": cc, "sub_vs_control": cs}))
     if a.no_record:
         return
     OUT.mkdir(parents=True, exist_ok=True)
-    png = plot(single, sub, a.case, tag)
+    png = plot(single, sub, a.case, tag, control)
     cfl_arg = f" --cfl {a.cfl:g}" if a.cfl is not None else ""
+    control_row = control_text = ""
+    if control and cc and cs:
+        cfl_arg += " --control"
+        control_row = (f"| control: sub-cycled coupling at the single-rate step | "
+                       f"{control['steps']:,} | {control['k_last']} | "
+                       f"{control['wall_s']:.0f} |\n")
+        control_text = (
+            "\n\nThe two causes apart (the control run: the sub-cycled coupling, the fluid "
+            "held at the single-rate step). The coupling's own error, control against "
+            f"single-rate: at most {cc['max_diff_mm']:.3f} mm "
+            f"({100 * cc['max_diff_rel_peak']:.1f}% of the peak; tolerance "
+            f"{100 * TOLERANCE:.0f}%: "
+            f"{'met' if cc['max_diff_rel_peak'] < TOLERANCE else 'NOT met'}), best lag "
+            f"{cc['lag_ms']:+.1f} ms. The fluid's {control['k_last']} times larger step, "
+            f"sub-cycled against control: at most {cs['max_diff_mm']:.3f} mm "
+            f"({100 * cs['max_diff_rel_peak']:.1f}%), best lag {cs['lag_ms']:+.1f} ms "
+            f"(aligned: {cs['aligned_diff_mm']:.2f} mm).")
     (OUT / f"{a.case}_subcycling{tag}.md").write_text(
         f"# {a.case}: structure sub-cycling against single-rate\n\n"
         f"{single['particles']:,} particles, {a.end:g} s simulated, single precision, PoCL on "
         f"this 2-core machine; `python -m validate.subcycling --case {a.case} "
         f"--end {a.end:g}{cfl_arg}` "
-        "(this record from one such run).\n\n"
+        + ("(this record from one such run)" if not a.from_results else
+           "(this record rebuilt with --from-results from the runs' results files)")
+        + (f"; {a.note}" if a.note else "") + ".\n\n"
         "| scheme | fluid steps | structure sub-steps per fluid step | wall [s] |\n"
         "|---|---|---|---|\n"
         f"| single-rate | {single['steps']:,} | 1 | {single['wall_s']:.0f} |\n"
-        f"| sub-cycled | {sub['steps']:,} | {sub['k_last']} | {sub['wall_s']:.0f} |\n\n"
+        f"| sub-cycled | {sub['steps']:,} | {sub['k_last']} | {sub['wall_s']:.0f} |\n"
+        f"{control_row}\n"
         f"Wall-time ratio {c['wall_ratio']:.2f}, fluid-step ratio {c['step_ratio']:.2f}. "
         f"{bend_text(a.case)}: largest "
         f"{c['peak_mm']:.2f} mm single-rate; the two histories differ by at most "
@@ -161,7 +219,8 @@ def main() -> None:
         f"best aligns them ({c['lag_ms']:+.1f} ms, sub-cycled behind), the histories differ by "
         f"at most {c['aligned_diff_mm']:.2f} mm "
         f"({100 * c['aligned_diff_mm'] / c['peak_mm']:.1f}% of the peak). "
-        f"Excluded particles: {single['excluded']} and {sub['excluded']}.\n\n"
+        f"Excluded particles: {single['excluded']} and {sub['excluded']}."
+        f"{control_text}\n\n"
         f"![{a.case}]({png.name})\n")
     print(f"-> {OUT / f'{a.case}_subcycling{tag}.md'}")
 
