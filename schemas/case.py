@@ -216,8 +216,10 @@ class Numerics(Strict):
         "step, k = floor(fluid dt limit / structure dt limit), the fluid force held over them. "
         "The fluid then steps at its own limit, which costs impact timing: on the dam break "
         "FSI (k = 3) the plate's peak came within 1% but 6 ms later than single-rate at cfl "
-        "0.2, 2.5 ms at cfl 0.1 (docs/validation/dambreak2d_fsi_subcycling*.md); 'off' for "
-        "the single-rate scheme.",
+        "0.2, 2.5 ms at cfl 0.1 (docs/validation/dambreak2d_fsi_subcycling*.md). The lag is "
+        "the fluid's larger step's: with the plate held rigid the fluid alone lags 7.5 ms "
+        "between the two steps, and the sub-cycled coupling at the single-rate step stays "
+        "within 4.7% of single-rate. 'off' for the single-rate scheme.",
     )
     initial_density: Literal["hydrostatic", "uniform"] = Field(
         "hydrostatic",
