@@ -59,14 +59,18 @@ def best_lag(a: dict, b: dict, t0: float = 0.22) -> float:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--k", type=int, default=3, help="the finer run's CFL is the case's / k")
+    ap.add_argument("--also", default="",
+                    help="more CFLs, comma-separated (e.g. 0.19,0.21: how much a small "
+                    "change of the step moves the impact)")
     ap.add_argument("--end", type=float, default=0.3)
     ap.add_argument("--from-results", action="store_true",
                     help="report from results/validate/dambreak2d_rigid_cfl*.h5")
     a = ap.parse_args()
     WORK.mkdir(parents=True, exist_ok=True)
     cfl0 = json.loads(CASE.read_text())["numerics"]["cfl"]
+    cfls = [cfl0, round(cfl0 / a.k, 4)] + [float(x) for x in a.also.split(",") if x]
     res = {}
-    for cfl in (cfl0, round(cfl0 / a.k, 4)):
+    for cfl in cfls:
         out = WORK / f"dambreak2d_rigid_cfl{cfl:g}.h5"
         if not a.from_results:
             Runner(rigid_case(cfl, a.end), out, base_dir=CASE.parent, progress=False).run()
@@ -74,9 +78,9 @@ def main() -> None:
         print(f"cfl {cfl:g}: {r['steps']} steps; front at x = 0.55 m at {r['front']:.4f} s; "
               f"plate force above 5 N/m at {r['first']:.4f} s; peak {r['peak']:.0f} N/m at "
               f"{r['peak_t']:.4f} s", flush=True)
-    fine, coarse = res[round(cfl0 / a.k, 4)], res[cfl0]
-    print(f"force history of cfl {cfl0:g} behind cfl {cfl0 / a.k:.4g} by "
-          f"{1e3 * best_lag(fine, coarse):+.1f} ms (best alignment)")
+    for cfl in cfls[1:]:
+        print(f"force history of cfl {cfl0:g} behind cfl {cfl:g} by "
+              f"{1e3 * best_lag(res[cfl], res[cfl0]):+.1f} ms (best alignment)")
 
 
 if __name__ == "__main__":
