@@ -28,6 +28,7 @@ def plot(h5: Path, name: str, tip: str, force: str | None) -> Path:
     with h5py.File(h5, "r") as f:
         g = f[f"probes/{tip}"]
         t, u = g["time"][:], g["displacement"][:]
+        force = force if force and force in f["probes"] else None
         fig, axes = plt.subplots(2 if force else 1, 1, figsize=(8, 6 if force else 3.5),
                                  sharex=True, squeeze=False)
         ax = axes[0, 0]
@@ -57,6 +58,9 @@ def peaks(h5: Path, tip: str, force: str | None) -> str:
         k = int(np.argmax(np.abs(u[:, 0])))
         text = (f"Largest tip displacement (by magnitude) ux = {u[k, 0] * 1e3:.1f} mm at "
                 f"t = {t[k]:.3f} s")
+        if force and force not in f["probes"]:
+            text += f"; this run's file has no '{force}' probe (added to the case after it)"
+            force = None
         if force:
             gf = f[f"probes/{force}"]
             fx = gf["force"][:, 0]
@@ -75,8 +79,8 @@ def write_record(name: str, h5: Path, how: str) -> Path:
 
 
 CASES = {"dambreak2d_fsi": ("plate_tip", "plate_force"),
-         "rolling_tank_deep": ("flap_tip", None),
-         "rolling_tank_hanging": ("flap_tip", None)}
+         "rolling_tank_deep": ("flap_tip", "flap_force"),
+         "rolling_tank_hanging": ("flap_tip", "flap_force")}
 
 
 def main() -> None:
