@@ -20,6 +20,7 @@ import numpy as np
 
 from schemas.case import Case
 from solver.run import Runner
+from validate.subcycling import best_lag
 
 ROOT = Path(__file__).resolve().parent.parent
 CASE = ROOT / "cases" / "dambreak2d_fsi.json"
@@ -47,13 +48,9 @@ def timing(path: Path) -> dict[str, np.ndarray | float]:
             "peak_t": float(t[np.argmax(fx)]), "steps": steps}
 
 
-def best_lag(a: dict, b: dict, t0: float = 0.22) -> float:
-    """The lag of b behind a (within 15 ms, 0.5 ms steps) that best aligns their forces."""
-    w = a["t"] >= t0
-    lags = np.arange(-0.015, 0.01501, 0.0005)
-    err = [np.abs(np.interp(a["t"][w] + lag, b["t"], b["fx"]) - a["fx"][w]).max()
-           for lag in lags]
-    return float(lags[int(np.argmin(err))])
+def lag(a: dict, b: dict) -> float:
+    """The lag of b behind a (within 15 ms) that best aligns their forces from 0.22 s on."""
+    return best_lag(a["t"], a["fx"], b["t"], b["fx"], 0.015, t0=0.22)[1]
 
 
 def main() -> None:
@@ -80,7 +77,7 @@ def main() -> None:
               f"{r['peak_t']:.4f} s", flush=True)
     for cfl in cfls[1:]:
         print(f"force history of cfl {cfl0:g} behind cfl {cfl:g} by "
-              f"{1e3 * best_lag(res[cfl], res[cfl0]):+.1f} ms (best alignment)")
+              f"{1e3 * lag(res[cfl], res[cfl0]):+.1f} ms (best alignment)")
 
 
 if __name__ == "__main__":

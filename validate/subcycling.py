@@ -88,6 +88,18 @@ def bend_text(name: str) -> str:
     return "Tip displacement along x"
 
 
+def best_lag(ta: np.ndarray, ya: np.ndarray, tb: np.ndarray, yb: np.ndarray,
+             span: float, t0: float = -np.inf) -> tuple[float, float]:
+    """(largest difference, lag): the lag of b behind a, within +-span in 0.5 ms steps, that
+    best aligns the two histories over a's samples from t0 on."""
+    best = (np.inf, 0.0)
+    for lag in np.arange(-span, span + 1e-5, 0.0005):
+        sel = (ta >= t0) & (ta + lag >= tb[0]) & (ta + lag <= tb[-1])
+        d = float(np.abs(np.interp(ta[sel] + lag, tb, yb) - ya[sel]).max())
+        best = min(best, (d, float(lag)))
+    return best
+
+
 def compare(a: dict, b: dict) -> dict[str, float]:
     """b (sub-cycled) against a (single-rate) on a's sample times; also each run's peak and
     the lag of b behind a (within 20 ms, 0.5 ms steps) that best aligns the two histories,
@@ -96,12 +108,7 @@ def compare(a: dict, b: dict) -> dict[str, float]:
     peak = float(np.abs(a["bend"]).max())
     diff = float(np.abs(ub - a["bend"]).max())
     ia, ib = int(np.argmax(np.abs(a["bend"]))), int(np.argmax(np.abs(b["bend"])))
-    best = (diff, 0.0)
-    for lag in np.arange(-0.02, 0.02001, 0.0005):
-        sel = (a["t"] + lag >= b["t"][0]) & (a["t"] + lag <= b["t"][-1])
-        d = float(np.abs(np.interp(a["t"][sel] + lag, b["t"], b["bend"])
-                         - a["bend"][sel]).max())
-        best = min(best, (d, float(lag)))
+    best = min((diff, 0.0), best_lag(a["t"], a["bend"], b["t"], b["bend"], 0.02))
     return {"peak_mm": peak * 1e3, "max_diff_mm": diff * 1e3,
             "max_diff_rel_peak": diff / peak if peak > 0 else float("nan"),
             "peak_a_mm": float(a["bend"][ia]) * 1e3, "peak_a_t": float(a["t"][ia]),
