@@ -1,6 +1,15 @@
 """The 2D FSI cases at the slides' resolution (`make validate-fsi`): wall time, and plots of
 the flexible body's tip displacement and the fluid force on it against time
-(docs/validation/<case>.png, <case>.md)."""
+(docs/validation/<case>.png, <case>.md).
+
+The force is shown raw and low-passed. A weakly compressible fluid rings at its container's
+acoustic frequencies, c0 / (2 L) for each extent L of the water: 58 and 152 Hz in the deep
+rolling tank (each half of the tank beside the flap, 0.3 m; the depth, 0.115 m), with c0 =
+35 m/s where real oil (about 1,400 m/s) would ring 40 times higher. That ringing is most of
+the raw force's variance there. The low-pass cuts at c0 / (4 L_max), L_max the largest side
+of the scene's bounding box: half the lowest such mode, above the roll, the sloshing and the
+flap's own frequencies (a few hertz). An impact's peak is partly filtered away too, so the
+record gives both peaks."""
 
 from __future__ import annotations
 
@@ -17,6 +26,34 @@ from solver.run import Runner
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "docs" / "validation"
+
+
+def acoustic_cutoff(f: h5py.File) -> float:
+    """c0 / (4 L_max) [Hz], L_max the largest side of the first output's bounding box."""
+    r = f["VTKHDF"]
+    n0 = int(r["NumberOfPoints"][0])
+    pts = r["Points"][:n0]
+    return float(f.attrs["c0"]) / (4.0 * float(np.ptp(pts, axis=0).max()))
+
+
+def uniform(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """y on a uniform grid at its median sampling interval (probe samples fall on the first
+    step past each interval, so they are only nearly evenly spaced)."""
+    dt = float(np.median(np.diff(t)))
+    tu = np.arange(t[0], t[-1] + 0.5 * dt, dt)
+    if y.ndim == 1:
+        return tu, np.interp(tu, t, y)
+    return tu, np.stack([np.interp(tu, t, c) for c in y.T], axis=1)
+
+
+def low_pass(t: np.ndarray, y: np.ndarray, fc: float) -> tuple[np.ndarray, np.ndarray]:
+    """y (samples along axis 0) through a zero-phase 4th-order Butterworth low-pass at fc
+    [Hz], on the uniform grid: peaks keep their times."""
+    from scipy.signal import butter, sosfiltfilt
+
+    tu, yu = uniform(t, y)
+    sos = butter(4, fc, fs=1.0 / (tu[1] - tu[0]), output="sos")
+    return tu, sosfiltfilt(sos, yu, axis=0)
 
 
 def plot(h5: Path, name: str, tip: str, force: str | None) -> Path:
@@ -38,10 +75,15 @@ def plot(h5: Path, name: str, tip: str, force: str | None) -> Path:
         ax.legend()
         if force:
             gf = f[f"probes/{force}"]
-            axes[1, 0].plot(gf["time"][:], gf["force"][:, 0], label="Fx")
-            axes[1, 0].plot(gf["time"][:], gf["force"][:, 2], label="Fz")
-            axes[1, 0].set_ylabel("fluid force [N/m]")
-            axes[1, 0].legend()
+            tf, fxz = gf["time"][:], gf["force"][:][:, [0, 2]]
+            fc = acoustic_cutoff(f)
+            tl, lp = low_pass(tf, fxz, fc)
+            ax = axes[1, 0]
+            for k, (lab, col) in enumerate((("Fx", "C0"), ("Fz", "C1"))):
+                ax.plot(tf, fxz[:, k], color=col, lw=0.5, alpha=0.35, label=f"{lab} raw")
+                ax.plot(tl, lp[:, k], color=col, lw=1.5, label=f"{lab} low-pass {fc:.1f} Hz")
+            ax.set_ylabel("fluid force [N/m]")
+            ax.legend(fontsize="small", ncol=2)
         axes[-1, 0].set_xlabel("t [s]")
         fig.suptitle(name)
         fig.tight_layout()
@@ -63,11 +105,24 @@ def peaks(h5: Path, tip: str, force: str | None) -> str:
             force = None
         if force:
             gf = f[f"probes/{force}"]
-            fx = gf["force"][:, 0]
+            tf, fx = gf["time"][:], gf["force"][:, 0]
             j = int(np.argmax(np.abs(fx)))
+            fc = acoustic_cutoff(f)
+            tl, lp = low_pass(tf, fx, fc)
+            i = int(np.argmax(np.abs(lp)))
             text += (f"; largest fluid force (by magnitude) Fx = {fx[j]:.1f} N/m at "
-                     f"t = {gf['time'][j]:.3f} s")
+                     f"t = {tf[j]:.3f} s raw, {lp[i]:.1f} N/m at t = {tl[i]:.3f} s low-passed "
+                     f"at {fc:.1f} Hz (c0 / 4 L_max, below the fluid's acoustic modes; "
+                     f"{share_above(tf, fx, fc):.0f}% of the raw force's variance lies above "
+                     "the cut-off)")
     return text + "."
+
+
+def share_above(t: np.ndarray, y: np.ndarray, fc: float) -> float:
+    """Per cent of y's variance above fc (what the low-pass removes)."""
+    _, yu = uniform(t, y)
+    _, lp = low_pass(t, y, fc)
+    return 100.0 * float(np.var(yu - lp) / np.var(yu))
 
 
 def write_record(name: str, h5: Path, how: str) -> Path:
