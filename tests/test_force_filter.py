@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from validate.fsi import low_pass, share_above
+from validate.fsi import low_pass, share_above, uniform
 
 
 def _signal() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -32,4 +32,6 @@ def test_low_pass_keeps_the_slow_load_and_its_timing() -> None:
 def test_share_above_the_cut_off() -> None:
     t, y, _ = _signal()
     # variance 100^2/2 of ringing against 10^2/2 of load: 99.0% above the cut-off
-    assert abs(share_above(t, y, 14.2) - 100 * 100**2 / (100**2 + 10**2)) < 0.5
+    _, yu = uniform(t, y)
+    _, lp = low_pass(t, y, 14.2)
+    assert abs(share_above(yu, lp) - 100 * 100**2 / (100**2 + 10**2)) < 0.5

@@ -37,13 +37,12 @@ def acoustic_cutoff(f: h5py.File) -> float:
 
 
 def uniform(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """y on a uniform grid at its median sampling interval (probe samples fall on the first
-    step past each interval, so they are only nearly evenly spaced)."""
+    """y (samples along axis 0) on a uniform grid at its median sampling interval (probe
+    samples fall on the first step past each interval, so they are only nearly even)."""
     dt = float(np.median(np.diff(t)))
     tu = np.arange(t[0], t[-1] + 0.5 * dt, dt)
-    if y.ndim == 1:
-        return tu, np.interp(tu, t, y)
-    return tu, np.stack([np.interp(tu, t, c) for c in y.T], axis=1)
+    yu = np.stack([np.interp(tu, t, c) for c in y.reshape(len(t), -1).T], axis=1)
+    return tu, yu.reshape((len(tu),) + y.shape[1:])
 
 
 def low_pass(t: np.ndarray, y: np.ndarray, fc: float) -> tuple[np.ndarray, np.ndarray]:
@@ -54,6 +53,22 @@ def low_pass(t: np.ndarray, y: np.ndarray, fc: float) -> tuple[np.ndarray, np.nd
     tu, yu = uniform(t, y)
     sos = butter(4, fc, fs=1.0 / (tu[1] - tu[0]), output="sos")
     return tu, sosfiltfilt(sos, yu, axis=0)
+
+
+def force_series(f: h5py.File, force: str) -> dict[str, np.ndarray | float]:
+    """The force probe's Fx and Fz, raw and low-passed at the scene's acoustic cut-off."""
+    g = f[f"probes/{force}"]
+    t, fxz = g["time"][:], g["force"][:][:, [0, 2]]
+    fc = acoustic_cutoff(f)
+    tl, lp = low_pass(t, fxz, fc)
+    _, fu = uniform(t, fxz)
+    return {"t": t, "raw": fxz, "tl": tl, "lp": lp, "fc": fc,
+            "share_above": share_above(fu[:, 0], lp[:, 0])}
+
+
+def share_above(raw: np.ndarray, low_passed: np.ndarray) -> float:
+    """Per cent of the raw series' variance that the low-pass removed (both on one grid)."""
+    return 100.0 * float(np.var(raw - low_passed) / np.var(raw))
 
 
 def plot(h5: Path, name: str, tip: str, force: str | None) -> Path:
@@ -74,14 +89,13 @@ def plot(h5: Path, name: str, tip: str, force: str | None) -> Path:
         ax.set_ylabel("tip displacement [mm]")
         ax.legend()
         if force:
-            gf = f[f"probes/{force}"]
-            tf, fxz = gf["time"][:], gf["force"][:][:, [0, 2]]
-            fc = acoustic_cutoff(f)
-            tl, lp = low_pass(tf, fxz, fc)
+            fs = force_series(f, force)
             ax = axes[1, 0]
             for k, (lab, col) in enumerate((("Fx", "C0"), ("Fz", "C1"))):
-                ax.plot(tf, fxz[:, k], color=col, lw=0.5, alpha=0.35, label=f"{lab} raw")
-                ax.plot(tl, lp[:, k], color=col, lw=1.5, label=f"{lab} low-pass {fc:.1f} Hz")
+                ax.plot(fs["t"], fs["raw"][:, k], color=col, lw=0.5, alpha=0.35,
+                        label=f"{lab} raw")
+                ax.plot(fs["tl"], fs["lp"][:, k], color=col, lw=1.5,
+                        label=f"{lab} low-pass {fs['fc']:.1f} Hz")
             ax.set_ylabel("fluid force [N/m]")
             ax.legend(fontsize="small", ncol=2)
         axes[-1, 0].set_xlabel("t [s]")
@@ -104,25 +118,15 @@ def peaks(h5: Path, tip: str, force: str | None) -> str:
             text += f"; this run's file has no '{force}' probe (added to the case after it)"
             force = None
         if force:
-            gf = f[f"probes/{force}"]
-            tf, fx = gf["time"][:], gf["force"][:, 0]
-            j = int(np.argmax(np.abs(fx)))
-            fc = acoustic_cutoff(f)
-            tl, lp = low_pass(tf, fx, fc)
-            i = int(np.argmax(np.abs(lp)))
+            fs = force_series(f, force)
+            fx, lp = fs["raw"][:, 0], fs["lp"][:, 0]
+            j, i = int(np.argmax(np.abs(fx))), int(np.argmax(np.abs(lp)))
             text += (f"; largest fluid force (by magnitude) Fx = {fx[j]:.1f} N/m at "
-                     f"t = {tf[j]:.3f} s raw, {lp[i]:.1f} N/m at t = {tl[i]:.3f} s low-passed "
-                     f"at {fc:.1f} Hz (c0 / 4 L_max, below the fluid's acoustic modes; "
-                     f"{share_above(tf, fx, fc):.0f}% of the raw force's variance lies above "
-                     "the cut-off)")
+                     f"t = {fs['t'][j]:.3f} s raw, {lp[i]:.1f} N/m at t = {fs['tl'][i]:.3f} s "
+                     f"low-passed at {fs['fc']:.1f} Hz (c0 / 4 L_max, below the fluid's "
+                     f"acoustic modes; {fs['share_above']:.0f}% of the raw force's variance "
+                     "lies above the cut-off)")
     return text + "."
-
-
-def share_above(t: np.ndarray, y: np.ndarray, fc: float) -> float:
-    """Per cent of y's variance above fc (what the low-pass removes)."""
-    _, yu = uniform(t, y)
-    _, lp = low_pass(t, y, fc)
-    return 100.0 * float(np.var(yu - lp) / np.var(yu))
 
 
 def write_record(name: str, h5: Path, how: str) -> Path:
