@@ -260,6 +260,8 @@ class _Importer:
         assert c is not None
         const: dict[str, Any] = {}
         numerics = self.case.setdefault("numerics", {})
+        hswl: tuple[etree._Element, Any] | None = None
+        speedsystem: tuple[etree._Element, Any] | None = None
         for el in _elements(c):
             tag = el.tag
             if tag == "gravity":
@@ -272,7 +274,7 @@ class _Importer:
                 const["coefsound"] = _value(el)
             elif tag == "hswl":
                 if el.get("auto", "false").lower() != "true":
-                    const["hswl"] = _value(el)
+                    hswl = (el, _value(el))
             elif tag == "speedsound":
                 if el.get("auto", "false").lower() != "true":
                     const["c0"] = _value(el)
@@ -289,9 +291,22 @@ class _Importer:
                               "cubic lattice (1)")
             elif tag == "speedsystem":
                 if el.get("auto", "true").lower() != "true":
-                    self.note(el, "speedsystem is derived by flexsph from gravity and hswl")
+                    speedsystem = (el, _value(el))
             else:
                 self.note(el, "constant not used by flexsph")
+        # GenCase: speedsound = coefsound * speedsystem unless given; speedsystem =
+        # sqrt(|g| hswl) (the dam-break front speed) unless given; hswl = the fluid's
+        # height unless given. So a given speedsystem makes hswl irrelevant.
+        if speedsystem is not None and "c0" not in const:
+            const["c0"] = float(const.get("coefsound", 10.0)) * float(speedsystem[1])
+            self.notes.append(f"{_where(speedsystem[0])}: c0 = coefsound x speedsystem = "
+                              f"{const['c0']:g} m/s")
+        elif speedsystem is not None:
+            self.note(speedsystem[0], "speedsystem not used: speedsound is given")
+        if hswl is not None and "c0" in const:
+            self.note(hswl[0], "hswl not used: c0 is set")
+        elif hswl is not None:
+            const["hswl"] = hswl[1]
         self.case["constants"] = const
 
     # --------------------------------------------------------------------- drawing

@@ -176,6 +176,45 @@ def test_a_case_flexsph_cannot_run_is_refused_with_the_reason(tmp_path) -> None:
         import_dsph(p)
 
 
+_TANK_XML = """<?xml version="1.0" encoding="UTF-8" ?>
+<case><casedef>
+  <constantsdef><gravity x="0" y="0" z="-9.81" /><rhop0 value="917" />
+    <hswl value="0" auto="false" /><gamma value="7" />
+    <speedsystem value="3.5" auto="false" /><coefsound value="10" />
+    SPEEDSOUND<coefh value="1" /><cflnumber value="0.2" /></constantsdef>
+  <geometry><definition dp="0.01"><pointmin x="-0.1" y="0" z="-0.1" />
+    <pointmax x="1" y="0" z="1" /></definition>
+  <commands><mainlist>
+    <setmkfluid mk="0" />
+    <drawbox><boxfill>solid</boxfill><point x="0" y="-1" z="0" /><size x="0.5" y="2" z="0.1" />
+    </drawbox>
+    <setmkbound mk="0" />
+    <drawbox><boxfill>bottom | left | right</boxfill><point x="0" y="-1" z="0" />
+      <size x="0.5" y="2" z="0.5" /></drawbox>
+  </mainlist></commands></geometry>
+</casedef>
+<execution><parameters><parameter key="TimeMax" value="0.1" /></parameters></execution>
+</case>"""
+
+
+def test_speed_of_sound_follows_gencase(tmp_path) -> None:
+    """GenCase: speedsound = coefsound x speedsystem unless speedsound is given, speedsystem
+    = sqrt(g hswl) unless given (the XML's own comments). The rolling tanks give speedsystem
+    3.5 m/s and hswl 0 (auto off): c0 = 35 m/s, the issue's figure, and the unused hswl = 0
+    is reported, not refused."""
+    p = tmp_path / "tank_Def.xml"
+    p.write_text(_TANK_XML.replace("SPEEDSOUND", '<speedsound value="0" auto="true" />'))
+    res = import_dsph(p)
+    case = Case.model_validate(res.case)
+    assert case.constants.c0 == 35.0 and case.constants.hswl is None
+    assert any("<hswl>" in n and "not used" in n for n in res.notes)
+    # a given speedsound wins over speedsystem
+    p.write_text(_TANK_XML.replace("SPEEDSOUND", '<speedsound value="28" auto="false" />'))
+    res = import_dsph(p)
+    assert Case.model_validate(res.case).constants.c0 == 28.0
+    assert any("<speedsystem>" in n and "not used" in n for n in res.notes)
+
+
 def test_fillbox_fills_the_void_connected_to_the_seed(tmp_path) -> None:
     """A 2D tank drawn as a face-mode box, filled from a seed: the fluid takes exactly the
     interior nodes below the fill box's top, bounded by the walls."""
