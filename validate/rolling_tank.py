@@ -22,18 +22,31 @@ INTERIOR = (0.609, 0.3445)
 FLAP_T, FLAP_ROWS = 0.004, 5  # the slides' flap: 4 mm, 5 rows at dp = 1 mm
 
 
+def tank_walls(mk: int, side: float, floor: float) -> list[dict]:
+    """The tank as DualSPHysics' XML draws it: floor and lid `floor` thick spanning the side
+    walls, side walls `side` thick, around the interior (GenCase's boxes include both ends,
+    so the wall nodes on x = 0, x = 0.609 and z = 0 are the walls' inner layers)."""
+    w, hgt = INTERIOR
+
+    def box(point: tuple[float, float], size: tuple[float, float]) -> dict:
+        return {"shape": "box", "mk": mk, "role": "boundary",
+                "point": [point[0], 0.0, point[1]], "size": [size[0], 0.0, size[1]]}
+
+    return [box((-side, -floor), (w + 2 * side, floor)), box((-side, hgt), (w + 2 * side, floor)),
+            box((-side, 0.0), (side, hgt)), box((w, 0.0), (side, hgt))]
+
+
 def coarse_rolling_tank(name: str, dp: float = 0.004, t_end: float = 1.0,
                         probe_interval: float = 0.005) -> Case:
-    """cases/rolling_tank_{deep,hanging}.json at dp, walls 3 layers, flap 4 across."""
+    """cases/rolling_tank_{deep,hanging}.json at dp: walls 3 dp thick (3 or 4 layers, as the
+    interior's sides fall on the lattice or not), flap 4 across."""
     d = json.loads((ROOT / "cases" / f"rolling_tank_{name}.json").read_text())
     w, hgt = INTERIOR
-    tank, fluid, flap = d["geometry"]
-    tank["point"] = [-3 * dp, 0.0, -3 * dp]
-    tank["size"] = [w + 6 * dp, 0.0, hgt + 6 * dp]
-    tank["fill"] = {"mode": "shell", "layers": 3}
+    body = d["flexible_bodies"][0]
+    fluid = next(g for g in d["geometry"] if g["role"] == "fluid")
+    flap = next(g for g in d["geometry"] if g["mk"] == body["mk"])
+    tank_mk = body["clamp_mks"][0]
     depth = fluid["point"][2] + fluid["size"][2]
-    fluid["point"] = [dp, 0.0, dp]
-    fluid["size"] = [w - 2 * dp, 0.0, depth - dp]
     t = 3 * dp
     x0 = round((0.5 * w - 0.5 * t) / dp) * dp  # on the lattice, so 4 nodes across
     if name == "deep":  # standing in the floor: from the floor's bottom layer up to the tip
@@ -44,14 +57,14 @@ def coarse_rolling_tank(name: str, dp: float = 0.004, t_end: float = 1.0,
         tip = flap["point"][2]
         flap["point"] = [x0, 0.0, tip]
         flap["size"] = [t, 0.0, top - tip]
-    body = d["flexible_bodies"][0]
+    d["geometry"] = [fluid, *tank_walls(tank_mk, 3 * dp, 3 * dp), flap]
     body["youngs_modulus"] *= (FLAP_T / t) ** 3
     body["density"] *= (FLAP_ROWS * 0.001) / (4 * dp)
     d["dp"] = dp
     d["time"] = {"end": t_end, "output_interval": 0.1}
     for p in d["probes"]:
         p["interval"] = probe_interval
-    for pname, mk in (("tank_load", tank["mk"]), ("flap_load", flap["mk"])):
+    for pname, mk in (("tank_load", tank_mk), ("flap_load", flap["mk"])):
         d["probes"].append({"kind": "body_force", "name": pname, "mk": mk,
                             "moment_point": [0.5 * w, 0.0, 0.0], "interval": probe_interval})
     d["name"] = f"rolling_tank_{name}_dp{dp:g}"
