@@ -15,10 +15,14 @@ sloshing is small); measured -0.53% (deep) and -0.28% (hanging).
 
 from __future__ import annotations
 
+import json
+
 import h5py
 import numpy as np
 import pytest
 
+from schemas.case import Case
+from solver.geometry import generate
 from solver.run import Runner
 from validate.rolling_tank import ROOT, coarse_rolling_tank, tip_deflection
 
@@ -64,3 +68,24 @@ def test_tank_and_flap_carry_the_fluid_weight(tank) -> None:
     t = tank["loads"]["tank_load"][0]
     mean = np.trapezoid(fz, t) / (t[-1] - t[0])
     assert abs(-mean / tank["weight"] - 1) < 0.03, (mean, tank["weight"])
+
+
+@pytest.mark.parametrize("name, counts", [
+    # GenCase's inclusive boxes on the 1 mm lattice, as DualSPHysics' CaseRollingTank*_Def.xml
+    # draw them (import-dsph gives the same nodes): fluid 608 x 115 (deep) or 608 x 57
+    # (hanging) interior nodes less the flap's; tank floor 618 x 9 + lid 618 x 8 + sides
+    # 2 x 5 x 344 = 13,946 less the flap's nodes inside floor (4 x 5) or lid (4 x 4); flap
+    # 4 x 120 (z -0.004..0.115) or 4 x 291 (z 0.058..0.348).
+    ("deep", {1: 13_926, 2: 480, 240: 69_460}),
+    ("hanging", {1: 13_930, 2: 1_164, 240: 34_656}),
+])
+def test_full_cases_draw_dualsphysics_tanks(name: str, counts: dict[int, int]) -> None:
+    case = Case.model_validate(json.loads((ROOT / "cases" / f"rolling_tank_{name}.json")
+                                          .read_text()))
+    ps = generate(case, ROOT / "cases")
+    assert ps.counts_per_mk() == counts
+    fluid, wall = ps.pos[ps.fluid], ps.pos[ps.mk == 1]
+    # the walls' inner layers are one dp from the fluid on every side, as in DualSPHysics
+    assert np.isclose(fluid[:, 0].min() - 0.001, 0.0) and np.isclose(fluid[:, 2].min(), 0.001)
+    side = wall[np.isclose(wall[:, 2], 0.05)][:, 0]
+    assert np.isclose(side[side < 0.3].max(), 0.0) and np.isclose(side[side > 0.3].min(), 0.609)
