@@ -48,11 +48,15 @@ def uniform(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def low_pass(t: np.ndarray, y: np.ndarray, fc: float) -> tuple[np.ndarray, np.ndarray]:
     """y (samples along axis 0) through a zero-phase 4th-order Butterworth low-pass at fc
     [Hz], on the uniform grid: peaks keep their times."""
+    tu, yu = uniform(t, y)
+    return tu, _zero_phase_low_pass(tu, yu, fc)
+
+
+def _zero_phase_low_pass(tu: np.ndarray, yu: np.ndarray, fc: float) -> np.ndarray:
     from scipy.signal import butter, sosfiltfilt
 
-    tu, yu = uniform(t, y)
     sos = butter(4, fc, fs=1.0 / (tu[1] - tu[0]), output="sos")
-    return tu, sosfiltfilt(sos, yu, axis=0)
+    return sosfiltfilt(sos, yu, axis=0)
 
 
 def force_series(f: h5py.File, force: str) -> dict[str, np.ndarray | float]:
@@ -60,8 +64,8 @@ def force_series(f: h5py.File, force: str) -> dict[str, np.ndarray | float]:
     g = f[f"probes/{force}"]
     t, fxz = g["time"][:], g["force"][:][:, [0, 2]]
     fc = acoustic_cutoff(f)
-    tl, lp = low_pass(t, fxz, fc)
-    _, fu = uniform(t, fxz)
+    tl, fu = uniform(t, fxz)
+    lp = _zero_phase_low_pass(tl, fu, fc)
     return {"t": t, "raw": fxz, "tl": tl, "lp": lp, "fc": fc,
             "share_above": share_above(fu[:, 0], lp[:, 0])}
 
