@@ -14,7 +14,7 @@ import pyopencl as cl
 
 from solver.engine import Engine, StepLoop, bound_kernel, snapshot_bytes
 from solver.layout import pack, unpack
-from solver.motion import MotionTable, build_motions
+from solver.motion import MS_STRIDE, MotionTable, build_motions
 from solver.programs import BuildSpec, build_spec, rigid_force_mks
 from solver.scene import Scene
 
@@ -124,6 +124,8 @@ class FluidSolver(StepLoop):
             b["x0_by_id"] = cl.Buffer(self.ctx, ro, hostbuf=self._vec(self.scene.particles.pos))
             b["mtab"] = cl.Buffer(self.ctx, ro, hostbuf=self.motions.table.astype(self.real))
             b["mser"] = cl.Buffer(self.ctx, ro, hostbuf=self.motions.series.astype(self.real))
+            self.n_motions = self.motions.table.shape[0]
+            b["mstate"] = self._buf(MS_STRIDE * self.n_motions * np.dtype(self.real).itemsize)
         self.b = b
 
     def _vec(self, a3: np.ndarray) -> np.ndarray:
@@ -208,9 +210,12 @@ class FluidSolver(StepLoop):
                     b["rho_pre"])
             if self.moving:
                 for which in (1, 2):
-                    ks[f"motion{which}"] = self._k(
-                        "fluid_motion", b["counters"], b["state"], np.uint32(which), z["code"],
-                        z["id"], b["x0_by_id"], b["mtab"], b["mser"], z["pos"], z["vel"])
+                    ks[f"motion_eval{which}"] = self._k(
+                        "fluid_motion_eval", np.uint32(self.n_motions), b["state"],
+                        np.uint32(which), b["mtab"], b["mser"], b["mstate"])
+                ks["motion"] = self._k("fluid_motion", b["counters"], z["code"], z["id"],
+                                       b["x0_by_id"], b["mtab"], b["mstate"], z["pos"],
+                                       z["vel"])
             self.kernels.append(ks)
         if self.force_mks:  # bound once per set; group and moment point set per sample
             rs_loc = cl.LocalMemory(6 * RED_WG * rs)
@@ -272,7 +277,9 @@ class FluidSolver(StepLoop):
     def move(self, which: int) -> None:
         """Prescribed motion at the step's middle (1) or end (2); nothing without motion."""
         if self.moving:
-            self._run(self.kernels[self.parity], f"motion{which}", self.g_n, (self.wg,))
+            ks = self.kernels[self.parity]
+            self._run(ks, f"motion_eval{which}", (self.n_motions,), None)
+            self._run(ks, "motion", self.g_n, (self.wg,))
 
     def step(self) -> None:
         """Enqueue one full time step; returns without waiting."""

@@ -19,6 +19,7 @@ from schemas.case import (
 from solver.errors import CaseError
 
 MO_STRIDE = 16
+MS_STRIDE = 10  # reals per motion's transform at one time (motion.cl's mstate)
 KIND = {"linear": 1, "rotation": 2, "rotation_sinusoidal": 3, "translation_series": 4,
         "rotation_series": 5}
 

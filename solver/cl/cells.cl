@@ -7,16 +7,16 @@
 /* The cell holding p, or NCELLS when p lies outside the domain [DMIN, DMAX] (the cell grid
  * may reach a little past DMAX) or is not finite. */
 inline uint cell_of(vec p) {
-  const real fx = floor((p.x - DMIN_X) * INV_CELL);
+  const real fx = RFLOOR((p.x - DMIN_X) * INV_CELL);
 #if DIM == 2
-  const real fz = floor((p.y - DMIN_Z) * INV_CELL);
+  const real fz = RFLOOR((p.y - DMIN_Z) * INV_CELL);
   if (!(fx >= (real)0 && fx < (real)NCX && fz >= (real)0 && fz < (real)NCZ) ||
       p.x > DMAX_X || p.y > DMAX_Z)
     return NCELLS;
   return (uint)fx + (uint)NCX * (uint)fz;
 #else
-  const real fy = floor((p.y - DMIN_Y) * INV_CELL);
-  const real fz = floor((p.z - DMIN_Z) * INV_CELL);
+  const real fy = RFLOOR((p.y - DMIN_Y) * INV_CELL);
+  const real fz = RFLOOR((p.z - DMIN_Z) * INV_CELL);
   if (!(fx >= (real)0 && fx < (real)NCX && fy >= (real)0 && fy < (real)NCY && fz >= (real)0 &&
         fz < (real)NCZ) || p.x > DMAX_X || p.y > DMAX_Y || p.z > DMAX_Z)
     return NCELLS;

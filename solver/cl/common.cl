@@ -32,6 +32,18 @@ typedef float16 real16;
 #define RSQRT(x) native_sqrt(x)
 #endif
 
+/* floor() likewise: a library call per use on PoCL; clang's builtin is one round instruction.
+ * cell_of takes two (three in 3D) per particle in every sort and every integration. */
+#if defined(__clang__) && defined(__x86_64__)
+#if USE_DOUBLE
+#define RFLOOR(x) __builtin_floor(x)
+#else
+#define RFLOOR(x) __builtin_floorf(x)
+#endif
+#else
+#define RFLOOR(x) floor(x)
+#endif
+
 #if DIM == 2
 typedef real2 vec;
 #define VZ(v) ((v).y)
@@ -49,6 +61,11 @@ typedef real4 vec;
 #define VDOT(a, b) ((a).x * (b).x + (a).y * (b).y + (a).z * (b).z)
 #endif
 #define RMAX(a, b) ((a) > (b) ? (a) : (b))
+/* fmin() likewise; a NaN in b is skipped as fmin skips it (a must not be NaN). */
+#define RMIN(a, b) ((b) < (a) ? (b) : (a))
+/* isfinite() likewise: x - x is 0 for every finite x and NaN for NaN and infinities (the
+ * programs build without fast-math options, so the compiler keeps the subtraction). */
+#define RFINITE(x) ((x) - (x) == (real)0)
 
 #define TYPE_MASK 3u
 #define T_FLUID 0u

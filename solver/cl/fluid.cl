@@ -239,8 +239,8 @@ __kernel void interact_fluid(__global const uint *counters,
   if (fa) {
     const vec a = acc + gravity_vec();
     ace[i] = a;
-    const real amag = sqrt(dot(a, a));
-    dtlim[i] = fmin(sqrt(H / fmax(amag, (real)1e-30)), dtcv);
+    const real amag = RSQRT(VDOT(a, a));
+    dtlim[i] = RMIN(RSQRT(H / RMAX(amag, (real)1e-30)), dtcv);
   } else {
 #if COUPLED
     ace[i] = sa ? solid_ratio[codea >> 8] * acc : (ba ? acc : (vec)(0));

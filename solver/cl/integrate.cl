@@ -4,7 +4,12 @@
 
 inline void check_fluid(uint i, vec p, vec v, real r, __global uint *code,
                         __global uint *counters) {
-  if (!(isfinite(r) && all(isfinite(p)) && all(isfinite(v)))) {
+#if DIM == 2
+  if (!(RFINITE(r) && RFINITE(p.x) && RFINITE(p.y) && RFINITE(v.x) && RFINITE(v.y))) {
+#else
+  if (!(RFINITE(r) && RFINITE(p.x) && RFINITE(p.y) && RFINITE(p.z) && RFINITE(v.x) &&
+        RFINITE(v.y) && RFINITE(v.z))) {
+#endif
     code[i] |= OUT_NAN;
     atomic_or(&counters[C_NAN], 1u);
   } else if (cell_of(p) == NCELLS) {
@@ -37,7 +42,7 @@ __kernel void symplectic_predictor(__global const uint *counters, __global const
     vel[i] = v0 + hdt * ace[i];
     pos[i] = p0 + hdt * v0;
   } else {
-    r = fmax(r, RHO0);
+    r = RMAX(r, RHO0);
   }
   rho[i] = r;
   press[i] = eos_pressure(r);
@@ -62,7 +67,7 @@ __kernel void symplectic_corrector(__global uint *counters, __global const real 
     rho[i] = r;
     check_fluid(i, p, v, r, code, counters);
   } else {
-    rho[i] = fmax(r, RHO0);
+    rho[i] = RMAX(r, RHO0);
   }
 }
 #endif
@@ -90,7 +95,7 @@ __kernel void verlet_update(__global uint *counters, __global const real *state,
     rho[i] = rn;
     check_fluid(i, p, vn, rn, code, counters);
   } else {
-    rho[i] = fmax(rn, RHO0);
+    rho[i] = RMAX(rn, RHO0);
   }
 }
 #endif

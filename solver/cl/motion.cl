@@ -29,18 +29,27 @@ inline real series_at(__global const real *ser, uint off, uint len, uint stride,
   return v0 + *slope * (t - t0);
 }
 
-/* Position and velocity of reference point x0 (3D coordinates) under motion m at time t. */
-inline void motion_apply(__global const real *tab, __global const real *ser, uint m, real t,
-                         real4 x0, real4 *x, real4 *v) {
+/* A motion at one time, as the rigid transform every particle it moves shares: the rotation
+ * (cos, sin of theta and its rate) and the displacement with its rate. Packed per motion in
+ * MS_STRIDE reals: cos, sin, thd, d(3), dd(3), started (1 or 0). */
+#define MS_STRIDE 10
+
+/* motion m at time t as its transform; moving: whether t lies inside [start, end) */
+inline void motion_eval(__global const real *tab, __global const real *ser, uint m, real t,
+                        real *cs, real *sn, real *thd_out, real4 *d_out, real4 *dd_out,
+                        bool *active) {
   __global const real *mo = tab + m * MO_STRIDE;
   const int kind = (int)mo[0];
   const real start = mo[1], end = mo[2];
-  *x = x0;
-  *v = (real4)(0);
-  if (t <= start) return;
+  *active = t > start;
+  *cs = 1;
+  *sn = 0;
+  *thd_out = 0;
+  *d_out = (real4)(0);
+  *dd_out = (real4)(0);
+  if (!*active) return;
   const bool moving = t < end;
   const real te = moving ? t : end;
-  const real4 c = (real4)(mo[3], mo[4], mo[5], 0), k = (real4)(mo[6], mo[7], mo[8], 0);
   const real4 p = (real4)(mo[9], mo[10], mo[11], 0);
   real4 d = (real4)(0), dd = (real4)(0);
   real th = 0, thd = 0;
@@ -69,13 +78,40 @@ inline void motion_apply(__global const real *tab, __global const real *ser, uin
     dd = (real4)(0);
     thd = 0;
   }
+  *cs = cos(th);
+  *sn = sin(th);
+  *thd_out = thd;
+  *d_out = d;
+  *dd_out = dd;
+}
+
+/* Position and velocity of reference point x0 (3D coordinates) under motion m's transform
+ * (cos, sin, thd, d, dd) about its axis (c, k). */
+inline void motion_transform(__global const real *tab, uint m, real cs, real sn, real thd,
+                             real4 d, real4 dd, real4 x0, real4 *x, real4 *v) {
+  __global const real *mo = tab + m * MO_STRIDE;
+  const real4 c = (real4)(mo[3], mo[4], mo[5], 0), k = (real4)(mo[6], mo[7], mo[8], 0);
   /* Rodrigues: R r = r cos + (k x r) sin + k (k.r)(1 - cos) */
   const real4 r = x0 - c;
-  const real cs = cos(th), sn = sin(th);
   const real4 kr = cross(k, r);
   const real4 rr = r * cs + kr * sn + k * (dot(k, r) * ((real)1 - cs));
   *x = c + rr + d;
   *v = thd * cross(k, rr) + dd;
+}
+
+/* Position and velocity of reference point x0 (3D coordinates) under motion m at time t. */
+inline void motion_apply(__global const real *tab, __global const real *ser, uint m, real t,
+                         real4 x0, real4 *x, real4 *v) {
+  real cs, sn, thd;
+  real4 d, dd;
+  bool active;
+  motion_eval(tab, ser, m, t, &cs, &sn, &thd, &d, &dd, &active);
+  if (!active) {
+    *x = x0;
+    *v = (real4)(0);
+    return;
+  }
+  motion_transform(tab, m, cs, sn, thd, d, dd, x0, x, v);
 }
 
 inline real4 to3(vec a) {
@@ -101,16 +137,50 @@ inline real motion_time(__global const real *state, uint which) {
 }
 
 #if HAS_FLUID_MOTION
-__kernel void fluid_motion(__global const uint *counters, __global const real *state,
-                           const uint which, __global const uint *code, __global const uint *id,
-                           __global const vec *x0_by_id, __global const real *mtab,
-                           __global const real *mser, __global vec *pos, __global vec *vel) {
+/* One work-item per motion: its transform at the step's middle (1) or end (2), once, so that
+ * the particles share one series lookup and one cos and sin instead of each taking its own.
+ * Slot 9 marks a motion that has started; before that its particles rest at X0. */
+__kernel void fluid_motion_eval(const uint nmotions, __global const real *state,
+                                const uint which, __global const real *mtab,
+                                __global const real *mser, __global real *mstate) {
+  const uint m = get_global_id(0);
+  if (m >= nmotions) return;
+  real cs, sn, thd;
+  real4 d, dd;
+  bool active;
+  motion_eval(mtab, mser, m, motion_time(state, which), &cs, &sn, &thd, &d, &dd, &active);
+  __global real *o = mstate + m * MS_STRIDE;
+  o[0] = cs;
+  o[1] = sn;
+  o[2] = thd;
+  o[3] = d.x;
+  o[4] = d.y;
+  o[5] = d.z;
+  o[6] = dd.x;
+  o[7] = dd.y;
+  o[8] = dd.z;
+  o[9] = active ? (real)1 : (real)0;
+}
+
+__kernel void fluid_motion(__global const uint *counters, __global const uint *code,
+                           __global const uint *id, __global const vec *x0_by_id,
+                           __global const real *mtab, __global const real *mstate,
+                           __global vec *pos, __global vec *vel) {
   const uint i = get_global_id(0);
   if (i >= counters[C_NACTIVE]) return;
   const uint c = code[i];
   if ((c & TYPE_MASK) != T_MOVING) return;
+  const uint m = c >> 8;
+  __global const real *o = mstate + m * MS_STRIDE;
+  const vec x0 = x0_by_id[id[i]];
+  if (o[9] == (real)0) {
+    pos[i] = x0;
+    vel[i] = (vec)(0);
+    return;
+  }
   real4 x, v;
-  motion_apply(mtab, mser, c >> 8, motion_time(state, which), to3(x0_by_id[id[i]]), &x, &v);
+  motion_transform(mtab, m, o[0], o[1], o[2], (real4)(o[3], o[4], o[5], 0),
+                   (real4)(o[6], o[7], o[8], 0), to3(x0), &x, &v);
   pos[i] = from3(x);
   vel[i] = from3(v);
 }

@@ -26,7 +26,7 @@ inline real workgroup_min(real m, __local real *tmp) {
   tmp[lid] = m;
   barrier(CLK_LOCAL_MEM_FENCE);
   for (uint s = nl / 2; s > 0; s >>= 1) {
-    if (lid < s) tmp[lid] = fmin(tmp[lid], tmp[lid + s]);
+    if (lid < s) tmp[lid] = RMIN(tmp[lid], tmp[lid + s]);
     barrier(CLK_LOCAL_MEM_FENCE);
   }
   return tmp[0];
@@ -36,7 +36,7 @@ __kernel void dt_partial(__global const uint *counters, __global const real *dtl
                          __global real *partial, const uint offset, __local real *tmp) {
   const uint n = counters[C_NACTIVE];
   real m = DT_HUGE;
-  for (uint i = get_global_id(0); i < n; i += get_global_size(0)) m = fmin(m, dtlim[i]);
+  for (uint i = get_global_id(0); i < n; i += get_global_size(0)) m = RMIN(m, dtlim[i]);
   m = workgroup_min(m, tmp);
   if (get_local_id(0) == 0) partial[offset + get_group_id(0)] = m;
 }
@@ -44,7 +44,7 @@ __kernel void dt_partial(__global const uint *counters, __global const real *dtl
 __kernel void dt_finish(const uint ngroups, __global const real *partial,
                         __global real *state, __global uint *counters, __local real *tmp) {
   real m = DT_HUGE;
-  for (uint k = get_local_id(0); k < ngroups; k += get_local_size(0)) m = fmin(m, partial[k]);
+  for (uint k = get_local_id(0); k < ngroups; k += get_local_size(0)) m = RMIN(m, partial[k]);
   m = workgroup_min(m, tmp);
   if (get_local_id(0) == 0) commit_dt(CFL * m, state, counters);
 }
@@ -59,8 +59,8 @@ __kernel void dt_finish_coupled(const uint ngf, const uint ngs, const uint ksub,
                                 __global uint *counters, __local real *tmp) {
   const uint lid = get_local_id(0), nl = get_local_size(0);
   real mf = DT_HUGE, ms = DT_HUGE;
-  for (uint k = lid; k < ngf; k += nl) mf = fmin(mf, partial[k]);
-  for (uint k = lid; k < ngs; k += nl) ms = fmin(ms, partial[ngf + k]);
+  for (uint k = lid; k < ngf; k += nl) mf = RMIN(mf, partial[k]);
+  for (uint k = lid; k < ngs; k += nl) ms = RMIN(ms, partial[ngf + k]);
   mf = workgroup_min(mf, tmp);
   barrier(CLK_LOCAL_MEM_FENCE);
   ms = workgroup_min(ms, tmp);
@@ -68,7 +68,7 @@ __kernel void dt_finish_coupled(const uint ngf, const uint ngs, const uint ksub,
     const real dtf = CFL * mf, dts = CFL * ms;
     state[S_DTF] = dtf;
     state[S_DTCV] = dts;
-    commit_dt(fmin(dtf, (real)ksub * dts), state, counters);
+    commit_dt(RMIN(dtf, (real)ksub * dts), state, counters);
   }
 }
 #endif
