@@ -9,6 +9,8 @@ the force is brought back and the Total Lagrangian forces are added.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pyopencl as cl
 
@@ -25,10 +27,15 @@ MAX_SUBSTEPS = 64
 
 def substeps_for(dt_fluid: float, dt_struct: float) -> int:
     """Structure sub-steps per fluid step from the two time-step limits (1 to MAX_SUBSTEPS):
-    the fluid step then is min(dt_fluid, k dt_struct), as dt_finish_coupled applies it."""
+    the fewest that keep each sub-step within the structure's limit while the fluid takes
+    its own, k = ceil(dt_fluid / dt_struct). The fluid step is min(dt_fluid, k dt_struct), as
+    dt_finish_coupled applies it, so it is the fluid's own limit. Rounding the ratio down
+    instead held the fluid to k structure steps, which for a ratio between 1 and 2 is the
+    single-rate step (the hanging rolling tank at rest: 1.5, a third more fluid steps)."""
     if dt_struct <= 0:
         return 1
-    return max(1, min(MAX_SUBSTEPS, int(dt_fluid / dt_struct)))
+    ratio = dt_fluid / dt_struct
+    return max(1, min(MAX_SUBSTEPS, math.ceil(ratio * (1 - 1e-9))))
 
 
 class CoupledSolver(StepLoop):

@@ -117,10 +117,11 @@ def test_dambreak_fsi_ci(fsi_runs) -> None:
 
 
 def test_subcycling_matches_single_rate_and_pays(fsi_runs) -> None:
-    """Sub-cycled (k = 3 here: the plate's limit is about a third of the fluid's) against the
-    single-rate scheme: the tip history within 5% of the largest tip displacement (measured:
-    1.3 mm of 74 mm), in fewer fluid steps and less wall time (measured 47 s against 119 s,
-    13,554 against 40,162 steps)."""
+    """Sub-cycled (k = 4 at the start here: the plate's limit is about a third of the
+    fluid's, k = ceil of the ratio) against the single-rate scheme: the tip history within 5%
+    of the largest tip displacement (measured: 1.17 mm of 75.9 mm; 1.75 mm when k rounded the
+    ratio down), in fewer fluid steps and less wall time (measured 30 s against 70 s, 11,077
+    against 40,161 steps; 13,585 steps when k rounded down)."""
     a, b = fsi_runs["off"], fsi_runs["auto"]
     ub = np.interp(a["t"], b["t"], b["ux"])
     assert np.abs(ub - a["ux"]).max() < 0.05 * np.abs(a["ux"]).max()
@@ -141,17 +142,20 @@ def test_dambreak_fsi_case_counts() -> None:
 
 def test_check_reports_the_substeps_and_the_fluid_step_they_allow() -> None:
     """check models sub-cycling as dt_finish_coupled applies it: the slides' dam break FSI has
-    a fluid limit h / c0 (CFL 0.2) of 2.02e-5 s and a plate limit of 4.98e-6 s, so k = 4
-    and the fluid step is 4 plate limits; with sub-cycling off every step is one plate limit."""
+    a fluid limit h / c0 (CFL 0.2) of 2.02e-5 s and a plate limit of 4.98e-6 s (a ratio of
+    4.06), so k = ceil(4.06) = 5 sub-steps of 4.04e-6 s and the fluid takes its own limit;
+    with sub-cycling off every step is one plate limit."""
     from solver.check import report
 
     d = load_case_dict("dambreak2d_fsi.json")
-    auto = report(build_scene(Case.model_validate(d), CASES))
+    scene = build_scene(Case.model_validate(d), CASES)
+    auto = report(scene)
     d["numerics"]["structure_subcycling"] = "off"
     off = report(build_scene(Case.model_validate(d), CASES))
-    assert auto["structure_substeps_per_step"] == 4 and off["structure_substeps_per_step"] == 1
-    assert auto["first_dt"] == pytest.approx(4 * off["first_dt"], rel=1e-12)
-    assert auto["first_dt"] == pytest.approx(1.99e-5, rel=0.01)
-    assert "4 sub-steps" in auto["dt_limited_by"] and off["dt_limited_by"] == \
+    assert auto["structure_substeps_per_step"] == 5 and off["structure_substeps_per_step"] == 1
+    assert auto["first_dt"] == pytest.approx(scene.first_dt(), rel=1e-12)  # the fluid's own
+    assert auto["first_dt"] == pytest.approx(2.02e-5, rel=0.01)
+    assert 4 * off["first_dt"] < auto["first_dt"] <= 5 * off["first_dt"]
+    assert "5 sub-steps" in auto["dt_limited_by"] and off["dt_limited_by"] == \
         "structure sound speed"
-    assert auto["estimated_steps"] < 0.26 * off["estimated_steps"]
+    assert auto["estimated_steps"] < 0.25 * off["estimated_steps"]

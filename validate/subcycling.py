@@ -6,7 +6,7 @@ docs/validation/.
 
 The CI test (tests/test_fsi.py) makes the same comparison on a coarse dam break FSI; this is
 the deep rolling tank at dp = 1 mm, where the flap's sound-speed limit is 2.4 times smaller
-than the fluid's (k = 2).
+than the fluid's at rest (k = 3).
 
 Two things differ between the schemes: the structure's coupling (the fluid force held over k
 sub-steps, the structure seen by the fluid once per fluid step) and the fluid's step (k times
