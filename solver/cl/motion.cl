@@ -34,7 +34,8 @@ inline real series_at(__global const real *ser, uint off, uint len, uint stride,
  * MS_STRIDE reals: cos, sin, thd, d(3), dd(3), started (1 or 0). */
 #define MS_STRIDE 10
 
-/* motion m at time t as its transform; moving: whether t lies inside [start, end) */
+/* Motion m at time t as its transform; active: whether t is past its start (before it, the
+ * particles rest at X0 and the transform is not used). */
 inline void motion_eval(__global const real *tab, __global const real *ser, uint m, real t,
                         real *cs, real *sn, real *thd_out, real4 *d_out, real4 *dd_out,
                         bool *active) {
