@@ -18,8 +18,8 @@ from schemas.case import (
 )
 from solver.errors import CaseError
 
-MO_STRIDE = 16
-MS_STRIDE = 10  # reals per motion's transform at one time (motion.cl's mstate)
+MO_STRIDE = 16  # reals per motion in the table (passed to motion.cl as a define)
+MS_STRIDE = 10  # reals per motion's transform at one time (motion.cl's mstate, a define)
 KIND = {"linear": 1, "rotation": 2, "rotation_sinusoidal": 3, "translation_series": 4,
         "rotation_series": 5}
 

@@ -15,6 +15,7 @@ from importlib import resources
 import pyopencl as cl
 
 from schemas.case import Case
+from solver.motion import MO_STRIDE, MS_STRIDE
 from solver.scene import Scene
 
 
@@ -125,6 +126,7 @@ def build_spec(scene: Scene, precision: str | None = None,
     if fluid_motion or clamp_motion:
         feats.add("motion")
         sources.append("motion.cl")
+        d["MO_STRIDE"], d["MS_STRIDE"] = str(MO_STRIDE), str(MS_STRIDE)
     sources.append("reduce.cl")
     if has_fluid:
         sources.append("probes.cl")

@@ -117,11 +117,11 @@ def test_dambreak_fsi_ci(fsi_runs) -> None:
 
 
 def test_subcycling_matches_single_rate_and_pays(fsi_runs) -> None:
-    """Sub-cycled (k = 4 at the start here: the plate's limit is about a third of the
-    fluid's, k = ceil of the ratio) against the single-rate scheme: the tip history within 5%
-    of the largest tip displacement (measured: 1.17 mm of 75.9 mm; 1.75 mm when k rounded the
-    ratio down), in fewer fluid steps and less wall time (measured 30 s against 70 s, 11,077
-    against 40,161 steps; 13,585 steps when k rounded down)."""
+    """Sub-cycled (k = ceil of the fluid/plate ratio, 4 at the end of the run here)
+    against the single-rate scheme: the tip history within 5% of the largest tip
+    displacement (measured: 1.17 mm of 75.9 mm; 1.75 mm when k rounded the ratio down), in
+    fewer fluid steps and less wall time (measured 30 s against 70 s, 11,077 against 40,161
+    steps; 13,585 steps when k rounded down)."""
     a, b = fsi_runs["off"], fsi_runs["auto"]
     ub = np.interp(a["t"], b["t"], b["ux"])
     assert np.abs(ub - a["ux"]).max() < 0.05 * np.abs(a["ux"]).max()

@@ -4,7 +4,6 @@
  * position X0; velocities are the exact time derivatives. Table layout per motion (MO_STRIDE
  * reals): kind, start, end, c(3), k(3), p(3), series offset, series length, series stride. */
 
-#define MO_STRIDE 16
 #define MO_LINEAR 1
 #define MO_ROT 2
 #define MO_ROTSIN 3
@@ -31,8 +30,8 @@ inline real series_at(__global const real *ser, uint off, uint len, uint stride,
 
 /* A motion at one time, as the rigid transform every particle it moves shares: the rotation
  * (cos, sin of theta and its rate) and the displacement with its rate. Packed per motion in
- * MS_STRIDE reals: cos, sin, thd, d(3), dd(3), started (1 or 0). */
-#define MS_STRIDE 10
+ * MS_STRIDE reals: cos, sin, thd, d(3), dd(3), started (1 or 0). MO_STRIDE and MS_STRIDE
+ * come from solver/motion.py as build defines. */
 
 /* Motion m at time t as its transform; active: whether t is past its start (before it, the
  * particles rest at X0 and the transform is not used). */
