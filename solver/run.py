@@ -284,6 +284,10 @@ class Runner:
         dt_est = max(self.scene.first_dt(), 1e-12)
         if self.structure is not None:
             dt_est = self.structure.solid_dt(self.scene.h, case.numerics.cfl)
+        if st.step > 0 and st.dt > 0:
+            # resumed: the batches go on as they were cut (a sub-cycled scene sets k from the
+            # limits it reads between batches, so its trajectory depends on where they end)
+            dt_est = st.dt
         stopped: str | None = None
         step0 = st.step
         prog.begin(st)

@@ -224,7 +224,9 @@ class StructureSolver(StepLoop):
         return unpack(x, self.dim).astype(np.float64), unpack(v, self.dim).astype(np.float64)
 
     def save_state(self) -> dict[str, np.ndarray]:
-        names = ["x", "v"] + ([] if self.coupled else ["state", "counters"])
+        # Coupled, a fluid step's dt reduction reads the limit of the last structure sub-step
+        # (it depends on det F and on the acceleration): it crosses the checkpoint too.
+        names = ["x", "v"] + (["dtlim"] if self.coupled else ["state", "counters"])
         return snapshot_bytes(self.queue, {n: self.b[n] for n in names}, "structure")
 
     def load_state(self, data: dict[str, np.ndarray]) -> None:

@@ -57,13 +57,20 @@ def test_resumed_run_equals_uninterrupted(tmp_path, name: str) -> None:
         np.testing.assert_array_equal(a[k], b[k], err_msg=k)
 
 
-def test_resumed_coupled_verlet_run_equals_uninterrupted(tmp_path) -> None:
-    """A Verlet coupled scene carries the last step's fluid force on the structure across a
-    checkpoint (complete_fluid_kick needs it): the deep rolling tank's CI twin, double."""
+@pytest.mark.parametrize(("integrator", "subcycling"),
+                         [("verlet", "off"), ("symplectic", "auto")])
+def test_resumed_coupled_run_with_a_pending_kick_equals_uninterrupted(
+        tmp_path, integrator: str, subcycling: str) -> None:
+    """A coupled step that holds the fluid force over the structure's motion (Verlet, or
+    symplectic sub-cycled) carries that force across a checkpoint (complete_fluid_kick needs
+    it): the deep rolling tank's CI twin, double; E x 4 so that sub-cycling takes k = 2."""
     from validate.rolling_tank import ROOT, coarse_rolling_tank
 
     d = coarse_rolling_tank("deep").model_dump(mode="json")
     d["numerics"]["precision"] = "double"
+    d["numerics"]["integrator"] = integrator
+    d["numerics"]["structure_subcycling"] = subcycling
+    d["flexible_bodies"][0]["youngs_modulus"] *= 4
     d["time"] = {"end": 0.02, "output_interval": 0.005}
     case = Case.model_validate(d)
     whole, split = tmp_path / "whole.h5", tmp_path / "split.h5"
