@@ -216,14 +216,16 @@ class Numerics(Strict):
         "off",
         description="Coupled scenes: 'off' (the default, as DualSPHysics) advances fluid and "
         "flexible bodies with one dt, the smaller limit. 'auto' advances the bodies in k "
-        "sub-steps per fluid step, k = ceil(fluid dt limit / structure dt limit), with the "
-        "fluid force held over them, so the fluid steps at its own limit. Not the default: "
-        "on the deep rolling tank at dp = 1 mm, held still, the held force fed the flap's "
-        "particle-scale modes (median structure speed 0.08 -> 0.74 m/s in 0.05 s, against "
-        "0.016 -> 0.023 single-rate, symplectic), and the case's full Verlet sub-cycled run "
-        "reached 20-30 m/s and stalled at t = 1.87 s. On the dam break FSI (k = 4) it stayed "
-        "stable, 34.5% from single-rate in the tip history, 3.4% once aligned in time "
-        "(docs/validation/dambreak2d_fsi_subcycling*.md).",
+        "sub-steps per fluid step, k = ceil(fluid dt limit / structure dt limit), so the fluid "
+        "steps at its own limit: a symplectic fluid runs the sub-steps under the step-start "
+        "force for the structure's mean state over the step, then again under the "
+        "corrector's force (the exact reaction); a Verlet fluid holds the step-start force and "
+        "completes the velocity kick to the mean of the step's two end forces. Not the "
+        "default: with k >= 3 and a structure not much heavier than the fluid it fed the "
+        "structure's particle-scale modes (the deep rolling tank's CI twin held still: 4 to "
+        "16 times the single-rate particle speeds in 0.3 s; k = 2 matched single-rate), and "
+        "check and run warn there (docs/validation/dambreak2d_fsi_subcycling*.md, "
+        "tests/test_coupling_stability.py).",
     )
     initial_density: Literal["hydrostatic", "uniform"] = Field(
         "hydrostatic",

@@ -105,6 +105,7 @@ def report(scene: Scene, precision: str | None = None,
     bodies = []
     limit = fluid_limit(scene) if scene.n_fluid else "none"
     substeps = None
+    warnings_out: list[str] = []
     if case.flexible_bodies:
         from solver.structure_model import build_structure
 
@@ -120,6 +121,11 @@ def report(scene: Scene, precision: str | None = None,
             limit += f" (the structure takes {substeps} sub-steps per fluid step)"
         elif dts < dt0:
             dt0, limit = dts, "structure sound speed"
+        from solver.coupled import subcycling_warning
+
+        msg = subcycling_warning(scene, substeps) if scene.n_fluid else None
+        if msg:
+            warnings_out.append(msg)
         for k, b in enumerate(case.flexible_bodies):
             row = {"mk": b.mk, "particles": model.body_counts[k],
                    "clamp_particles": model.clamp_counts[k],
@@ -176,4 +182,5 @@ def report(scene: Scene, precision: str | None = None,
         "domain": {"min": np.round(scene.dom_min, 9).tolist(),
                    "max": np.round(scene.dom_max, 9).tolist()},
         "cells": list(scene.ncells),
+        "warnings": warnings_out,
     }

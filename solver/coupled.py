@@ -10,6 +10,7 @@ the force is brought back and the Total Lagrangian forces are added.
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pyopencl as cl
@@ -38,6 +39,30 @@ def substeps_for(dt_fluid: float, dt_struct: float) -> int:
     return max(1, min(MAX_SUBSTEPS, math.ceil(ratio * (1 - 1e-9))))
 
 
+# Sub-cycling with 3 or more sub-steps fed a light flap's particle-scale modes (the deep tank's
+# CI twin held still, tests/test_coupling_stability.py); 2 did not, nor did 4 with a flap
+# five times heavier than the fluid.
+RISKY_SUBSTEPS = 3
+RISKY_DENSITY_RATIO = 0.5
+
+
+def subcycling_warning(scene: Scene, k: int) -> str | None:
+    """A warning when k sub-steps run under a body whose fluid/structure density ratio is in
+    the range where sub-cycling was measured to rattle the structure; None otherwise."""
+    rho_f = scene.case.constants.rho0
+    light = [(b.mk, rho_f / b.density) for b in scene.case.flexible_bodies
+             if rho_f / b.density >= RISKY_DENSITY_RATIO]
+    if k < RISKY_SUBSTEPS or not light:
+        return None
+    bodies = ", ".join(f"mk {mk} (rho0 / density = {r:.2f})" for mk, r in light)
+    return (f"numerics.structure_subcycling: auto takes k = {k} structure sub-steps per fluid "
+            f"step with the light bodies {bodies}; with k >= {RISKY_SUBSTEPS} and "
+            f"rho0 / density >= {RISKY_DENSITY_RATIO} sub-cycling was measured to feed the "
+            "structure's particle-scale modes (a flap in a still tank reached 4 to 16 times "
+            "the single-rate particle speeds in 0.3 s); compare with structure_subcycling "
+            "'off' before trusting the structure's history")
+
+
 class CoupledSolver(StepLoop):
     def __init__(self, scene: Scene, device: cl.Device, precision: str | None,
                  model: StructureModel) -> None:
@@ -62,27 +87,39 @@ class CoupledSolver(StepLoop):
         self.real, self.dim = f.real, f.dim
         self.slot = cl.Buffer(eng.ctx, cl.mem_flags.READ_WRITE, size=4 * scene.n)
         ns, n = np.uint32(model.ns), np.uint32(scene.n)
-        self.k_slots, self.k_sync = [], []
+        self.k_slots, self.k_sync, self.k_sync_mean = [], [], []
         for p in (0, 1):
             z = f.sets[1 - p]  # the set a step of parity p sorts into and advances
             self.k_slots.append(bound_kernel(eng.program, "id_slots", n, z["id"], self.slot))
             self.k_sync.append(bound_kernel(eng.program, "sync_solid", ns, s.b["sid"],
                                             s.b["sflag"], self.slot, s.b["x"], s.b["v"],
                                             z["pos"], z["vel"]))
+            self.k_sync_mean.append(bound_kernel(eng.program, "sync_solid_mean", ns,
+                                                 s.b["sid"], s.b["sflag"], self.slot,
+                                                 s.b["x"], s.b["v"], z["pos"], z["vel"],
+                                                 f.b["state"]))
         self.k_force = bound_kernel(eng.program, "gather_solid_force", ns, s.b["sid"],
                                     s.b["sflag"], self.slot, f.b["ace"], s.b["afluid"])
         self.g_n = (_round_up(scene.n, f.wg),)
         self.g_s = (_round_up(model.ns, f.wg),)
-        if f.verlet:  # the fluid force of the last step, for complete_fluid_kick
-            self.afluid_prev = cl.Buffer(eng.ctx, cl.mem_flags.READ_WRITE, s.b["afluid"].size)
-            self.k_kick = bound_kernel(eng.program, "complete_fluid_kick", ns, s.b["sflag"],
-                                       f.b["state"], s.b["v"], s.b["afluid"],
-                                       self.afluid_prev, np.uint32(1))
-            self._kick_first = True
+        # The fluid force of the last step, for complete_fluid_kick: a step that holds the
+        # step-start force F^n over the structure's motion leaves its kick pending.
+        self.afluid_prev = cl.Buffer(eng.ctx, cl.mem_flags.READ_WRITE, s.b["afluid"].size)
+        self.k_kick = bound_kernel(eng.program, "complete_fluid_kick", ns, s.b["sflag"],
+                                   f.b["state"], s.b["v"], s.b["afluid"], self.afluid_prev,
+                                   np.uint32(1))
+        self._kick_pending = False
+        self._kick_first_arg = True
+        # A symplectic sub-cycled step runs the sub-steps twice: a trial from the step-start
+        # state under F^n, for the structure's mean state the corrector sees, then again from
+        # the saved state under the corrector's force, the exact reaction of the fluid's.
+        self.x_save = cl.Buffer(eng.ctx, cl.mem_flags.READ_WRITE, s.b["x"].size)
+        self.v_save = cl.Buffer(eng.ctx, cl.mem_flags.READ_WRITE, s.b["v"].size)
         self.l = (f.wg,)
         self._slots(after_sort_parity=0)  # the fluid constructor sorted into set 1
         self.subcycling = scene.case.numerics.structure_subcycling == "auto"
         self.k = 1
+        self._warned_k = 1
         rs = np.dtype(f.real).itemsize
         self.k_dtf = bound_kernel(eng.program, "dt_finish_coupled", np.uint32(RED_GROUPS),
                                   np.uint32(RED_GROUPS), np.uint32(1), f.b["partial"],
@@ -130,7 +167,12 @@ class CoupledSolver(StepLoop):
         f, s = self.fluid, self.struct
         f.sort()
         self._slots(f.parity)
-        self._forces()
+        self._sync()
+        f.interact()
+        self._go(self.k_force, self.g_s)
+        if self._kick_pending:  # the last step was sub-cycled: complete its kick with F^(n+1)
+            self._complete_kick(hold=False)
+        s.forces()
         self._dt()
         self._clock(1, 0)
         f.integrate("predictor")
@@ -145,51 +187,74 @@ class CoupledSolver(StepLoop):
         f.parity = 1 - f.parity
 
     def _step_subcycled(self) -> None:
-        """One fluid step, then k structure sub-steps under the fluid force held over them:
-        the corrector's (mid-step) force for a symplectic fluid; for a Verlet fluid the
-        step-start force F^n, whose velocity kick the next step completes to the mean of F^n
-        and F^(n+1) (complete_fluid_kick). The fluid sees the structure as it was at the
-        step's start. The symplectic hold is not corrected yet and feeds the structure's
-        particle-scale modes on the deep rolling tank (schemas.case, structure_subcycling)."""
-        f, s, k = self.fluid, self.struct, self.k
+        """One fluid step and k structure sub-steps. Verlet: the sub-steps run under the
+        step-start fluid force F^n, and the next step completes their velocity kick to the mean
+        of F^n and F^(n+1) (complete_fluid_kick). Symplectic: a trial of the sub-steps under
+        F^n gives the structure's mean position and velocity over the step, which the
+        corrector's interaction sees (sync_solid_mean); the sub-steps then run again from the
+        step's start under the corrector's force, so the structure takes the exact reaction of
+        the fluid's impulse. Holding the corrector's force with the structure seen at the
+        step's start instead fed the flap's particle-scale modes (the deep rolling tank's twin,
+        k = 2: median speed 2.09 m/s against 0.0023 single-rate and 0.0035 now;
+        tests/test_coupling_stability.py)."""
+        f, k = self.fluid, self.k
         f.sort()
         self._slots(f.parity)
         self._sync()
         f.interact()
+        self._go(self.k_force, self.g_s)  # F^n
         if f.verlet:
-            self._go(self.k_force, self.g_s)  # F^n, the force that advances the fluid
-            self._complete_kick()  # before the dt reduction: it uses the last step's dt
+            self._complete_kick(hold=True)  # before the dt reduction: it uses the last dt
         self._dt()  # the structure's limit is that of its last sub-step
         if f.verlet:
             f.integrate("verlet")
+            f.move(2)
+            self._substeps(k)
         else:
             f.integrate("predictor")
             f.move(1)
+            q, st = self.queue, self.struct.b
+            cl.enqueue_copy(q, self.x_save, st["x"])
+            cl.enqueue_copy(q, self.v_save, st["v"])
+            self._substeps(k)  # the trial, under F^n
+            self._go(self.k_sync_mean[f.parity], self.g_s)
             f.interact()
-            self._go(self.k_force, self.g_s)
+            self._go(self.k_force, self.g_s)  # the corrector's force
+            cl.enqueue_copy(q, st["x"], self.x_save)
+            cl.enqueue_copy(q, st["v"], self.v_save)
+            self._substeps(k)
             f.integrate("corrector")
-        f.move(2)
-        for j in range(k):
-            self._clock(k, j)
-            s.forces()
-            s.substep()
+            f.move(2)
         f.parity = 1 - f.parity
 
-    def _complete_kick(self) -> None:
-        self._go(self.k_kick, self.g_s)
-        if self._kick_first:
-            self._kick_primed()
+    def _substeps(self, k: int) -> None:
+        for j in range(k):
+            self._clock(k, j)
+            self.struct.forces()
+            self.struct.substep()
 
-    def _kick_primed(self) -> None:
-        """afluid_prev now holds a step's force: later kicks are completed."""
-        self._kick_first = False
-        self.k_kick.set_arg(6, np.uint32(0))
+    def _complete_kick(self, hold: bool) -> None:
+        """Add dt^n/2 (F^(n+1) - F^n) to the structure's velocity where the last step held F^n,
+        and keep F^(n+1) as the force the next kick completes when this step holds it."""
+        first = not self._kick_pending
+        if first and not hold:
+            return
+        if first != self._kick_first_arg:
+            self.k_kick.set_arg(6, np.uint32(first))
+            self._kick_first_arg = first
+        self._go(self.k_kick, self.g_s)
+        self._kick_pending = hold
 
     def choose_substeps(self, dt_fluid: float, dt_struct: float) -> int:
         """k from the two limits (substeps_for), or 1 with sub-cycling off."""
         if not self.subcycling:
             return 1
         k = substeps_for(dt_fluid, dt_struct)
+        if k > self._warned_k:
+            msg = subcycling_warning(self.scene, k)
+            if msg:
+                warnings.warn(msg, stacklevel=2)
+                self._warned_k = MAX_SUBSTEPS
         if k != self.k:
             self.k = k
             self.k_dtf.set_arg(2, np.uint32(k))
@@ -198,15 +263,15 @@ class CoupledSolver(StepLoop):
     # ------------------------------------------------------------------ checkpoints
     def save_state(self) -> dict[str, np.ndarray]:
         out = {**self.fluid.save_state(), **self.struct.save_state()}
-        if self.fluid.verlet and not self._kick_first:
+        if self._kick_pending:
             out.update(snapshot_bytes(self.queue, {"afluid_prev": self.afluid_prev}, "coupled"))
         return out
 
     def load_state(self, data: dict[str, np.ndarray]) -> None:
         self.struct.load_state(data)
-        if self.fluid.verlet and "coupled/afluid_prev" in data:
+        self._kick_pending = "coupled/afluid_prev" in data
+        if self._kick_pending:
             cl.enqueue_copy(self.queue, self.afluid_prev, data["coupled/afluid_prev"])
-            self._kick_primed()
         f = self.fluid
         p = f.parity
         f.load_state(data)  # sorts from set p into set 1 - p

@@ -162,3 +162,7 @@ def test_check_reports_the_substeps_and_the_fluid_step_they_allow() -> None:
     assert "5 sub-steps" in auto["dt_limited_by"] and off["dt_limited_by"] == \
         "structure sound speed"
     assert auto["estimated_steps"] < 0.25 * off["estimated_steps"]
+    # the plate is barely heavier than the water (997 / 1161 = 0.86) and k = 5: check warns
+    assert off["warnings"] == []
+    assert len(auto["warnings"]) == 1 and "k = 5" in auto["warnings"][0]
+    assert "mk 2 (rho0 / density = 0.86)" in auto["warnings"][0]

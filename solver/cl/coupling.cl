@@ -18,6 +18,22 @@ __kernel void sync_solid(const uint ns, __global const uint *sid, __global const
   vel[i] = vs[s];
 }
 
+/* After the trial of a symplectic fluid step's structure sub-steps, the fluid's corrector sees
+ * the structure at the mean of its step-start position (still in pos since sync_solid) and its
+ * trial step-end one, moving at the trial's mean velocity over the step, dx / dt: the structure
+ * particles' density then integrates the displacement the structure made. */
+__kernel void sync_solid_mean(const uint ns, __global const uint *sid, __global const uint *sflag,
+                              __global const uint *slot, __global const vec *xs,
+                              __global const vec *vs, __global vec *pos, __global vec *vel,
+                              __global const real *state) {
+  const uint s = get_global_id(0);
+  if (s >= ns || (sflag[s] & S_CLAMP)) return;
+  const uint i = slot[sid[s]];
+  const vec x0 = pos[i];
+  pos[i] = (real)0.5 * (x0 + xs[s]);
+  vel[i] = (xs[s] - x0) / state[S_DT];
+}
+
 __kernel void gather_solid_force(const uint ns, __global const uint *sid,
                                  __global const uint *sflag, __global const uint *slot,
                                  __global const vec *ace, __global vec *afluid) {
