@@ -150,6 +150,9 @@ def main() -> None:
     ap.add_argument("--from-results", action="store_true",
                     help="rebuild the record from results/validate/<case>_{off,auto}.h5 "
                     "(and _control.h5 with --control)")
+    ap.add_argument("--keep-single", action="store_true",
+                    help="reuse results/validate/<case>_off.h5 and rerun the sub-cycled runs "
+                    "(after a change to the sub-cycled scheme only: single-rate is untouched)")
     ap.add_argument("--control", action="store_true",
                     help="a third run: the sub-cycled coupling at the single-rate fluid step")
     ap.add_argument("--note", default="",
@@ -163,7 +166,8 @@ def main() -> None:
         sub = load_mode(a.case, "auto", work, None, tag)
         sub["k_last"] = round(single["steps"] / sub["steps"])
     else:
-        single = run_mode(a.case, "off", a.end, work, a.cfl, tag)
+        single = (load_mode(a.case, "off", work, 1, tag) if a.keep_single
+                  else run_mode(a.case, "off", a.end, work, a.cfl, tag))
         sub = run_mode(a.case, "auto", a.end, work, a.cfl, tag)
     control = None
     if a.control:
@@ -186,6 +190,8 @@ def main() -> None:
     png = plot(single, sub, a.case, tag, control)
     cfl_arg = f" --cfl {a.cfl:g}" if a.cfl is not None else ""
     control_row = control_text = ""
+    if a.keep_single:
+        cfl_arg += " --keep-single"
     if control and cc and cs:
         cfl_arg += " --control"
         control_row = (f"| control: sub-cycled coupling at the single-rate step | "
@@ -209,6 +215,7 @@ def main() -> None:
         f"--end {a.end:g}{cfl_arg}` "
         + ("(this record from one such run)" if not a.from_results else
            "(this record rebuilt with --from-results from the runs' results files)")
+        + ("; the single-rate run reused from its results file" if a.keep_single else "")
         + (f"; {a.note}" if a.note else "") + ".\n\n"
         "| scheme | fluid steps | structure sub-steps per fluid step | wall [s] |\n"
         "|---|---|---|---|\n"
