@@ -104,19 +104,15 @@ class CoupledSolver(StepLoop):
                                     s.b["sflag"], self.slot, f.b["ace"], s.b["afluid"])
         self.g_n = (_round_up(scene.n, f.wg),)
         self.g_s = (_round_up(model.ns, f.wg),)
-        # The fluid force of the last step, for complete_fluid_kick: a step that holds the
-        # step-start force F^n over the structure's motion leaves its kick pending.
-        self.afluid_prev = cl.Buffer(eng.ctx, cl.mem_flags.READ_WRITE, s.b["afluid"].size)
-        self.k_kick = bound_kernel(eng.program, "complete_fluid_kick", ns, s.b["sflag"],
-                                   f.b["state"], s.b["v"], s.b["afluid"], self.afluid_prev,
-                                   np.uint32(1))
         self._kick_pending = False
-        self._kick_first_arg = True
-        # A symplectic sub-cycled step runs the sub-steps twice: a trial from the step-start
-        # state under F^n, for the structure's mean state the corrector sees, then again from
-        # the saved state under the corrector's force, the exact reaction of the fluid's.
-        self.x_save = cl.Buffer(eng.ctx, cl.mem_flags.READ_WRITE, s.b["x"].size)
-        self.v_save = cl.Buffer(eng.ctx, cl.mem_flags.READ_WRITE, s.b["v"].size)
+        if f.verlet:  # the fluid force of the last step, for complete_fluid_kick
+            self.afluid_prev = cl.Buffer(eng.ctx, cl.mem_flags.READ_WRITE, s.b["afluid"].size)
+            self.k_kick = bound_kernel(eng.program, "complete_fluid_kick", ns, s.b["sflag"],
+                                       f.b["state"], s.b["v"], s.b["afluid"],
+                                       self.afluid_prev, np.uint32(1))
+        else:  # the step-start state a symplectic sub-cycled step's trial starts from
+            self.x_save = cl.Buffer(eng.ctx, cl.mem_flags.READ_WRITE, s.b["x"].size)
+            self.v_save = cl.Buffer(eng.ctx, cl.mem_flags.READ_WRITE, s.b["v"].size)
         self.l = (f.wg,)
         self._slots(after_sort_parity=0)  # the fluid constructor sorted into set 1
         self.subcycling = scene.case.numerics.structure_subcycling == "auto"
@@ -169,12 +165,7 @@ class CoupledSolver(StepLoop):
         f, s = self.fluid, self.struct
         f.sort()
         self._slots(f.parity)
-        self._sync()
-        f.interact()
-        self._go(self.k_force, self.g_s)
-        if self._kick_pending:  # the last step was sub-cycled: complete its kick with F^(n+1)
-            self._complete_kick(hold=False)
-        s.forces()
+        self._forces()
         self._dt()
         self._clock(1, 0)
         f.integrate("predictor")
@@ -206,7 +197,7 @@ class CoupledSolver(StepLoop):
         f.interact()
         self._go(self.k_force, self.g_s)  # F^n
         if f.verlet:
-            self._complete_kick(hold=True)  # before the dt reduction: it uses the last dt
+            self._complete_kick()  # before the dt reduction: it uses the last step's dt
         self._dt()  # the structure's limit is that of its last sub-step
         if f.verlet:
             f.integrate("verlet")
@@ -235,17 +226,13 @@ class CoupledSolver(StepLoop):
             self.struct.forces()
             self.struct.substep()
 
-    def _complete_kick(self, hold: bool) -> None:
-        """Add dt^n/2 (F^(n+1) - F^n) to the structure's velocity where the last step held F^n,
-        and keep F^(n+1) as the force the next kick completes when this step holds it."""
-        first = not self._kick_pending
-        if first and not hold:
-            return
-        if first != self._kick_first_arg:
-            self.k_kick.set_arg(6, np.uint32(first))
-            self._kick_first_arg = first
+    def _complete_kick(self) -> None:
+        """Add dt^n/2 (F^(n+1) - F^n) to the structure's velocity (from the second step on)
+        and keep F^(n+1) for the next step's kick."""
         self._go(self.k_kick, self.g_s)
-        self._kick_pending = hold
+        if not self._kick_pending:
+            self._kick_pending = True
+            self.k_kick.set_arg(6, np.uint32(0))
 
     def choose_substeps(self, dt_fluid: float, dt_struct: float) -> int:
         """k from the two limits (substeps_for), or 1 with sub-cycling off."""
@@ -271,9 +258,10 @@ class CoupledSolver(StepLoop):
 
     def load_state(self, data: dict[str, np.ndarray]) -> None:
         self.struct.load_state(data)
-        self._kick_pending = "coupled/afluid_prev" in data
-        if self._kick_pending:
+        if self.fluid.verlet and "coupled/afluid_prev" in data:
             cl.enqueue_copy(self.queue, self.afluid_prev, data["coupled/afluid_prev"])
+            self._kick_pending = True
+            self.k_kick.set_arg(6, np.uint32(0))
         f = self.fluid
         p = f.parity
         f.load_state(data)  # sorts from set p into set 1 - p
