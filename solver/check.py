@@ -123,7 +123,7 @@ def report(scene: Scene, precision: str | None = None,
             dt0, limit = dts, "structure sound speed"
         from solver.coupled import subcycling_warning
 
-        msg = subcycling_warning(scene, substeps) if scene.n_fluid else None
+        msg = subcycling_warning(scene, substeps)  # substeps is 1 without fluid
         if msg:
             warnings_out.append(msg)
         for k, b in enumerate(case.flexible_bodies):

@@ -98,8 +98,7 @@ class CoupledSolver(StepLoop):
                                             z["pos"], z["vel"]))
             self.k_sync_mean.append(bound_kernel(eng.program, "sync_solid_mean", ns,
                                                  s.b["sid"], s.b["sflag"], self.slot,
-                                                 s.b["x"], s.b["v"], z["pos"], z["vel"],
-                                                 f.b["state"]))
+                                                 s.b["x"], z["pos"], z["vel"], f.b["state"]))
         self.k_force = bound_kernel(eng.program, "gather_solid_force", ns, s.b["sid"],
                                     s.b["sflag"], self.slot, f.b["ace"], s.b["afluid"])
         self.g_n = (_round_up(scene.n, f.wg),)
@@ -117,7 +116,7 @@ class CoupledSolver(StepLoop):
         self._slots(after_sort_parity=0)  # the fluid constructor sorted into set 1
         self.subcycling = scene.case.numerics.structure_subcycling == "auto"
         self.k = 1
-        self._warned_k = 1
+        self._warned = False  # subcycling_warning depends on k only through k >= 3
         rs = np.dtype(f.real).itemsize
         self.k_dtf = bound_kernel(eng.program, "dt_finish_coupled", np.uint32(RED_GROUPS),
                                   np.uint32(RED_GROUPS), np.uint32(1), f.b["partial"],
@@ -239,11 +238,11 @@ class CoupledSolver(StepLoop):
         if not self.subcycling:
             return 1
         k = substeps_for(dt_fluid, dt_struct)
-        if k > self._warned_k:
+        if k >= RISKY_SUBSTEPS and not self._warned:
+            self._warned = True
             msg = subcycling_warning(self.scene, k)
             if msg:
                 warnings.warn(msg, stacklevel=2)
-                self._warned_k = MAX_SUBSTEPS
         if k != self.k:
             self.k = k
             self.k_dtf.set_arg(2, np.uint32(k))

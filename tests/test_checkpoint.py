@@ -74,7 +74,9 @@ def test_resumed_coupled_run_with_a_pending_kick_equals_uninterrupted(
     d["time"] = {"end": 0.02, "output_interval": 0.005}
     case = Case.model_validate(d)
     whole, split = tmp_path / "whole.h5", tmp_path / "split.h5"
-    Runner(case, whole, base_dir=ROOT / "cases", progress=False).run()
+    uninterrupted = Runner(case, whole, base_dir=ROOT / "cases", progress=False)
+    uninterrupted.run()
+    assert uninterrupted.solver.k == (2 if subcycling == "auto" else 1)
     Runner(case, split, base_dir=ROOT / "cases", progress=False, checkpoint_interval=0.01,
            end_time=0.013).run()
     Runner(case, split, base_dir=ROOT / "cases", progress=False, checkpoint_interval=0.01,

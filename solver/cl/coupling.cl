@@ -24,8 +24,7 @@ __kernel void sync_solid(const uint ns, __global const uint *sid, __global const
  * particles' density then integrates the displacement the structure made. */
 __kernel void sync_solid_mean(const uint ns, __global const uint *sid, __global const uint *sflag,
                               __global const uint *slot, __global const vec *xs,
-                              __global const vec *vs, __global vec *pos, __global vec *vel,
-                              __global const real *state) {
+                              __global vec *pos, __global vec *vel, __global const real *state) {
   const uint s = get_global_id(0);
   if (s >= ns || (sflag[s] & S_CLAMP)) return;
   const uint i = slot[sid[s]];
