@@ -6,29 +6,31 @@ geometry in validate/hydrostatic_plate.py, clamp faces at x = 0 and L).
 
 The plate: span 1 m, 5 cm thick (L / h = 20, as O'Connor & Rogers'), density 1000, E 6.7e7,
 nu 0.3, under 0.1 m of water (c0 20 m/s, 20 sqrt(g H)): w = -5.00 mm; the water carries two
-thirds of the load. Undamped, the plate swings about its static deflection (period 0.123 s
-with the water on it), so the test averages over the whole periods between its first and
-last minima. Measured here (PoCL, double): 20 across, 25,018 particles, -2.3% over 0.45 s
-(-2.5% over the two periods this test runs), about 170 s; 16 across gave -4.0%, and with
-c0 10 m/s (the column's quarter-wave period 0.04 s, nearer the plate's) -4.4%. The plate's
-load matches the column's weight to +1.1%. docs/accuracy.md has the same plate at full depth:
--10.9%, -7.2%, -3.4% at 5, 10, 20 across (the lattice plate bends stiffer than the nominal
-one).
+thirds of the load. Undamped, the plate swings about its static deflection (period 0.12 s with
+the water on it), so the test averages over its first whole period: from the release (the
+plate at rest and undeflected, a maximum of w) to the first maximum after the first minimum.
+Measured here (PoCL, double, 20 across, 25,018 particles, k = 15-16 structure sub-steps): over
+[0, 0.120 s] -3.3%, the load -0.2%, 0.135 s in about 175 s. Longer windows, which average the
+start-up's pressure waves down further and cost more: minimum to minimum [0.059, 0.182 s]
+-2.7% (269 s to 0.21 s); two periods [0.06, 0.31 s] -2.4%, the load +1.2% (477 s to 0.33 s);
+over 0.45 s -2.3%. 16 across gave -4.0% over two periods, and with c0 10 m/s (the column's
+quarter-wave period 0.04 s, nearer the plate's) -4.4%. docs/accuracy.md has the same plate at
+full depth: -10.9%, -7.2%, -3.4% at 5, 10, 20 across (the lattice plate bends stiffer than
+the nominal one).
 """
 
 from __future__ import annotations
 
 import h5py
-import numpy as np
 import pytest
 
 from solver.run import Runner
 from validate.hydrostatic_plate import Plate, plate_case
-from validate.periodic import deep_minima, whole_periods
+from validate.periodic import first_period
 
 CI_PLATE = Plate(water_depth=0.1, density=1000.0, youngs_modulus=6.7e7, c0=20.0)
 ACROSS = 20
-T_END = 0.33  # three minima: 0.06, 0.18, 0.31 s
+T_END = 0.135  # the first period ends at its second maximum, 0.120 s
 
 
 @pytest.fixture(scope="module")
@@ -45,16 +47,10 @@ def plate(tmp_path_factory) -> dict:
     return {"summary": s, "t": t, "w": w, "tl": tl, "fz": fz}
 
 
-def _whole_periods(t: np.ndarray, y: np.ndarray) -> np.ndarray:
-    mins = deep_minima(t, y)
-    assert len(mins) >= 3, f"fewer than two periods in {t[-1]:.2f} s: {mins}"
-    return whole_periods(t, y)
-
-
 def test_plate_settles_to_the_analytic_deflection(plate) -> None:
     s = plate["summary"]
     assert s.stopped is None and s.n_excluded == 0
-    sel = _whole_periods(plate["t"], plate["w"])
+    sel = first_period(plate["t"], plate["w"])
     mean = float(plate["w"][sel].mean())
     ref = CI_PLATE.deflection()
     assert ref == pytest.approx(-5.0e-3, rel=1e-3)
@@ -63,8 +59,8 @@ def test_plate_settles_to_the_analytic_deflection(plate) -> None:
 
 def test_plate_carries_the_water_weight(plate) -> None:
     """Hydrostatics: the plate under the column carries its weight, rho0 g H_f L per unit
-    depth (the column spans exactly the plate), averaged over the same whole periods."""
-    sel = _whole_periods(plate["t"], plate["w"])
+    depth (the column spans exactly the plate), averaged over the same period."""
+    sel = first_period(plate["t"], plate["w"])
     t0, t1 = plate["t"][sel][[0, -1]]
     win = (plate["tl"] >= t0) & (plate["tl"] <= t1)
     fz = float(plate["fz"][win].mean())

@@ -47,6 +47,18 @@ def whole_periods(t: np.ndarray, y: np.ndarray) -> np.ndarray:
     return (t >= mins[0]) & (t <= mins[-1])
 
 
+def first_period(t: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Mask of the samples from the start to the first maximum above the mean that follows
+    the first minimum below it: the first whole swing of a signal released from an extreme
+    (a plate let go at rest, undeflected), whose mean is the level it oscillates about."""
+    mean = y.mean()
+    lows = [m for m in minima(t, y) if np.interp(m, t, y) < mean]
+    highs = [m for m in minima(t, -y) if np.interp(m, t, y) > mean and lows and m > lows[0]]
+    if not highs:
+        raise ValueError(f"the first period has not ended by t = {t[-1]:.4g}: run longer")
+    return t <= highs[0]
+
+
 def period_between(t: np.ndarray, y: np.ndarray, t0: float, t1: float) -> dict[str, float]:
     sel = (t >= t0) & (t <= t1)
     hi, lo = float(y[sel].max()), float(y[sel].min())
