@@ -60,9 +60,10 @@ def subcycling_warning(scene: Scene, k: int) -> str | None:
             f"step with the light bodies {bodies}; with k >= {RISKY_SUBSTEPS} and "
             f"rho0 / density >= {RISKY_DENSITY_RATIO} sub-cycling was measured to feed the "
             "structure's particle-scale modes of a flap standing in a still tank (4 to 16 "
-            "times the single-rate particle speeds in 0.3 s), though not of the dam break's "
-            "plate (k = 4) or of a plate under a water column (k = 16); compare with "
-            "structure_subcycling 'off' before trusting the structure's history")
+            "times the single-rate particle speeds in 0.3 s); with a symplectic fluid, not "
+            "those of the dam break's plate (k = 4) or of a plate under a water column (k = "
+            "16), which a Verlet fluid rattles at k = 15; compare with structure_subcycling "
+            "'off' before trusting the structure's history")
 
 
 class CoupledSolver(StepLoop):
