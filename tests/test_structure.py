@@ -152,11 +152,15 @@ def test_3d_svk_periodic_matches_2d_plane_strain(csm3_runs, tmp_path) -> None:
     infinitely wide plate: what plane strain models) at the 2D case's smoothing length
     (cases/cantilever3d_svk_periodic.json). Reference: the 2D plane-strain run of this module;
     point A's first minimum within 5% in value and 3% in time. Measured: -123.2 mm at 0.450 s
-    against -124.6 mm at 0.450 s (-1.1%, 0.0%), 66 s here. At coefh 1 (h = sqrt(3) dp) the 3D
-    beam reaches -140.7 mm, and the 2D one at that h -142.8 mm: the gap is h/dp, not 3D."""
+    against -124.6 mm at 0.450 s (-1.1%, 0.0%). At coefh 1 (h = sqrt(3) dp) the 3D beam
+    reaches -140.7 mm, and the 2D one at that h -142.8 mm: the gap is h/dp, not 3D. Run here
+    at CFL 0.2, not the case's 0.1, to halve its cost (42 s against 90 s alone): point A's
+    first minimum is the same to 1e-5 (-123.232 against -123.231 mm, both at 0.450 s), as
+    CSM3's mean and frequency are from CFL 0.1 to 0.4 (docs/stability.md)."""
     out = tmp_path / "c3p.h5"
-    Runner(Case.model_validate(load_case_dict("cantilever3d_svk_periodic.json")), out,
-           progress=False).run()
+    d = load_case_dict("cantilever3d_svk_periodic.json")
+    d["numerics"]["cfl"] = 0.2
+    Runner(Case.model_validate(d), out, progress=False).run()
     with h5py.File(out, "r") as f:
         g = f["probes/point_A"]
         t3, y3 = _first_minimum(g["time"][:], g["displacement"][:, 2])
