@@ -16,9 +16,12 @@ $(VENV)/.installed: pyproject.toml
 run: $(VENV)/.installed
 	$(PY) -m solver run $(CASE) -o $(OUT)
 
+# Two test files at a time: a lone test leaves a core idle half the time (compiles, Python,
+# small scenes), and each PoCL process already uses every core, so more only oversubscribe
+# (measured on 2 cores: 613 s two at a time, 776 s one at a time).
 test: $(VENV)/.installed
 	$(VENV)/bin/ruff check .
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n 2 --dist loadfile
 
 lint: $(VENV)/.installed
 	$(VENV)/bin/ruff check .

@@ -9,6 +9,7 @@ al. 2015, DualSPHysics' CaseDambreak2D_FSI) for its qualitative history.
 from __future__ import annotations
 
 import json
+import time
 import warnings
 
 import h5py
@@ -93,9 +94,11 @@ def fsi_runs(tmp_path_factory) -> dict[str, dict]:
         path = tmp_path_factory.mktemp("fsi") / f"fsi_{mode}.h5"
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
+            cpu = time.process_time()
             s = Runner(Case.model_validate(d), path, base_dir=CASES, progress=False).run()
+            cpu = time.process_time() - cpu
         with h5py.File(path, "r") as f:
-            out[mode] = {"summary": s, "t": f["probes/plate_tip/time"][:],
+            out[mode] = {"summary": s, "cpu": cpu, "t": f["probes/plate_tip/time"][:],
                          "ux": f["probes/plate_tip/displacement"][:, 0],
                          "tf": f["probes/plate_force/time"][:],
                          "fx": f["probes/plate_force/force"][:, 0],
@@ -122,14 +125,17 @@ def test_subcycling_matches_single_rate_and_pays(fsi_runs) -> None:
     """Sub-cycled (k = ceil of the fluid/plate ratio, 4 at the end of the run here)
     against the single-rate scheme: the tip history within 5% of the largest tip
     displacement (measured: 1.17 mm of 75.9 mm; 1.75 mm when k rounded the ratio down), in
-    fewer fluid steps and less wall time (measured 30 s against 70 s, 11,077 against 40,161
-    steps; 13,585 steps when k rounded down)."""
+    fewer fluid steps and less time: the process's CPU time over all its threads, which
+    another test running beside it on the same cores (make test runs two at once) does not
+    inflate as it does the wall time (measured: CPU 63 s against 175 s, wall
+    38 s against 97 s alone; 11,093 against 40,161 steps, 13,585 when k rounded
+    down)."""
     a, b = fsi_runs["off"], fsi_runs["auto"]
     ub = np.interp(a["t"], b["t"], b["ux"])
     assert np.abs(ub - a["ux"]).max() < 0.05 * np.abs(a["ux"]).max()
     assert b["summary"].n_excluded == 0
     assert b["summary"].steps < 0.5 * a["summary"].steps
-    assert b["summary"].wall_time < 0.8 * a["summary"].wall_time
+    assert b["cpu"] < 0.8 * a["cpu"], (b["cpu"], a["cpu"])
 
 
 def test_dambreak_fsi_case_counts() -> None:
