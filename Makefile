@@ -18,7 +18,7 @@ run: $(VENV)/.installed
 
 # Two test files at a time: a lone test leaves a core idle half the time (compiles, Python,
 # small scenes), and each PoCL process already uses every core, so more only oversubscribe
-# (measured on 2 cores: 613 s two at a time, 776 s one at a time).
+# (2 cores: 613 s two at a time; one at a time 776 s, with the 3D beam test at its old 90 s).
 test: $(VENV)/.installed
 	$(VENV)/bin/ruff check .
 	$(PY) -m pytest -q -n 2 --dist loadfile

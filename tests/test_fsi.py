@@ -125,11 +125,10 @@ def test_subcycling_matches_single_rate_and_pays(fsi_runs) -> None:
     """Sub-cycled (k = ceil of the fluid/plate ratio, 4 at the end of the run here)
     against the single-rate scheme: the tip history within 5% of the largest tip
     displacement (measured: 1.17 mm of 75.9 mm; 1.75 mm when k rounded the ratio down), in
-    fewer fluid steps and less time: the process's CPU time over all its threads, which
-    another test running beside it on the same cores (make test runs two at once) does not
-    inflate as it does the wall time (measured: CPU 63 s against 175 s, wall
-    38 s against 97 s alone; 11,093 against 40,161 steps, 13,585 when k rounded
-    down)."""
+    fewer fluid steps and less time: the process's CPU time over all its threads. It counts
+    this run's own work, so a test running beside it on the same cores (make test runs two
+    at once) moves it far less than the wall time (measured alone: CPU 63 s against 175 s,
+    wall 38 s against 97 s; 11,093 against 40,161 steps, 13,585 when k rounded down)."""
     a, b = fsi_runs["off"], fsi_runs["auto"]
     ub = np.interp(a["t"], b["t"], b["ux"])
     assert np.abs(ub - a["ux"]).max() < 0.05 * np.abs(a["ux"]).max()

@@ -12,9 +12,10 @@ plate at rest and undeflected, a maximum of w) to the first maximum after the fi
 Measured here (PoCL, double, 20 across, 25,018 particles, k = 15-16 structure sub-steps): over
 [0, 0.120 s] -3.3%, the load -0.2%, 0.135 s in 165 s. Longer windows, which average the
 start-up's pressure waves down further and cost more: minimum to minimum [0.059, 0.182 s]
--2.7% (269 s to 0.21 s); two periods [0.06, 0.31 s] -2.4%, the load +1.2% (477 s to 0.33 s);
-over 0.45 s -2.3%. 16 across gave -4.0% over two periods, and with c0 10 m/s (the column's
-quarter-wave period 0.04 s, nearer the plate's) -4.4%. docs/accuracy.md has the same plate at
+-2.7% (269 s to 0.21 s); two periods [0.06, 0.31 s] -2.4%, the load +1.2% (477 s to 0.33 s).
+Before the symplectic sub-cycling was corrected (commit d9918a0): -2.3% over 0.45 s; 16
+across -4.0% over two periods, and with c0 10 m/s (the column's quarter-wave period 0.04 s,
+nearer the plate's) -4.4%. docs/accuracy.md has the same plate at
 full depth: -10.9%, -7.2%, -3.4% at 5, 10, 20 across (the lattice plate bends stiffer than
 the nominal one).
 """
