@@ -212,19 +212,24 @@ class Numerics(Strict):
         description="Stop the run when more than this fraction of fluid particles is "
         "excluded [-], in (0, 1].",
     )
-    structure_subcycling: Literal["off", "auto"] = Field(
-        "off",
-        description="Coupled scenes: 'off' (the default, as DualSPHysics) advances fluid and "
-        "flexible bodies with one dt, the smaller limit. 'auto' advances the bodies in k "
-        "sub-steps per fluid step, k = ceil(fluid dt limit / structure dt limit), so the fluid "
-        "steps at its own limit: a symplectic fluid runs the sub-steps under the step-start "
-        "force for the structure's mean state over the step, then again under the "
-        "corrector's force (the exact reaction); a Verlet fluid holds the step-start force and "
-        "completes the velocity kick to the mean of the step's two end forces. Not the "
-        "default: with k >= 3 and a structure not much heavier than the fluid it fed the "
-        "structure's particle-scale modes (the deep rolling tank's CI twin held still: 4 to "
-        "16 times the single-rate particle speeds in 0.3 s; k = 2 matched single-rate), and "
-        "check and run warn there (docs/validation/dambreak2d_fsi_subcycling*.md, "
+    structure_subcycling: Literal["auto", "on", "off"] = Field(
+        "auto",
+        description="Coupled scenes: the flexible bodies may take k sub-steps per fluid step, "
+        "k = ceil(fluid dt limit / structure dt limit) (at most 64), so that the fluid steps "
+        "at its own limit rather than at the structure's sound-speed limit: a symplectic "
+        "fluid runs the sub-steps under the step-start force for the structure's mean state "
+        "over the step, then again under the corrector's force (the exact reaction); a Verlet "
+        "fluid holds the step-start force and completes the velocity kick to the mean of the "
+        "step's two end forces. 'auto' (the default) sub-cycles only where it was measured "
+        "stable: a symplectic fluid, at most 2 sub-steps when a body is less than twice as "
+        "dense as the fluid (rho0 / density >= 0.5: 3 or more fed a light flap's "
+        "particle-scale modes), any k otherwise; a Verlet fluid stays single-rate (at k = 2 "
+        "a still flap's particles moved 6 times faster than single-rate, symplectic 1.3 "
+        "times). 'on' sub-cycles at any k with either "
+        "integrator and warns where 'auto' would not go (the CI hydrostatic plate, as dense "
+        "as the water, is stable at k = 16 symplectic and rattles with Verlet at k = 15). "
+        "'off' advances fluid and bodies with one dt, the smaller limit, as DualSPHysics "
+        "does. check reports k and why (docs/validation/*_subcycling*.md, "
         "tests/test_coupling_stability.py).",
     )
     initial_density: Literal["hydrostatic", "uniform"] = Field(

@@ -86,14 +86,15 @@ def fluid_limit(scene: Scene) -> str:
     return "fluid sound speed (h / c0)" if dtcv <= dtf else "forces (sqrt(h / |g|))"
 
 
-def structure_substeps(scene: Scene, dt_fluid: float, dt_struct: float) -> int:
-    """k as CoupledSolver.choose_substeps picks it from the first step's limits: 1 when the
-    scene is single-rate (sub-cycling off, or no fluid), at most 64."""
-    from solver.coupled import substeps_for
+def structure_substeps(scene: Scene, dt_fluid: float, dt_struct: float) -> tuple[int, str]:
+    """k as CoupledSolver.choose_substeps picks it from the first step's limits (1 when the
+    scene is single-rate), and why (solver.coupled.subcycling_limit)."""
+    from solver.coupled import subcycling_limit, substeps_for
 
-    if not scene.n_fluid or scene.case.numerics.structure_subcycling != "auto":
-        return 1
-    return substeps_for(dt_fluid, dt_struct)
+    k_max, why = subcycling_limit(scene)
+    if k_max == 1:
+        return 1, why
+    return min(k_max, substeps_for(dt_fluid, dt_struct)), why
 
 
 def report(scene: Scene, precision: str | None = None,
@@ -104,14 +105,14 @@ def report(scene: Scene, precision: str | None = None,
     dt0 = scene.first_dt()
     bodies = []
     limit = fluid_limit(scene) if scene.n_fluid else "none"
-    substeps = None
+    substeps, substeps_why = None, None
     warnings_out: list[str] = []
     if case.flexible_bodies:
         from solver.structure_model import build_structure
 
         model = build_structure(scene)
         dts = model.solid_dt(scene.h, case.numerics.cfl)
-        substeps = structure_substeps(scene, dt0, dts)
+        substeps, substeps_why = structure_substeps(scene, dt0, dts)
         if scene.n_fluid == 0:
             dt0, limit = dts, "structure sound speed"
         elif substeps > 1:
@@ -174,6 +175,7 @@ def report(scene: Scene, precision: str | None = None,
         "flexible_bodies": bodies,
         "estimated_steps": steps,
         "structure_substeps_per_step": substeps,
+        "structure_subcycling": substeps_why,
         "estimated_particle_steps": steps * scene.n,
         "estimated_wall_s": est_wall,
         "estimated_wall_note": cal_note,

@@ -47,23 +47,61 @@ RISKY_SUBSTEPS = 3
 RISKY_DENSITY_RATIO = 0.5
 
 
+def _light_bodies(scene: Scene) -> list[tuple[int, float]]:
+    """(mk, rho0 / density) of the bodies in the density range where sub-cycling at
+    RISKY_SUBSTEPS or more rattled a structure."""
+    rho_f = scene.case.constants.rho0
+    return [(b.mk, rho_f / b.density) for b in scene.case.flexible_bodies
+            if rho_f / b.density >= RISKY_DENSITY_RATIO]
+
+
+def _bodies_text(light: list[tuple[int, float]]) -> str:
+    return ", ".join(f"mk {mk} (rho0 / density = {r:.2f})" for mk, r in light)
+
+
+def subcycling_limit(scene: Scene) -> tuple[int, str]:
+    """The most structure sub-steps per fluid step that numerics.structure_subcycling allows
+    in this scene, and why. 'auto' stays inside what was measured stable: a symplectic fluid;
+    at most RISKY_SUBSTEPS - 1 sub-steps when a body is light. A Verlet fluid sub-cycled at
+    k = 2 left the still flap's particles 6 times faster than single-rate (median 0.014
+    against 0.0023 m/s at 0.3 s; symplectic 0.0035 against 0.0028: 1.3 times;
+    tests/test_coupling_stability.py, E x 4), so 'auto' keeps it single-rate."""
+    num = scene.case.numerics
+    if not scene.n_fluid or not scene.case.flexible_bodies:
+        return 1, "single-rate: the scene is not coupled"
+    if num.structure_subcycling == "off":
+        return 1, "single-rate: structure_subcycling off"
+    if num.structure_subcycling == "on":
+        return MAX_SUBSTEPS, f"structure_subcycling on: up to {MAX_SUBSTEPS} sub-steps"
+    if num.integrator == "verlet":
+        return 1, ("single-rate: structure_subcycling auto does not sub-cycle a Verlet fluid "
+                   "(measured to feed a flap's particle-scale modes; 'on' forces it)")
+    light = _light_bodies(scene)
+    if light:
+        kmax = RISKY_SUBSTEPS - 1
+        return kmax, (f"structure_subcycling auto: at most {kmax} sub-steps, for the bodies "
+                      f"less than {1 / RISKY_DENSITY_RATIO:g} times as dense as the fluid "
+                      f"{_bodies_text(light)} ('on' allows more, with a warning)")
+    return MAX_SUBSTEPS, (f"structure_subcycling auto: up to {MAX_SUBSTEPS} sub-steps (every "
+                          f"body at least {1 / RISKY_DENSITY_RATIO:g} times as dense as the "
+                          "fluid)")
+
+
 def subcycling_warning(scene: Scene, k: int) -> str | None:
     """A warning when k sub-steps run under a body whose fluid/structure density ratio is in
-    the range where sub-cycling was measured to rattle the structure; None otherwise."""
-    rho_f = scene.case.constants.rho0
-    light = [(b.mk, rho_f / b.density) for b in scene.case.flexible_bodies
-             if rho_f / b.density >= RISKY_DENSITY_RATIO]
+    the range where sub-cycling was measured to rattle the structure ('on' only: 'auto'
+    stays out of it); None otherwise."""
+    light = _light_bodies(scene)
     if k < RISKY_SUBSTEPS or not light:
         return None
-    bodies = ", ".join(f"mk {mk} (rho0 / density = {r:.2f})" for mk, r in light)
-    return (f"numerics.structure_subcycling: auto takes k = {k} structure sub-steps per fluid "
-            f"step with the light bodies {bodies}; with k >= {RISKY_SUBSTEPS} and "
+    return (f"numerics.structure_subcycling: on takes k = {k} structure sub-steps per fluid "
+            f"step with the light bodies {_bodies_text(light)}; with k >= {RISKY_SUBSTEPS} and "
             f"rho0 / density >= {RISKY_DENSITY_RATIO} sub-cycling was measured to feed the "
             "structure's particle-scale modes of a flap standing in a still tank (4 to 16 "
             "times the single-rate particle speeds in 0.3 s); with a symplectic fluid, not "
             "those of the dam break's plate (k = 4) or of a plate under a water column (k = "
             "16), which a Verlet fluid rattles at k = 15; compare with structure_subcycling "
-            "'off' before trusting the structure's history")
+            "'auto' or 'off' before trusting the structure's history")
 
 
 class CoupledSolver(StepLoop):
@@ -115,7 +153,8 @@ class CoupledSolver(StepLoop):
             self.v_save = cl.Buffer(eng.ctx, cl.mem_flags.READ_WRITE, s.b["v"].size)
         self.l = (f.wg,)
         self._slots(after_sort_parity=0)  # the fluid constructor sorted into set 1
-        self.subcycling = scene.case.numerics.structure_subcycling == "auto"
+        self.k_max, self.subcycling_reason = subcycling_limit(scene)
+        self.subcycling = self.k_max > 1
         self.k = 1
         self._warned = False  # subcycling_warning depends on k only through k >= 3
         rs = np.dtype(f.real).itemsize
@@ -235,10 +274,10 @@ class CoupledSolver(StepLoop):
             self.k_kick.set_arg(6, np.uint32(0))
 
     def choose_substeps(self, dt_fluid: float, dt_struct: float) -> int:
-        """k from the two limits (substeps_for), or 1 with sub-cycling off."""
+        """k from the two limits (substeps_for), at most k_max (subcycling_limit)."""
         if not self.subcycling:
             return 1
-        k = substeps_for(dt_fluid, dt_struct)
+        k = min(self.k_max, substeps_for(dt_fluid, dt_struct))
         if k >= RISKY_SUBSTEPS and not self._warned:
             self._warned = True
             msg = subcycling_warning(self.scene, k)

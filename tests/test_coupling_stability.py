@@ -21,11 +21,13 @@ mid-step force held over the sub-steps, not yet corrected) 0.08 -> 0.74. The ful
 Verlet sub-cycled run with the held force reached structure speeds of 20-30 m/s and stalled
 at t = 1.87 s.
 
-Sub-cycled (structure_subcycling auto), on this twin with E x 4 (k = 2), median speed at
-0.3 s against the bound 0.021 m/s: single-rate 0.0023; symplectic with the corrector's force
-(fluid at mid-step, structure at the step's start) held over the sub-steps 2.09, the flap
-rattling; symplectic now (coupled.py: a trial of the sub-steps gives the structure's mean
-state for the corrector, then the sub-steps run again under the corrector's force) 0.0035;
+Sub-cycled (structure_subcycling auto for symplectic, on for Verlet, which auto keeps
+single-rate), on this twin with E x 4 (k = 2), median speed at 0.3 s against the bound
+0.021 m/s: single-rate 0.0023 (Verlet; symplectic 0.0028); symplectic with the corrector's
+force (fluid at mid-step, structure at the step's start) held over the sub-steps 2.09, the flap
+rattling;
+symplectic now (coupled.py: a trial of the sub-steps gives the structure's mean state for the
+corrector, then the sub-steps run again under the corrector's force) 0.0035;
 Verlet 0.014. At the slides' dp, 0.05 s, symplectic sub-cycled now: 0.019 -> 0.030 m/s.
 With E x 9 (k = 3) and x 16 (k = 4) sub-cycling is not stable on this light flap (fluid /
 structure density 3.3): symplectic 0.024 and 0.21 m/s against 0.0054 and 0.013 single-rate;
@@ -63,7 +65,7 @@ def _still_tank(integrator: str, subcycling: str = "off", stiffer: float = 1.0) 
 @pytest.mark.parametrize(("integrator", "subcycling", "stiffer"), [
     ("symplectic", "off", 1.0), ("verlet", "off", 1.0),
     # E x 4 doubles the structure's wave speed, so sub-cycling takes k = 2 sub-steps
-    ("symplectic", "auto", 4.0), ("verlet", "auto", 4.0),
+    ("symplectic", "auto", 4.0), ("verlet", "on", 4.0),
 ])
 def test_flap_in_a_still_tank_stays_still(tmp_path, integrator: str, subcycling: str,
                                          stiffer: float) -> None:
@@ -71,7 +73,7 @@ def test_flap_in_a_still_tank_stays_still(tmp_path, integrator: str, subcycling:
     runner = Runner(case, tmp_path / "still.h5", base_dir=ROOT / "cases", progress=False)
     summary = runner.run()
     assert summary.stopped is None
-    if subcycling == "auto":
+    if subcycling != "off":
         assert runner.solver.k == 2
     body = case.flexible_bodies[0]
     flap = next(g for g in case.geometry if g.mk == body.mk)

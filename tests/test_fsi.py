@@ -60,7 +60,7 @@ def test_action_equals_reaction(ctx_factory, young: float) -> None:
                              "hourglass_factor": 0.1}],
         "numerics": {"precision": "double", "viscosity": {"kind": "artificial", "alpha": 0.1},
                      "density_diffusion": {"kind": "none"}, "density_band": [0.5, 2.0],
-                     "structure_subcycling": "auto"},
+                     "structure_subcycling": "on"},
         "time": {"end": 1.0, "output_interval": 1.0},
     })
     scene = build_scene(case)
@@ -85,7 +85,7 @@ def fsi_runs(tmp_path_factory) -> dict[str, dict]:
     """The CI-sized dam break FSI (dp = 0.004, the plate 3 particles across by opt-in) to
     0.4 s, single-rate and with structure sub-cycling."""
     out = {}
-    for mode in ("off", "auto"):
+    for mode in ("off", "on"):
         d = json.loads((CASES / "dambreak2d_fsi.json").read_text())
         d["dp"] = 0.004
         d["flexible_bodies"][0]["allow_thin"] = True
@@ -129,7 +129,7 @@ def test_subcycling_matches_single_rate_and_pays(fsi_runs) -> None:
     this run's own work, so a test running beside it on the same cores (make test runs two
     at once) moves it far less than the wall time (measured alone: CPU 63 s against 175 s,
     wall 38 s against 97 s; 11,093 against 40,161 steps, 13,585 when k rounded down)."""
-    a, b = fsi_runs["off"], fsi_runs["auto"]
+    a, b = fsi_runs["off"], fsi_runs["on"]
     ub = np.interp(a["t"], b["t"], b["ux"])
     assert np.abs(ub - a["ux"]).max() < 0.05 * np.abs(a["ux"]).max()
     assert b["summary"].n_excluded == 0
@@ -150,24 +150,55 @@ def test_dambreak_fsi_case_counts() -> None:
 def test_check_reports_the_substeps_and_the_fluid_step_they_allow() -> None:
     """check models sub-cycling as dt_finish_coupled applies it: the slides' dam break FSI has
     a fluid limit h / c0 (CFL 0.2) of 2.02e-5 s and a plate limit of 4.98e-6 s (a ratio of
-    4.06), so k = ceil(4.06) = 5 sub-steps of 4.04e-6 s and the fluid takes its own limit;
-    with sub-cycling off every step is one plate limit."""
+    4.06). 'on': k = ceil(4.06) = 5 sub-steps of 4.04e-6 s and the fluid takes its own limit.
+    'auto' (the default): the plate is less than twice as dense as the water (997 / 1161 =
+    0.86), so k = 2 and the fluid takes two plate limits. 'off': every step is one plate
+    limit."""
     from solver.check import report
 
     d = load_case_dict("dambreak2d_fsi.json")
-    assert Case.model_validate(d).numerics.structure_subcycling == "off"  # the default
-    off = report(build_scene(Case.model_validate(d), CASES))
-    d["numerics"]["structure_subcycling"] = "auto"
-    scene = build_scene(Case.model_validate(d), CASES)
-    auto = report(scene)
-    assert auto["structure_substeps_per_step"] == 5 and off["structure_substeps_per_step"] == 1
-    assert auto["first_dt"] == pytest.approx(scene.first_dt(), rel=1e-12)  # the fluid's own
-    assert auto["first_dt"] == pytest.approx(2.02e-5, rel=0.01)
-    assert 4 * off["first_dt"] < auto["first_dt"] <= 5 * off["first_dt"]
-    assert "5 sub-steps" in auto["dt_limited_by"] and off["dt_limited_by"] == \
+    assert Case.model_validate(d).numerics.structure_subcycling == "auto"  # the default
+    rep = {}
+    for mode in ("off", "auto", "on"):
+        d["numerics"]["structure_subcycling"] = mode
+        scene = build_scene(Case.model_validate(d), CASES)
+        rep[mode] = report(scene)
+    off, auto, on = rep["off"], rep["auto"], rep["on"]
+    assert [r["structure_substeps_per_step"] for r in (off, auto, on)] == [1, 2, 5]
+    assert on["first_dt"] == pytest.approx(scene.first_dt(), rel=1e-12)  # the fluid's own
+    assert on["first_dt"] == pytest.approx(2.02e-5, rel=0.01)
+    assert 4 * off["first_dt"] < on["first_dt"] <= 5 * off["first_dt"]
+    assert auto["first_dt"] == pytest.approx(2 * off["first_dt"], rel=1e-12)
+    assert "5 sub-steps" in on["dt_limited_by"] and off["dt_limited_by"] == \
         "structure sound speed"
-    assert auto["estimated_steps"] < 0.25 * off["estimated_steps"]
-    # the plate is barely heavier than the water (997 / 1161 = 0.86) and k = 5: check warns
-    assert off["warnings"] == []
-    assert len(auto["warnings"]) == 1 and "k = 5" in auto["warnings"][0]
-    assert "mk 2 (rho0 / density = 0.86)" in auto["warnings"][0]
+    assert "2 sub-steps" in auto["dt_limited_by"]
+    assert on["estimated_steps"] < 0.25 * off["estimated_steps"]
+    assert "at most 2 sub-steps" in auto["structure_subcycling"]
+    assert "mk 2 (rho0 / density = 0.86)" in auto["structure_subcycling"]
+    assert off["structure_subcycling"] == "single-rate: structure_subcycling off"
+    # k = 5 under a light plate: only 'on' goes there, and check warns
+    assert off["warnings"] == [] and auto["warnings"] == []
+    assert len(on["warnings"]) == 1 and "k = 5" in on["warnings"][0]
+    assert "mk 2 (rho0 / density = 0.86)" in on["warnings"][0]
+
+
+def test_auto_subcycling_stays_where_it_was_measured_stable() -> None:
+    """'auto' sub-cycles a heavy body at any k (the aluminium plate under water, rho0 / density
+    = 0.37: the plate's limit is far below the water's), keeps a Verlet fluid single-rate
+    (the rolling tanks, as the slides run them), and says why in check's report."""
+    from solver.check import report
+
+    plate = report(build_scene(Case.model_validate(load_case_dict("hydrostatic_plate2d.json")),
+                               CASES))
+    assert plate["structure_substeps_per_step"] > 2 and plate["warnings"] == []
+    assert "every body at least 2 times as dense" in plate["structure_subcycling"]
+    for name in ("rolling_tank_deep.json", "rolling_tank_hanging.json"):
+        d = load_case_dict(name)
+        assert d["numerics"]["integrator"] == "verlet"
+        tank = report(build_scene(Case.model_validate(d), CASES))
+        assert tank["structure_substeps_per_step"] == 1
+        assert "does not sub-cycle a Verlet fluid" in tank["structure_subcycling"]
+        d["numerics"]["structure_subcycling"] = "on"
+        # at rest the flaps' limits are 2.4 (deep) and 1.5 (hanging) times below the fluid's
+        assert report(build_scene(Case.model_validate(d), CASES))[
+            "structure_substeps_per_step"] in (2, 3)

@@ -146,6 +146,26 @@ CASES = {"dambreak2d_fsi": ("plate_tip", "plate_force"),
          "rolling_tank_hanging": ("flap_tip", "flap_force")}
 
 
+def subcycling_text(runner: Runner) -> str:
+    """How the run sub-cycled its structures (solver.coupled.subcycling_limit), for the
+    record; empty for a scene that is not coupled."""
+    why = getattr(runner.solver, "subcycling_reason", None)
+    if why is None:
+        return ""
+    return (f" Structure sub-cycling: {why}; {runner.solver.k} structure sub-steps per fluid "
+            "step at the end of the run.")
+
+
+def limit_text(case: Case, base_dir: Path) -> str:
+    """subcycling_text for a run recorded from its results file: the rule, not the last k."""
+    from solver.coupled import subcycling_limit
+    from solver.scene import build_scene
+
+    if not case.flexible_bodies:
+        return ""
+    return f" Structure sub-cycling: {subcycling_limit(build_scene(case, base_dir))[1]}."
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--cases", default="dambreak2d_fsi")
@@ -173,16 +193,18 @@ def main() -> None:
                 f"PoCL); the run that wrote the file (its last segment, where it was "
                 f"resumed from a checkpoint) took {tm.get('wall_time', 0):.0f} s wall. "
                 f"Excluded particles: "
-                f"{tm.get('n_excluded')}." + (f" {a.note}" if a.note else "")))
+                f"{tm.get('n_excluded')}." + limit_text(case, path.parent)
+                + (f" {a.note}" if a.note else "")))
             print(f"{name}: {tm} -> {png}")
             continue
         t0 = time.perf_counter()
-        s = Runner(case, out, base_dir=path.parent, end_time=a.end).run()
+        runner = Runner(case, out, base_dir=path.parent, end_time=a.end)
+        s = runner.run()
         wall = time.perf_counter() - t0
         png = write_record(name, out, (
             f"{s.n_particles} particles, {s.sim_time:.3f} s simulated in {s.steps} steps, "
             f"{wall:.0f} s wall with the case's settings (single precision, PoCL). Excluded "
-            f"particles: {s.n_excluded}."))
+            f"particles: {s.n_excluded}." + subcycling_text(runner)))
         print(f"{name}: {wall:.0f} s wall, {s.steps} steps -> {png}")
 
 if __name__ == "__main__":

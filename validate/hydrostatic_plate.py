@@ -74,8 +74,9 @@ def plate_case(p: Plate, across: int, t_end: float, precision: str = "double",
                      "cfl": 0.2, "precision": precision,
                      # the plate's sound speed is ~15x the water's: single-rate would take
                      # ~15x the steps. Sub-cycled, the deflection is held to the analytic value
-                     # (tests/test_hydrostatic_plate.py)
-                     "structure_subcycling": "auto"},
+                     # (tests/test_hydrostatic_plate.py). 'on': the CI plate is as dense as
+                     # the water, where 'auto' stops at 2 sub-steps
+                     "structure_subcycling": "on"},
         "time": {"end": t_end, "output_interval": t_end / 4},
         "probes": [{"kind": "body_point", "name": "mid_span",
                     "position": [0.5 * L, 0.0, 0.5 * h + half],

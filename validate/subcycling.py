@@ -1,8 +1,8 @@
 """Structure sub-cycling against the single-rate scheme at the slides' resolution
-(`make validate-subcycling`): the same case run twice, `structure_subcycling` off and auto,
-from one command. Reports the fluid steps, the sub-steps per fluid step, the wall-time ratio
-and the difference between the two flap-tip histories, as a Markdown record and a plot in
-docs/validation/.
+(`make validate-subcycling`): the same case run twice, `structure_subcycling` off and on (or,
+with --mode auto, the default's own choice of k), from one command. Reports the fluid steps,
+the sub-steps per fluid step, the wall-time ratio and the difference between the two flap-tip
+histories, as a Markdown record and a plot in docs/validation/.
 
 The CI test (tests/test_fsi.py) makes the same comparison on a coarse dam break FSI; this is
 the deep rolling tank at dp = 1 mm, where the flap's sound-speed limit is 2.4 times smaller
@@ -147,8 +147,11 @@ def main() -> None:
     ap.add_argument("--end", type=float, default=0.4, help="simulated time [s]")
     ap.add_argument("--no-record", action="store_true", help="print only")
     ap.add_argument("--cfl", type=float, help="the case's numerics.cfl replaced (both runs)")
+    ap.add_argument("--mode", choices=("on", "auto"), default="on",
+                    help="the sub-cycled run's structure_subcycling: 'on' (k from the two "
+                    "limits) or 'auto' (the default's capped k; its record gets _auto)")
     ap.add_argument("--from-results", action="store_true",
-                    help="rebuild the record from results/validate/<case>_{off,auto}.h5 "
+                    help="rebuild the record from results/validate/<case>_{off,MODE}.h5 "
                     "(and _control.h5 with --control)")
     ap.add_argument("--keep-single", action="store_true",
                     help="reuse results/validate/<case>_off.h5 and rerun the sub-cycled runs "
@@ -161,14 +164,15 @@ def main() -> None:
     work = ROOT / "results" / "validate"
     work.mkdir(parents=True, exist_ok=True)
     tag = f"_cfl{a.cfl:g}" if a.cfl is not None else ""
+    rtag = tag + ("_auto" if a.mode == "auto" else "")  # the record's and the plot's
     if a.from_results:
         single = load_mode(a.case, "off", work, 1, tag)
-        sub = load_mode(a.case, "auto", work, None, tag)
+        sub = load_mode(a.case, a.mode, work, None, tag)
         sub["k_last"] = round(single["steps"] / sub["steps"])
     else:
         single = (load_mode(a.case, "off", work, 1, tag) if a.keep_single
                   else run_mode(a.case, "off", a.end, work, a.cfl, tag))
-        sub = run_mode(a.case, "auto", a.end, work, a.cfl, tag)
+        sub = run_mode(a.case, a.mode, a.end, work, a.cfl, tag)
     control = None
     if a.control:
         k = int(sub["k_last"])
@@ -187,8 +191,10 @@ def main() -> None:
     if a.no_record:
         return
     OUT.mkdir(parents=True, exist_ok=True)
-    png = plot(single, sub, a.case, tag, control)
+    png = plot(single, sub, a.case, rtag, control)
     cfl_arg = f" --cfl {a.cfl:g}" if a.cfl is not None else ""
+    if a.mode == "auto":
+        cfl_arg += " --mode auto"
     control_row = control_text = ""
     if a.keep_single:
         cfl_arg += " --keep-single"
@@ -208,7 +214,7 @@ def main() -> None:
             f"sub-cycled against control: at most {cs['max_diff_mm']:.3f} mm "
             f"({100 * cs['max_diff_rel_peak']:.1f}%), best lag {cs['lag_ms']:+.1f} ms "
             f"(aligned: {cs['aligned_diff_mm']:.2f} mm).")
-    (OUT / f"{a.case}_subcycling{tag}.md").write_text(
+    (OUT / f"{a.case}_subcycling{rtag}.md").write_text(
         f"# {a.case}: structure sub-cycling against single-rate\n\n"
         f"{single['particles']:,} particles, {a.end:g} s simulated, single precision, PoCL on "
         f"this 2-core machine; `python -m validate.subcycling --case {a.case} "
@@ -237,7 +243,7 @@ def main() -> None:
         f"Excluded particles: {single['excluded']} and {sub['excluded']}."
         f"{control_text}\n\n"
         f"![{a.case}]({png.name})\n")
-    print(f"-> {OUT / f'{a.case}_subcycling{tag}.md'}")
+    print(f"-> {OUT / f'{a.case}_subcycling{rtag}.md'}")
 
 
 if __name__ == "__main__":
