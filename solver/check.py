@@ -92,9 +92,7 @@ def structure_substeps(scene: Scene, dt_fluid: float, dt_struct: float) -> tuple
     from solver.coupled import subcycling_limit, substeps_for
 
     k_max, why = subcycling_limit(scene)
-    if k_max == 1:
-        return 1, why
-    return min(k_max, substeps_for(dt_fluid, dt_struct)), why
+    return substeps_for(dt_fluid, dt_struct, k_max), why
 
 
 def report(scene: Scene, precision: str | None = None,

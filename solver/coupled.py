@@ -26,17 +26,18 @@ from solver.structure_model import StructureModel
 MAX_SUBSTEPS = 64
 
 
-def substeps_for(dt_fluid: float, dt_struct: float) -> int:
-    """Structure sub-steps per fluid step from the two time-step limits (1 to MAX_SUBSTEPS):
-    the fewest that keep each sub-step within the structure's limit while the fluid takes
-    its own, k = ceil(dt_fluid / dt_struct). The fluid step is min(dt_fluid, k dt_struct), as
-    dt_finish_coupled applies it, so it is the fluid's own limit. Rounding the ratio down
-    instead held the fluid to k structure steps, which for a ratio between 1 and 2 is the
-    single-rate step (the hanging rolling tank at rest: 1.5, a third more fluid steps)."""
+def substeps_for(dt_fluid: float, dt_struct: float, k_max: int = MAX_SUBSTEPS) -> int:
+    """Structure sub-steps per fluid step from the two time-step limits: the fewest that keep
+    each sub-step within the structure's limit while the fluid takes its own, k =
+    ceil(dt_fluid / dt_struct), at most k_max (the cap subcycling_limit sets). The fluid step
+    is min(dt_fluid, k dt_struct), as dt_finish_coupled applies it: the fluid's own limit
+    unless the cap holds k below the ratio. Rounding the ratio down instead held the fluid to
+    k structure steps, which for a ratio between 1 and 2 is the single-rate step (the hanging
+    rolling tank at rest: 1.5, a third more fluid steps)."""
     if dt_struct <= 0:
         return 1
     ratio = dt_fluid / dt_struct
-    return max(1, min(MAX_SUBSTEPS, math.ceil(ratio * (1 - 1e-9))))
+    return max(1, min(k_max, math.ceil(ratio * (1 - 1e-9))))
 
 
 # Sub-cycling with 3 or more sub-steps fed a light flap's particle-scale modes (the deep tank's
@@ -153,8 +154,7 @@ class CoupledSolver(StepLoop):
             self.v_save = cl.Buffer(eng.ctx, cl.mem_flags.READ_WRITE, s.b["v"].size)
         self.l = (f.wg,)
         self._slots(after_sort_parity=0)  # the fluid constructor sorted into set 1
-        self.k_max, self.subcycling_reason = subcycling_limit(scene)
-        self.subcycling = self.k_max > 1
+        self.k_max, self.subcycling_reason = subcycling_limit(scene)  # k_max 1: single-rate
         self.k = 1
         self._warned = False  # subcycling_warning depends on k only through k >= 3
         rs = np.dtype(f.real).itemsize
@@ -275,9 +275,7 @@ class CoupledSolver(StepLoop):
 
     def choose_substeps(self, dt_fluid: float, dt_struct: float) -> int:
         """k from the two limits (substeps_for), at most k_max (subcycling_limit)."""
-        if not self.subcycling:
-            return 1
-        k = min(self.k_max, substeps_for(dt_fluid, dt_struct))
+        k = substeps_for(dt_fluid, dt_struct, self.k_max)
         if k >= RISKY_SUBSTEPS and not self._warned:
             self._warned = True
             msg = subcycling_warning(self.scene, k)

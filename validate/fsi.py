@@ -22,7 +22,9 @@ import h5py
 import numpy as np
 
 from schemas.case import Case
+from solver.coupled import CoupledSolver, subcycling_limit
 from solver.run import Runner
+from solver.scene import build_scene
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "docs" / "validation"
@@ -146,24 +148,11 @@ CASES = {"dambreak2d_fsi": ("plate_tip", "plate_force"),
          "rolling_tank_hanging": ("flap_tip", "flap_force")}
 
 
-def subcycling_text(runner: Runner) -> str:
-    """How the run sub-cycled its structures (solver.coupled.subcycling_limit), for the
-    record; empty for a scene that is not coupled."""
-    why = getattr(runner.solver, "subcycling_reason", None)
-    if why is None:
-        return ""
-    return (f" Structure sub-cycling: {why}; {runner.solver.k} structure sub-steps per fluid "
-            "step at the end of the run.")
-
-
-def limit_text(case: Case, base_dir: Path) -> str:
-    """subcycling_text for a run recorded from its results file: the rule, not the last k."""
-    from solver.coupled import subcycling_limit
-    from solver.scene import build_scene
-
-    if not case.flexible_bodies:
-        return ""
-    return f" Structure sub-cycling: {subcycling_limit(build_scene(case, base_dir))[1]}."
+def subcycling_text(why: str, k: int | None = None) -> str:
+    """How the run sub-cycled its structures (solver.coupled.subcycling_limit's reason, and
+    the last k where the run is at hand), for the record."""
+    last = f"; {k} structure sub-steps per fluid step at the end of the run" if k else ""
+    return f" Structure sub-cycling: {why}{last}."
 
 
 def main() -> None:
@@ -193,7 +182,9 @@ def main() -> None:
                 f"PoCL); the run that wrote the file (its last segment, where it was "
                 f"resumed from a checkpoint) took {tm.get('wall_time', 0):.0f} s wall. "
                 f"Excluded particles: "
-                f"{tm.get('n_excluded')}." + limit_text(case, path.parent)
+                f"{tm.get('n_excluded')}."
+                + (subcycling_text(subcycling_limit(build_scene(case, path.parent))[1])
+                   if case.flexible_bodies else "")
                 + (f" {a.note}" if a.note else "")))
             print(f"{name}: {tm} -> {png}")
             continue
@@ -204,7 +195,9 @@ def main() -> None:
         png = write_record(name, out, (
             f"{s.n_particles} particles, {s.sim_time:.3f} s simulated in {s.steps} steps, "
             f"{wall:.0f} s wall with the case's settings (single precision, PoCL). Excluded "
-            f"particles: {s.n_excluded}." + subcycling_text(runner)))
+            f"particles: {s.n_excluded}."
+            + (subcycling_text(runner.solver.subcycling_reason, runner.solver.k)
+               if isinstance(runner.solver, CoupledSolver) else "")))
         print(f"{name}: {wall:.0f} s wall, {s.steps} steps -> {png}")
 
 if __name__ == "__main__":

@@ -39,7 +39,6 @@ TOLERANCE = 0.05  # largest history difference, as a fraction of the largest tip
 def hold_fluid_step(solver: CoupledSolver, k: int) -> None:
     """The control: k structure sub-steps per fluid step, while dt_finish_coupled keeps the
     fluid at the single-rate step (its ksub argument stays 1: min(fluid, structure limit))."""
-    solver.subcycling = True
     solver.k = k
     solver.choose_substeps = lambda dt_fluid, dt_struct: k  # type: ignore[method-assign]
 
