@@ -263,9 +263,14 @@ class CoupledSolver(StepLoop):
         f.parity = 1 - f.parity
 
     def _substeps(self, k: int) -> None:
+        """k structure sub-steps. No force pass at a sub-step's start: the structure's forces
+        depend on its positions only, so the step-start acceleration feeds nothing but the
+        predictor's half-step velocity, which no pass inside the sub-step reads (the fluid
+        saw the state at the step's start, or the trial's mean position), and the time-step
+        limit comes from the last mid-step pass either way. The same positions and
+        velocities bit for bit (tests/test_fsi.py) for two launches fewer per sub-step."""
         for j in range(k):
             self._clock(k, j)
-            self.struct.forces()
             self.struct.substep()
 
     def _complete_kick(self) -> None:

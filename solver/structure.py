@@ -199,7 +199,10 @@ class StructureSolver(StepLoop):
         self.substep()
 
     def substep(self) -> None:
-        """A symplectic step with the forces already evaluated at its start."""
+        """A symplectic step (drift, kick at mid-step, drift). The acceleration already in acc
+        (the step-start forces, where the caller evaluated them) gives only the predictor's
+        half-step velocity; the positions and velocities the step ends with depend on the
+        mid-step pass alone (the structure's forces do not depend on velocity)."""
         self.integrate("predictor")
         self.move(1)
         self.forces()

@@ -137,6 +137,42 @@ def test_subcycling_matches_single_rate_and_pays(fsi_runs) -> None:
     assert b["cpu"] < 0.8 * a["cpu"], (b["cpu"], a["cpu"])
 
 
+def _old_substeps(self: CoupledSolver, k: int) -> None:
+    """The sub-steps as they ran before 18 Dec: a force pass at each sub-step's start."""
+    for j in range(k):
+        self._clock(k, j)
+        self.struct.forces()
+        self.struct.substep()
+
+
+@pytest.mark.parametrize(("integrator", "subcycling"),
+                         [("verlet", "off"), ("symplectic", "auto")])
+def test_substeps_need_no_force_pass_at_their_start(tmp_path, monkeypatch, integrator: str,
+                                                    subcycling: str) -> None:
+    """The structure's forces depend on its positions only, so the acceleration at a
+    sub-step's start feeds only the predictor's half-step velocity, which nothing reads:
+    dropping that pass (CoupledSolver._substeps) leaves every output bit for bit as it was.
+    The deep rolling tank's CI twin, E x 4 so that symplectic sub-cycling takes k = 2; Verlet
+    takes one structure sub-step per fluid step."""
+    from validate.rolling_tank import ROOT, coarse_rolling_tank
+
+    d = coarse_rolling_tank("deep").model_dump(mode="json")
+    d["numerics"]["integrator"] = integrator
+    d["numerics"]["structure_subcycling"] = subcycling
+    d["flexible_bodies"][0]["youngs_modulus"] *= 4
+    d["time"] = {"end": 0.02, "output_interval": 0.005}
+    case = Case.model_validate(d)
+    now = Runner(case, tmp_path / "now.h5", base_dir=ROOT / "cases", progress=False)
+    now.run()
+    assert now.solver.k == (2 if subcycling == "auto" else 1)
+    monkeypatch.setattr(CoupledSolver, "_substeps", _old_substeps)
+    Runner(case, tmp_path / "old.h5", base_dir=ROOT / "cases", progress=False).run()
+    with h5py.File(tmp_path / "now.h5") as f, h5py.File(tmp_path / "old.h5") as g:
+        for name in ("VTKHDF/Points", "VTKHDF/PointData/velocity", "probes/flap_tip/time",
+                     "probes/flap_tip/displacement"):
+            np.testing.assert_array_equal(f[name][:], g[name][:], err_msg=name)
+
+
 def test_dambreak_fsi_case_counts() -> None:
     """GenCase draws 27,946 particles for this case (slides); flexsph draws 27,956: GenCase's
     floating-point box end points drop the top row of the gate (z = 0.5) and of the plate
