@@ -37,6 +37,12 @@ density ratio 3.3; k = 4 at 0.83 and 0.21): the step-start force held with its k
 to the trapezoid (momentum not exact) 0.0024, 0.052, 0.083, 0.031, 0.015; one trial under F^n
 corrected by dt (F_c - F^n) in velocity and dt^2 / 2 (F_c - F^n) in position, no second pass,
 0.0075, 0.011, 0.016, 0.052, 0.056. No scheme is best throughout.
+
+With the compensated structure positions (3f3e025; every figure above predates them), at
+0.3 s: E x 4, single-rate Verlet 0.00042 and symplectic 0.00049, symplectic sub-cycled
+(k = 2) 0.00077, Verlet sub-cycled (k = 2) 0.0057; E x 9, symplectic single-rate 0.00056
+against 0.024 at k = 3; E x 16, 0.00081 against 0.11 at k = 4. The rounding had raised the
+single-rate figures 4 to 5 times; the rattling from k = 3 on is the coupling's.
 """
 
 from __future__ import annotations

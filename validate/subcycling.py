@@ -79,13 +79,54 @@ def load_mode(name: str, mode: str, work: Path, k: int | None = None,
         tm = json.loads(f.attrs["timing"])
         g = f["probes"][TIP[name]]
         t, pos, disp = g["time"][:], g["position"][:], g["displacement"][:]
+        interior = structure_interior(f)
     if name.startswith("rolling_tank"):  # the tank's own roll series
         bend = tip_deflection(t, pos, pos[0] - disp[0], path.parent / case.motions[0].file)
     else:
         bend = disp[:, 0]
     return {"mode": mode, "steps": tm["steps"], "sim_time": tm["sim_time"],
             "wall_s": tm["wall_time"], "k_last": k, "excluded": tm["n_excluded"],
-            "stopped": tm["stopped"], "particles": tm["n_particles"], "t": t, "bend": bend}
+            "stopped": tm["stopped"], "particles": tm["n_particles"], "t": t, "bend": bend,
+            **interior}
+
+
+T_SOLID = 3  # the output's type of a flexible body's particle (code & 3)
+
+
+def structure_interior(f: h5py.File) -> dict[str, float]:
+    """The bodies' particles over the outputs after t = 0: the largest median speed (and
+    when), the largest speed and the det F range. A tip history can agree while the interior
+    rattles (particle-scale modes); these say whether it does."""
+    g = f["VTKHDF"]
+    st = g["Steps"]
+    out = {"median_speed": 0.0, "median_speed_t": 0.0, "max_speed": 0.0,
+           "det_f_min": 1.0, "det_f_max": 1.0}
+    for k in range(1, int(st.attrs["NSteps"])):
+        m = int(g["NumberOfPoints"][k])
+
+        def col(name: str, k: int = k, m: int = m) -> np.ndarray:
+            o = int(st["PointDataOffsets"][name][k])
+            return g["PointData"][name][o:o + m]
+
+        body = col("type") == T_SOLID
+        v = np.linalg.norm(col("velocity")[body], axis=1)
+        jd = col("det_F")[body]
+        med = float(np.median(v))
+        if med > out["median_speed"]:
+            out["median_speed"], out["median_speed_t"] = med, float(st["Values"][k])
+        out["max_speed"] = max(out["max_speed"], float(v.max()))
+        out["det_f_min"] = min(out["det_f_min"], float(jd.min()))
+        out["det_f_max"] = max(out["det_f_max"], float(jd.max()))
+    return out
+
+
+def interior_text(runs: list[tuple[str, dict]]) -> str:
+    """The bodies' interior, per run, for the record."""
+    parts = [f"{label}: median speed at most {r['median_speed']:.4f} m/s (t = "
+             f"{r['median_speed_t']:.2f} s), largest {r['max_speed']:.3f} m/s, det F "
+             f"{r['det_f_min']:.4f}..{r['det_f_max']:.4f}" for label, r in runs]
+    return ("The bodies' particles at the outputs after t = 0 (the tip can agree while the "
+            "interior rattles): " + "; ".join(parts) + ".")
 
 
 def bend_text(name: str) -> str:
@@ -289,8 +330,11 @@ def main() -> None:
         f"{'behind' if c['lag_ms'] >= 0 else 'ahead'}), the histories differ by "
         f"at most {c['aligned_diff_mm']:.2f} mm "
         f"({100 * c['aligned_diff_mm'] / c['peak_mm']:.1f}% of the peak). "
-        f"Excluded particles: {single['excluded']} and {sub['excluded']}."
-        f"{control_text}{floor_text}\n\n"
+        f"Excluded particles: {single['excluded']} and {sub['excluded']}.\n\n"
+        + interior_text([("single-rate", single), ("sub-cycled", sub)]
+                        + ([("control", control)] if control else [])
+                        + ([("floor", floor)] if floor else []))
+        + f"{control_text}{floor_text}\n\n"
         f"![{a.case}]({png.name})\n")
     print(f"-> {OUT / f'{a.case}_subcycling{rtag}.md'}")
 
