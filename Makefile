@@ -40,7 +40,7 @@ validate: $(VENV)/.installed
 validate-fsi: $(VENV)/.installed
 	$(PY) -m validate.fsi --cases dambreak2d_fsi,rolling_tank_deep,rolling_tank_hanging
 
-# the deep rolling tank at dp = 1 mm, single-rate and sub-cycled (83 min here)
+# the deep rolling tank at dp = 1 mm, single-rate and sub-cycled (68 min here, 17 Dec)
 validate-subcycling: $(VENV)/.installed
 	$(PY) -m validate.subcycling --case rolling_tank_deep --end 0.8
 

@@ -41,9 +41,10 @@ def substeps_for(dt_fluid: float, dt_struct: float, k_max: int = MAX_SUBSTEPS) -
 
 
 # Sub-cycling with 3 or more sub-steps fed a light flap's particle-scale modes (the deep tank's
-# CI twin held still, tests/test_coupling_stability.py); 2 did not, nor did 4 with a flap
-# five times heavier than the fluid. The rule is wider than the evidence: the dam break's plate
-# (0.86, k = 4) and the CI hydrostatic plate (1.0, k = 16) stayed smooth under it.
+# CI twin held still, tests/test_coupling_stability.py: remeasured with the compensated
+# positions, 42 and 140 times the single-rate speeds at k = 3 and 4); 2 did not, nor did 4
+# with a flap five times heavier than the fluid. The rule is wider than the evidence: the dam
+# break's plate (0.86, k = 4) and the CI hydrostatic plate (1.0, k = 16) stayed smooth under it.
 RISKY_SUBSTEPS = 3
 RISKY_DENSITY_RATIO = 0.5
 
@@ -98,8 +99,9 @@ def subcycling_warning(scene: Scene, k: int) -> str | None:
     return (f"numerics.structure_subcycling: on takes k = {k} structure sub-steps per fluid "
             f"step with the light bodies {_bodies_text(light)}; with k >= {RISKY_SUBSTEPS} and "
             f"rho0 / density >= {RISKY_DENSITY_RATIO} sub-cycling was measured to feed the "
-            "structure's particle-scale modes of a flap standing in a still tank (4 to 16 "
-            "times the single-rate particle speeds in 0.3 s); with a symplectic fluid, not "
+            "structure's particle-scale modes of a flap standing in a still tank (42 times "
+            "the single-rate particle speeds at k = 3, 140 times at k = 4, in 0.3 s); with a "
+            "symplectic fluid, not "
             "those of the dam break's plate (k = 4) or of a plate under a water column (k = "
             "16), which a Verlet fluid rattles at k = 15; compare with structure_subcycling "
             "'auto' or 'off' before trusting the structure's history")
