@@ -52,20 +52,8 @@ import math
 import numpy as np
 import pytest
 
-from schemas.case import Case
 from solver.run import Runner
-from validate.rolling_tank import ROOT, coarse_rolling_tank
-
-
-def _still_tank(integrator: str, subcycling: str = "off", stiffer: float = 1.0) -> Case:
-    d = coarse_rolling_tank("deep").model_dump(mode="json")
-    d["motions"] = []
-    d["probes"] = []
-    d["time"] = {"end": 0.3, "output_interval": 0.3}
-    d["numerics"]["integrator"] = integrator
-    d["numerics"]["structure_subcycling"] = subcycling
-    d["flexible_bodies"][0]["youngs_modulus"] *= stiffer
-    return Case.model_validate(d)
+from validate.rolling_tank import ROOT, still_twin
 
 
 @pytest.mark.parametrize(("integrator", "subcycling", "stiffer"), [
@@ -75,7 +63,7 @@ def _still_tank(integrator: str, subcycling: str = "off", stiffer: float = 1.0) 
 ])
 def test_flap_in_a_still_tank_stays_still(tmp_path, integrator: str, subcycling: str,
                                          stiffer: float) -> None:
-    case = _still_tank(integrator, subcycling, stiffer)
+    case = still_twin(integrator, subcycling, stiffer)
     runner = Runner(case, tmp_path / "still.h5", base_dir=ROOT / "cases", progress=False)
     summary = runner.run()
     assert summary.stopped is None

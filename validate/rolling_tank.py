@@ -71,6 +71,19 @@ def coarse_rolling_tank(name: str, dp: float = 0.004, t_end: float = 1.0,
     return Case.model_validate(d)
 
 
+def still_twin(integrator: str, subcycling: str = "off", stiffer: float = 1.0) -> Case:
+    """The deep tank's CI twin held still for 0.3 s (no roll, no probes): the exact answer is
+    rest (tests/test_coupling_stability.py, validate/still_tank.py); E times `stiffer`."""
+    d = coarse_rolling_tank("deep").model_dump(mode="json")
+    d["motions"] = []
+    d["probes"] = []
+    d["time"] = {"end": 0.3, "output_interval": 0.3}
+    d["numerics"]["integrator"] = integrator
+    d["numerics"]["structure_subcycling"] = subcycling
+    d["flexible_bodies"][0]["youngs_modulus"] *= stiffer
+    return Case.model_validate(d)
+
+
 def tip_deflection(t: np.ndarray, pos: np.ndarray, ref: np.ndarray, series: Path,
                    axis: tuple[float, float] = (0.3045, 0.0)) -> np.ndarray:
     """The tip's x offset from where the undeformed flap, rolled rigidly with the tank by the
