@@ -138,7 +138,7 @@ def test_subcycling_matches_single_rate_and_pays(fsi_runs) -> None:
 
 
 def _old_substeps(self: CoupledSolver, k: int) -> None:
-    """The sub-steps as they ran before 18 Dec: a force pass at each sub-step's start."""
+    """The sub-steps as they ran before 211267d: a force pass at each sub-step's start."""
     for j in range(k):
         self._clock(k, j)
         self.struct.forces()

@@ -31,7 +31,7 @@ import numpy as np
 
 from schemas.case import Case
 from solver.coupled import CoupledSolver
-from solver.run import Runner
+from solver.run import T_STRUCTURE, Runner
 from validate.rolling_tank import tip_deflection
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -90,9 +90,6 @@ def load_mode(name: str, mode: str, work: Path, k: int | None = None,
             **interior}
 
 
-T_SOLID = 3  # the output's type of a flexible body's particle (code & 3)
-
-
 def structure_interior(f: h5py.File) -> dict[str, float]:
     """The bodies' particles over the outputs after t = 0: the largest median speed (and
     when), the largest speed and the det F range. A tip history can agree while the interior
@@ -108,7 +105,7 @@ def structure_interior(f: h5py.File) -> dict[str, float]:
             o = int(st["PointDataOffsets"][name][k])
             return g["PointData"][name][o:o + m]
 
-        body = col("type") == T_SOLID
+        body = col("type") == T_STRUCTURE
         v = np.linalg.norm(col("velocity")[body], axis=1)
         jd = col("det_F")[body]
         med = float(np.median(v))
