@@ -156,7 +156,8 @@ def main() -> None:
     ap.add_argument("--factors-at", default="4,8")
     ap.add_argument("--dambreak", default="20,30,40")
     ap.add_argument("--plate", default="5,10,20",
-                    help="hydrostatic plate with water, particles across (20: about 1 h here)")
+                    help="hydrostatic plate with water, particles across (20: 38 min to "
+                         "1.6 h on 2 cores here, by machine)")
     ap.add_argument("--plate-alone", default="5,10,20",
                     help="the plate under its own weight, particles across")
     ap.add_argument("--plate-carried", default="",
@@ -164,6 +165,10 @@ def main() -> None:
                          f"({CARRIED.name}, each row saying when and why)")
     ap.add_argument("--fresh", action="store_true", help="rerun what results/study holds")
     a = ap.parse_args()
+    carried_n = [int(x) for x in a.plate_carried.split(",") if x]
+    both = set(carried_n) & {int(x) for x in a.plate.split(",") if x}
+    if both:  # checked before hours of runs: one size would give two rows
+        ap.error(f"--plate-carried {sorted(both)} is also in --plate: run or carry, not both")
     command = ("make study" if len(sys.argv) == 1
                else "python -m validate.study " + " ".join(sys.argv[1:]))
     WORK.mkdir(parents=True, exist_ok=True)
@@ -199,7 +204,7 @@ def main() -> None:
             plates.append(run_plate(n, water, WORK, lambda lab: cached(lab, a.fresh), store))
             print(plates[-1], flush=True)
     carried = json.loads(CARRIED.read_text())
-    plates += [carried[f"plate_water_n{int(x)}"] for x in a.plate_carried.split(",") if x]
+    plates += [carried[f"plate_water_n{n}"] for n in carried_n]
     write_report(runs, dam, ff, a.csm3_end, plates, command)
 
 
