@@ -16,7 +16,7 @@ start-up's pressure waves down further and cost more: minimum to minimum [0.059,
 Before the symplectic sub-cycling was corrected (commit d9918a0): -2.3% over 0.45 s; 16
 across -4.0% over two periods, and with c0 10 m/s (the column's quarter-wave period 0.04 s,
 nearer the plate's) -4.4%. docs/accuracy.md has the same plate at
-full depth: -10.9%, -7.2%, -3.4% at 5, 10, 20 across (the lattice plate bends stiffer than
+full depth: -10.9%, -7.3%, -2.9% at 5, 10, 20 across (the lattice plate bends stiffer than
 the nominal one).
 """
 
