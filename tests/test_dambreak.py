@@ -38,15 +38,22 @@ def _errors(runs, t_max: float) -> np.ndarray:
 
 def test_front_early_phase_within_10_percent(runs) -> None:
     """Up to T = 1.9 the front is within 10% of the experiment (measured at dp = L/40 with
-    alpha = 0.1: at most +9.2%, at T = 1.91)."""
+    alpha = 0.1: at most +8.6%, the study's L/40 run of 4b4bd00)."""
     err = _errors(runs, 1.9)
     assert np.abs(err).max() < 0.10, err
 
 
 @pytest.mark.xfail(strict=True, reason="WCSPH front runs ahead of the experiment after T = 2: "
-                   "+11% at T = 2.15, +15% at T = 2.5 at dp = L/40 and L/50 (open gap against "
-                   "the issue's 10% up to T = 2.5)")
+                   "+11% at T = 2.15, +14 to 15% at T = 2.5 at dp = L/40 and L/50 (open gap "
+                   "against the issue's 10% up to T = 2.5)")
 def test_front_within_10_percent_to_T_2_5(runs) -> None:
+    """The issue's 10% to T = 2.5. The gap grows with resolution (docs/accuracy.md: 9.7%,
+    12.8%, 14.4% at L/20, L/30, L/40; Z(2.5) = 3.05, 3.14, 3.18 against K&O's 2.79), and a
+    peer does no better: PySPH 1.0b2's own examples/dam_break_2d.py (WCSPH, Wendland, alpha
+    0.1; its column drawn (1 + dx) x (2 + dx)), run here with --tf 0.6 and --dx 0.05 / 0.03,
+    through front_errors on its x_max / L: 12.1% / 17.3% (Z(2.5) = 3.14 / 3.26). Martin &
+    Moyce's n^2 = 2 columns (as PySPH's db_exp_data.py digitises them) give Z(2.5) = 2.94 and
+    3.03: the experiments differ by 5 to 9% among themselves at that time."""
     err = _errors(runs, T_END)
     assert np.abs(err).max() < 0.10, err
 
