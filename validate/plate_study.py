@@ -75,8 +75,10 @@ def _t_end(row: dict) -> float:
 
 def _carried_note(row: dict) -> str:
     """A row not run by this study but carried over from an earlier one says so (its
-    'carried' field: when, on what, and why it was not rerun); its wall time is that run's."""
-    return f" ({row['carried']})" if row.get("carried") else ""
+    'carried' field: when, on what, and why it was not rerun); its wall time is that run's.
+    A row whose run did not have the machine to itself says so too (its 'shared' field)."""
+    notes = [row[k] for k in ("carried", "shared") if row.get(k)]
+    return f" ({'; '.join(notes)})" if notes else ""
 
 
 def report(rows: list[dict]) -> list[str]:
