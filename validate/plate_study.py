@@ -73,7 +73,7 @@ def _t_end(row: dict) -> float:
     return WATER_END.get(row["across"], 2.0) if row["water"] else 10 * first_period(ALONE)
 
 
-def _carried_note(row: dict) -> str:
+def _row_note(row: dict) -> str:
     """A row not run by this study but carried over from an earlier one says so (its
     'carried' field: when, on what, and why it was not rerun); its wall time is that run's.
     A row whose run did not have the machine to itself says so too (its 'shared' field)."""
@@ -98,7 +98,7 @@ def report(rows: list[dict]) -> list[str]:
                      f"{r['particles']} | {_t_end(r):.3g} | {r['steps']} | "
                      f"{r['wall']:.0f} | "
                      f"{1e3 * r['deflection']:.5f} | {1e3 * r['analytic']:.5f} | "
-                     f"{100 * r['err']:+.1f}%{_carried_note(r)} |")
+                     f"{100 * r['err']:+.1f}%{_row_note(r)} |")
     alone = {r["across"]: r for r in rows if not r["water"]}
     if alone:
         ex = ", ".join(f"{100 * ((n + 1) / n / (1 + r['err']) - 1):+.1f}% at {n} across"

@@ -33,7 +33,7 @@ from solver.errors import CaseError, RunStopped, validation_lines
 from solver.run import Runner
 from validate.dambreak import dambreak_case, front, front_errors
 from validate.periodic import deep_minima, last_period, period_between
-from validate.study import yardstick
+from validate.yardstick import yardstick
 
 ROOT = Path(__file__).resolve().parent.parent
 SHARED = ROOT.parent / "shared" / "validation"

@@ -35,12 +35,12 @@ import h5py
 import numpy as np
 
 from schemas.case import Case
-from solver import calibration
 from solver.run import Runner
 from validate.dambreak import dambreak_case, front, front_errors
 from validate.periodic import last_period
 from validate.plate_study import report as plate_report
 from validate.plate_study import run_plate
+from validate.yardstick import yardstick
 
 ROOT = Path(__file__).resolve().parent.parent
 SHARED = ROOT.parent / "shared" / "validation"
@@ -169,6 +169,10 @@ def main() -> None:
     both = set(carried_n) & {int(x) for x in a.plate.split(",") if x}
     if both:  # checked before hours of runs: one size would give two rows
         ap.error(f"--plate-carried {sorted(both)} is also in --plate: run or carry, not both")
+    carried = json.loads(CARRIED.read_text())
+    missing = [n for n in carried_n if f"plate_water_n{n}" not in carried]
+    if missing:
+        ap.error(f"--plate-carried {missing}: {CARRIED.name} holds no such row")
     command = ("make study" if len(sys.argv) == 1
                else "python -m validate.study " + " ".join(sys.argv[1:]))
     WORK.mkdir(parents=True, exist_ok=True)
@@ -203,19 +207,8 @@ def main() -> None:
         for n in (int(x) for x in spec.split(",") if x):
             plates.append(run_plate(n, water, WORK, lambda lab: cached(lab, a.fresh), store))
             print(plates[-1], flush=True)
-    carried = json.loads(CARRIED.read_text())
     plates += [carried[f"plate_water_n{n}"] for n in carried_n]
     write_report(runs, dam, ff, a.csm3_end, plates, command)
-
-
-def yardstick(dev: str) -> str:
-    """The bench's rate on this device, so that wall times compare across machines (two
-    Xeon machines here ran the same CSM3 code 3.5 times apart)."""
-    r = calibration.rate(dev, "single", "symplectic")
-    if r is None:
-        return ""
-    return (f" On this device `make bench` last measured the 2D dam break at {r / 1e6:.2f} M "
-            "particle-steps/s (symplectic, single): a yardstick for these wall times.")
 
 
 def _pct(x: float, ref: float) -> float:

@@ -1,0 +1,16 @@
+"""The bench's rate on a device, quoted beside a table's wall times (make study, make
+stability)."""
+
+from __future__ import annotations
+
+from solver import calibration
+
+
+def yardstick(dev: str) -> str:
+    """The bench's rate on this device, so that wall times compare across machines (two
+    Xeon machines here ran the same CSM3 code 3.5 times apart)."""
+    r = calibration.rate(dev, "single", "symplectic")
+    if r is None:
+        return ""
+    return (f" On this device `make bench` last measured the 2D dam break at {r / 1e6:.2f} M "
+            "particle-steps/s (symplectic, single): a yardstick for these wall times.")
