@@ -34,6 +34,7 @@ from schemas.case import Case
 from solver.coupled import CoupledSolver
 from solver.run import T_STRUCTURE, Runner
 from validate.rolling_tank import tip_deflection
+from validate.yardstick import yardstick
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "docs" / "validation"
@@ -78,6 +79,7 @@ def load_mode(name: str, mode: str, work: Path, k: int | None = None,
     case = Case.model_validate_json(path.read_text())
     with h5py.File(work / f"{name}_{mode}{tag}.h5", "r") as f:
         tm = json.loads(f.attrs["timing"])
+        device = str(f.attrs.get("device", "?"))
         g = f["probes"][TIP[name]]
         t, pos, disp = g["time"][:], g["position"][:], g["displacement"][:]
         interior = structure_interior(f)
@@ -88,6 +90,7 @@ def load_mode(name: str, mode: str, work: Path, k: int | None = None,
     return {"mode": mode, "steps": tm["steps"], "sim_time": tm["sim_time"],
             "wall_s": tm["wall_time"], "k_last": k, "excluded": tm["n_excluded"],
             "stopped": tm["stopped"], "particles": tm["n_particles"], "t": t, "bend": bend,
+            "device": device,
             **interior}
 
 
@@ -314,13 +317,14 @@ def main() -> None:
     (OUT / f"{a.case}_subcycling{rtag}.md").write_text(
         f"# {a.case}: structure sub-cycling against single-rate\n\n"
         f"{single['particles']:,} particles, {a.end:g} s simulated, {a.precision} precision"
-        + (" (the floor run double)" if floor else "") + ", PoCL on "
-        f"this 2-core machine; `python -m validate.subcycling --case {a.case} "
+        + (" (the floor run double)" if floor else "") + f", on {single['device']}; "
+        f"`python -m validate.subcycling --case {a.case} "
         f"--end {a.end:g}{cfl_arg}` "
         + ("(this record from one such run)" if not a.from_results else
            "(this record rebuilt with --from-results from the runs' results files)")
         + ("; the single-rate run reused from its results file" if a.keep_single else "")
-        + (f"; {a.note}" if a.note else "") + ".\n\n"
+        + (f"; {a.note}" if a.note else "") + "." + yardstick(str(single["device"]))
+        + "\n\n"
         "| scheme | fluid steps | structure sub-steps per fluid step | wall [s] |\n"
         "|---|---|---|---|\n"
         f"| single-rate | {single['steps']:,} | 1 | {single['wall_s']:.0f} |\n"
