@@ -1,5 +1,6 @@
 """The bench's rate on a device, quoted beside a table's wall times (make study, make
-stability)."""
+stability, the sub-cycling records). It is the calibration on the machine that writes the
+report, so a record rebuilt later elsewhere quotes that machine's rate."""
 
 from __future__ import annotations
 
