@@ -11,6 +11,7 @@ import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from datetime import datetime, timezone
 from pathlib import Path
 
 import numpy as np
@@ -88,6 +89,16 @@ class Progress:
     def close(self) -> None:
         if self.enabled:
             sys.stderr.write("\n")
+
+
+def segments_so_far(meta: dict[str, object]) -> list[dict[str, object]]:
+    """The segments a checkpoint's state took to reach it. A checkpoint written before
+    segments were kept names only where it stands; that stretch's wall time is unknown."""
+    if "segments" in meta:
+        return list(meta["segments"])  # type: ignore[arg-type]
+    return [{"device": None, "precision": None, "started": None, "from_time": 0.0,
+             "from_step": 0, "to_time": meta["time"], "to_step": meta["step"],
+             "wall_s": None}]
 
 
 def point_arrays(real: type, fluid: bool, structure: bool = False
@@ -291,6 +302,18 @@ class Runner:
         stopped: str | None = None
         step0 = st.step
         prog.begin(st)
+        # Each process that advances the run is a segment; a resumed run keeps the segments
+        # before it, each cut at the checkpoint the next one resumed from, so the record can
+        # say what the whole run cost and on which machines.
+        earlier = segments_so_far(meta) if self.resume else []
+        segment: dict[str, object] = {
+            "device": self.dev_info.label, "precision": self.precision,
+            "started": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+            "from_time": st.time, "from_step": st.step}
+
+        def segments(wall: float) -> list[dict[str, object]]:
+            return [*earlier, {**segment, "to_time": st.time, "to_step": st.step,
+                               "wall_s": wall}]
 
         def flush_probes() -> None:
             ser = self.probes.series()
@@ -334,7 +357,8 @@ class Runner:
                     self._write_checkpoint({"n_out": n_out, "next_out": next_out,
                                             "probe_rows": probe_rows_written,
                                             "cursors": self.probes.cursors(),
-                                            "time": st.time, "step": st.step})
+                                            "time": st.time, "step": st.step,
+                                            "segments": segments(time.perf_counter() - t0)})
                     next_ck = next_multiple(st.time, ck_iv, tol)
                 prog.update(st)
                 if live and time.perf_counter() - live_last >= 0.5:
@@ -359,8 +383,13 @@ class Runner:
                              outputs=n_out)
         # A resumed run's wall time is this segment's alone, so its rate counts its own steps.
         run_steps = st.step - step0
+        segs = segments(wall)
+        walls = [sg["wall_s"] for sg in segs]
         writer.set_attrs({"timing": {**summary.as_dict(), "steps_this_run": run_steps,
-                                     "steps_per_s": run_steps / wall if wall > 0 else 0.0},
+                                     "steps_per_s": run_steps / wall if wall > 0 else 0.0,
+                                     "segments": segs,
+                                     "wall_time_all_segments": None if None in walls
+                                     else sum(walls)},  # type: ignore[arg-type]
                           "stopped": stopped or ""})
         if stopped:
             raise RunStopped(stopped)

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from schemas.case import Case
-from solver.run import Runner
+from solver.run import Runner, segments_so_far
 
 from .conftest import load_case_dict
 
@@ -63,6 +63,21 @@ def test_resumed_run_equals_uninterrupted(tmp_path, name: str) -> None:
     assert tw["steps_this_run"] == tw["steps"] == ts["steps"]
     assert 0 < ts["steps_this_run"] < ts["steps"]
     assert ts["steps_per_s"] == pytest.approx(ts["steps_this_run"] / ts["wall_time"])
+    # the segments: the first cut at the checkpoint the second resumed from, then the second
+    (w,), (s1, s2) = tw["segments"], ts["segments"]
+    assert (w["from_step"], w["to_step"], w["to_time"]) == (0, tw["steps"], tw["sim_time"])
+    assert s1["from_step"] == 0 and s1["to_step"] == s2["from_step"] > 0
+    assert s1["to_time"] == s2["from_time"] == pytest.approx(half, rel=0.05)
+    assert s2["to_step"] == ts["steps"] and s2["wall_s"] == ts["wall_time"]
+    assert s1["device"] == s2["device"] and s1["precision"] == "double"
+    assert ts["wall_time_all_segments"] == pytest.approx(s1["wall_s"] + s2["wall_s"])
+    assert s1["wall_s"] > 0
+
+
+def test_a_checkpoint_from_before_segments_resumes_with_that_stretch_unknown() -> None:
+    (seg,) = segments_so_far({"time": 1.25, "step": 4000, "n_out": 3})
+    assert (seg["to_time"], seg["to_step"], seg["from_step"]) == (1.25, 4000, 0)
+    assert seg["wall_s"] is None and seg["device"] is None
 
 
 @pytest.mark.parametrize(("integrator", "subcycling"),
@@ -152,3 +167,25 @@ def test_progress_of_a_resumed_run_counts_from_where_it_resumed(monkeypatch, cap
     line = capsys.readouterr().err
     assert "100 steps/s" in line and "ETA 00:04:50" in line, line
     assert run_mod.format_duration(1.5 * 86400) == "36:00:00"
+
+
+def test_the_fsi_record_sums_the_segments_and_names_each_machine() -> None:
+    """validate.fsi's record of a run made in segments: each stretch with its machine and
+    rate, the kept work's total, and an unknown total where a stretch predates the records."""
+    from validate.fsi import run_text
+
+    seg = {"precision": "single", "started": "2026-12-18T09:53:00+00:00"}
+    segs = [{**seg, "device": "cpu A", "from_time": 0.0, "from_step": 0, "to_time": 1.3,
+             "to_step": 390_000, "wall_s": 8_000.0},
+            {**seg, "device": "gpu B", "from_time": 1.3, "from_step": 390_000,
+             "to_time": 5.0, "to_step": 1_500_000, "wall_s": 1_000.0}]
+    timing = {"n_particles": 10, "sim_time": 5.0, "steps": 1_500_000, "n_excluded": 0,
+              "wall_time": 1_000.0, "segments": segs, "wall_time_all_segments": 9_000.0}
+    text = run_text({"timing": json.dumps(timing), "precision": "single", "device": "gpu B"})
+    assert "2 segments" in text and "all segments: 9000 s" in text
+    assert "0.00 to 1.30 s on cpu A, 8000 s wall" in text and "(49 steps/s" in text
+    assert "1.30 to 5.00 s on gpu B, 1000 s wall" in text and "(1110 steps/s" in text
+    segs[0] = {**segments_so_far({"time": 1.3, "step": 390_000})[0]}
+    timing.update(segments=segs, wall_time_all_segments=None)
+    text = run_text({"timing": json.dumps(timing), "precision": "single", "device": "gpu B"})
+    assert "not in the file" in text and "total wall time is not known" in text

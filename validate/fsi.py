@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import time
 from pathlib import Path
 
 import h5py
@@ -25,6 +24,7 @@ from schemas.case import Case
 from solver.coupled import CoupledSolver, subcycling_limit
 from solver.run import Runner
 from solver.scene import build_scene
+from validate.yardstick import yardstick
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "docs" / "validation"
@@ -155,6 +155,40 @@ def subcycling_text(why: str, k: int | None = None) -> str:
     return f" Structure sub-cycling: {why}{last}."
 
 
+def run_text(attrs: dict[str, object]) -> str:
+    """What the run that wrote a results file was and cost, from the file's attributes: its
+    precision and device, and where it ran in segments (resumed from checkpoints), each
+    segment's stretch, machine, wall time and rate, and their sum."""
+    tm = json.loads(str(attrs.get("timing", "{}")))
+    text = (f"{tm.get('n_particles')} particles, {tm.get('sim_time', 0):.3f} s simulated in "
+            f"{tm.get('steps')} steps with the case's settings ({attrs.get('precision')} "
+            f"precision, on {attrs.get('device')}). Excluded particles: "
+            f"{tm.get('n_excluded')}.")
+    segs = tm.get("segments") or []
+    if len(segs) <= 1:
+        return text + f" Wall time {tm.get('wall_time', 0):.0f} s." + yardstick(
+            str(attrs.get("device")))
+    parts = []
+    for sg in segs:
+        span = f"{sg['from_time']:.2f} to {sg['to_time']:.2f} s"
+        if sg["wall_s"] is None:
+            parts.append(f"{span} (a checkpoint from before segments were recorded: its "
+                         "wall time and machine are not in the file)")
+            continue
+        rate = (sg["to_step"] - sg["from_step"]) / sg["wall_s"] if sg["wall_s"] else 0.0
+        parts.append(f"{span} on {sg['device']}, {sg['wall_s']:.0f} s wall up to the "
+                     f"checkpoint the next segment resumed from ({rate:.0f} steps/s; started "
+                     f"{sg['started']})")
+    total = tm.get("wall_time_all_segments")
+    text += (f" It ran in {len(segs)} segments, each resumed from the previous one's last "
+             "checkpoint: " + "; ".join(parts) + ". "
+             + (f"Wall time of the kept work, all segments: {total:.0f} s."
+                if total is not None else "The total wall time is not known."))
+    for dev in dict.fromkeys(str(sg["device"]) for sg in segs if sg["device"]):
+        text += yardstick(dev)
+    return text
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--cases", default="dambreak2d_fsi")
@@ -163,7 +197,7 @@ def main() -> None:
                     help="plot and record results/validate/<case>.h5 as it stands (a run "
                     "made in segments with `solver run --checkpoint-interval` / `--resume`)")
     ap.add_argument("--note", default="",
-                    help="with --plot-only: a sentence added to the record (how the segments "
+                    help="a sentence added to the record (how the segments "
                     "ran, what their wall time includes)")
     a = ap.parse_args()
     OUT.mkdir(parents=True, exist_ok=True)
@@ -174,31 +208,21 @@ def main() -> None:
         case = Case.model_validate(json.loads(path.read_text()))
         out = work / f"{name}.h5"
         if a.plot_only:
-            with h5py.File(out, "r") as f:
-                tm = json.loads(f.attrs.get("timing", "{}"))
-            png = write_record(name, out, (
-                f"{tm.get('n_particles')} particles, {tm.get('sim_time', 0):.3f} s simulated "
-                f"in {tm.get('steps')} steps with the case's settings (single precision, "
-                f"PoCL); the run that wrote the file (its last segment, where it was "
-                f"resumed from a checkpoint) took {tm.get('wall_time', 0):.0f} s wall. "
-                f"Excluded particles: "
-                f"{tm.get('n_excluded')}."
-                + (subcycling_text(subcycling_limit(build_scene(case, path.parent))[1])
-                   if case.flexible_bodies else "")
-                + (f" {a.note}" if a.note else "")))
-            print(f"{name}: {tm} -> {png}")
-            continue
-        t0 = time.perf_counter()
-        runner = Runner(case, out, base_dir=path.parent, end_time=a.end)
-        s = runner.run()
-        wall = time.perf_counter() - t0
-        png = write_record(name, out, (
-            f"{s.n_particles} particles, {s.sim_time:.3f} s simulated in {s.steps} steps, "
-            f"{wall:.0f} s wall with the case's settings (single precision, PoCL). Excluded "
-            f"particles: {s.n_excluded}."
-            + (subcycling_text(runner.solver.subcycling_reason, runner.solver.k)
-               if isinstance(runner.solver, CoupledSolver) else "")))
-        print(f"{name}: {wall:.0f} s wall, {s.steps} steps -> {png}")
+            ss = build_scene(case, path.parent)
+            why = subcycling_limit(ss)[1] if case.flexible_bodies else None
+            k = None
+        else:
+            runner = Runner(case, out, base_dir=path.parent, end_time=a.end)
+            runner.run()
+            coupled = isinstance(runner.solver, CoupledSolver)
+            why = runner.solver.subcycling_reason if coupled else None
+            k = runner.solver.k if coupled else None
+        with h5py.File(out, "r") as f:
+            how = run_text(dict(f.attrs))
+        png = write_record(name, out, how + (subcycling_text(why, k) if why else "")
+                           + (f" {a.note}" if a.note else ""))
+        print(f"{name}: {how} -> {png}")
+
 
 if __name__ == "__main__":
     main()
