@@ -37,8 +37,10 @@ validate: $(VENV)/.installed
 	$(PY) -m validate.csm3
 	$(PY) -m validate.beam_operator
 
+# hours: run again after a stop and each case resumes from its last checkpoint
+FSI_CASES ?= dambreak2d_fsi,rolling_tank_deep,rolling_tank_hanging
 validate-fsi: $(VENV)/.installed
-	$(PY) -m validate.fsi --cases dambreak2d_fsi,rolling_tank_deep,rolling_tank_hanging
+	$(PY) -m validate.fsi --cases $(FSI_CASES)
 
 # the deep rolling tank at dp = 1 mm, single-rate and sub-cycled (68 min here, 17 Dec)
 validate-subcycling: $(VENV)/.installed

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 
+import h5py
 import numpy as np
 
 import solver
@@ -247,6 +248,23 @@ class Runner:
         elif not self.out.is_file():
             raise CaseError(f"--resume: no results file at {self.out} to append to")
 
+    def _check_same_run(self) -> None:
+        """A resume continues the run that wrote the checkpoint: the same case (as validated)
+        and precision, or the appended steps would belong to another run. Checked before
+        anything is touched, so a refused resume leaves the run as it was."""
+        src = self.results_snapshot_path if self.results_snapshot_path.is_file() else self.out
+        if not src.is_file():
+            return  # _restore_results says what is missing
+        with h5py.File(src, "r") as f:
+            case, prec = str(f.attrs.get("case", "")), str(f.attrs.get("precision", ""))
+        if case != self.case.model_dump_json():
+            raise CaseError(f"--resume: {src} was written by a different case (its 'case' "
+                            "attribute differs from this one): resume with the case that "
+                            "started the run, or start afresh without --resume")
+        if prec != self.precision:
+            raise CaseError(f"--resume: {src} was written in {prec} precision, not "
+                            f"{self.precision}: resume with --precision {prec}")
+
     def _read_checkpoint(self) -> tuple[dict[str, np.ndarray], dict]:
         if not self.checkpoint_path.is_file():
             raise CaseError(f"--resume: no checkpoint at {self.checkpoint_path}")
@@ -259,6 +277,7 @@ class Runner:
         case, sol = self.case, self.solver
         if self.resume:
             data, meta = self._read_checkpoint()
+            self._check_same_run()
             self._restore_results()
         else:  # a fresh run replaces the results, so an older run's checkpoint goes too
             self.checkpoint_path.unlink(missing_ok=True)

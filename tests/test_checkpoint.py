@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from schemas.case import Case
+from solver.errors import CaseError
 from solver.run import Runner, segments_so_far
 
 from .conftest import load_case_dict
@@ -189,3 +190,18 @@ def test_the_fsi_record_sums_the_segments_and_names_each_machine() -> None:
     timing.update(segments=segs, wall_time_all_segments=None)
     text = run_text({"timing": json.dumps(timing), "precision": "single", "device": "gpu B"})
     assert "not in the file" in text and "total wall time is not known" in text
+
+
+def test_a_resume_with_another_case_or_precision_is_refused_and_touches_nothing(
+        tmp_path) -> None:
+    case = _case("still_water2d.json")
+    out = tmp_path / "run.h5"
+    Runner(case, out, progress=False, checkpoint_interval=0.02, end_time=0.03).run()
+    before = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+    other = case.model_copy(deep=True)
+    other.numerics.cfl = 0.1
+    with pytest.raises(CaseError, match="different case"):
+        Runner(other, out, progress=False, resume=True).run()
+    with pytest.raises(CaseError, match="double precision, not single"):
+        Runner(case, out, progress=False, precision="single", resume=True).run()
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before

@@ -199,6 +199,11 @@ def main() -> None:
     ap.add_argument("--note", default="",
                     help="a sentence added to the record (how the segments "
                     "ran, what their wall time includes)")
+    ap.add_argument("--checkpoint-interval", type=float, default=0.05,
+                    help="simulated seconds between checkpoints [s]; a run stopped part-way "
+                    "resumes from its last one when this is run again")
+    ap.add_argument("--fresh", action="store_true",
+                    help="start from t = 0 even where a checkpoint exists")
     a = ap.parse_args()
     OUT.mkdir(parents=True, exist_ok=True)
     work = ROOT / "results" / "validate"
@@ -212,7 +217,13 @@ def main() -> None:
             why = subcycling_limit(ss)[1] if case.flexible_bodies else None
             k = None
         else:
-            runner = Runner(case, out, base_dir=path.parent, end_time=a.end)
+            # The tanks' 5 s take hours: a run stopped part-way (a session's end, a kill)
+            # resumes from its last checkpoint, and the record then lists its segments.
+            resume = not a.fresh and out.with_suffix(".ckpt.npz").is_file()
+            if resume:
+                print(f"{name}: resuming from {out.with_suffix('.ckpt.npz')}", flush=True)
+            runner = Runner(case, out, base_dir=path.parent, end_time=a.end,
+                            checkpoint_interval=a.checkpoint_interval, resume=resume)
             runner.run()
             coupled = isinstance(runner.solver, CoupledSolver)
             why = runner.solver.subcycling_reason if coupled else None
