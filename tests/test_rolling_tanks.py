@@ -45,7 +45,7 @@ def tank(request, tmp_path_factory) -> dict:
                           ROOT / "cases" / "data" / f"dsph_rollingtank_{name}_roll_angle.csv")
     weight = n_fluid * case.constants.rho0 * case.dp**2 * abs(case.constants.gravity[2])
     return {"name": name, "summary": summary, "t": t, "bend": bend, "loads": loads,
-            "weight": weight}
+            "weight": weight, "out": out}
 
 
 def test_runs_one_second_without_losing_a_particle(tank) -> None:
@@ -69,6 +69,27 @@ def test_tank_and_flap_carry_the_fluid_weight(tank) -> None:
     t = tank["loads"]["tank_load"][0]
     mean = np.trapezoid(fz, t) / (t[-1] - t[0])
     assert abs(-mean / tank["weight"] - 1) < 0.03, (mean, tank["weight"])
+
+
+def test_the_validation_record_quotes_the_bending_and_keeps_every_probe_sample(
+        tank, tmp_path, monkeypatch) -> None:
+    """validate.fsi's record of a run: the flap bending it quotes is the one computed here
+    from the tip probe and the roll series, and its CSV holds every probe sample, so a later
+    run can be compared with it."""
+    import validate.fsi as fsi
+
+    monkeypatch.setattr(fsi, "OUT", tmp_path)
+    fsi.write_record(f"rolling_tank_{tank['name']}", tank["out"], "How it ran.", record="part")
+    text = (tmp_path / "part.md").read_text()
+    bend, t = tank["bend"], tank["t"]
+    assert f"largest {bend.max() * 1e3:+.2f} mm at t = {t[bend.argmax()]:.3f} s" in text, text
+    assert f"most negative {bend.min() * 1e3:+.2f} mm" in text, text
+    assert "det F" in text and (tmp_path / "part.png").is_file()
+    tip = np.loadtxt(tmp_path / "part" / "flap_tip.csv", delimiter=",", skiprows=1)
+    np.testing.assert_array_equal(tip[:, 0], t)
+    with h5py.File(tank["out"], "r") as f:
+        probes = {f"{name}.csv" for name in f["probes"]}
+    assert {p.name for p in (tmp_path / "part").iterdir()} == probes
 
 
 @pytest.mark.parametrize("name, counts", [

@@ -22,8 +22,11 @@ import numpy as np
 
 from schemas.case import Case
 from solver.coupled import CoupledSolver, subcycling_limit
+from solver.probe_export import export_csv
 from solver.run import Runner
 from solver.scene import build_scene
+from validate.rolling_tank import tip_deflection
+from validate.subcycling import structure_interior
 from validate.yardstick import yardstick
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -135,11 +138,39 @@ def peaks(h5: Path, tip: str, force: str | None) -> str:
     return text + "."
 
 
-def write_record(name: str, h5: Path, how: str) -> Path:
-    """docs/validation/<name>.md and .png: how the run was made, its peaks and the plot."""
-    png = plot(h5, name, *CASES[name])
-    (OUT / f"{name}.md").write_text(f"# {name}\n\n{how} {peaks(h5, *CASES[name])}\n\n"
-                                    f"![{name}]({png.name})\n")
+def body_text(h5: Path, name: str) -> str:
+    """The bodies' interior over the outputs (a tip history can agree while the interior
+    rattles) and, in a rolling tank, the flap's own bending: the tip's offset from the
+    rigidly rolled flap, its extremes and when."""
+    with h5py.File(h5, "r") as f:
+        r = structure_interior(f)
+        g = f["probes"][CASES[name][0]]
+        t, pos, disp = g["time"][:], g["position"][:], g["displacement"][:]
+        case = Case.model_validate_json(str(f.attrs["case"]))
+    text = (f" The bodies' particles at the outputs after t = 0: median speed at most "
+            f"{r['median_speed']:.4f} m/s (t = {r['median_speed_t']:.2f} s), largest "
+            f"{r['max_speed']:.3f} m/s, det F {r['det_f_min']:.4f} to {r['det_f_max']:.4f}.")
+    if name.startswith("rolling_tank"):
+        bend = tip_deflection(t, pos, pos[0] - disp[0], ROOT / "cases" / case.motions[0].file)
+        i, j = int(np.argmax(bend)), int(np.argmin(bend))
+        text += (f" Tip bending (the tip's offset from the rigidly rolled flap): largest "
+                 f"{bend[i] * 1e3:+.2f} mm at t = {t[i]:.3f} s, most negative "
+                 f"{bend[j] * 1e3:+.2f} mm at t = {t[j]:.3f} s.")
+    return text
+
+
+def write_record(name: str, h5: Path, how: str, record: str | None = None) -> Path:
+    """docs/validation/<record>.md and .png (record: the case's name unless given): how the
+    run was made, its peaks and the plot; and its probe series as CSV in
+    docs/validation/<record>/, so that a later run (another machine, a fix) can be compared
+    with this one sample by sample (the results file is hundreds of MB and is not kept)."""
+    record = record or name
+    png = plot(h5, record, *CASES[name])
+    export_csv(h5, OUT / record)
+    (OUT / f"{record}.md").write_text(f"# {record}\n\n{how} {peaks(h5, *CASES[name])}"
+                                      f"{body_text(h5, name)}\n\n"
+                                      f"![{record}]({png.name})\n\nProbe series: "
+                                      f"[{record}/]({record}/) (CSV, one file per probe).\n")
     return png
 
 
@@ -202,6 +233,8 @@ def main() -> None:
     ap.add_argument("--checkpoint-interval", type=float, default=0.05,
                     help="simulated seconds between checkpoints [s]; a run stopped part-way "
                     "resumes from its last one when this is run again")
+    ap.add_argument("--record", help="record name (default: the case's), e.g. for a part "
+                    "of a run kept beside the case's full record")
     ap.add_argument("--fresh", action="store_true",
                     help="start from t = 0 even where a checkpoint exists")
     a = ap.parse_args()
@@ -231,7 +264,7 @@ def main() -> None:
         with h5py.File(out, "r") as f:
             how = run_text(dict(f.attrs))
         png = write_record(name, out, how + (subcycling_text(why, k) if why else "")
-                           + (f" {a.note}" if a.note else ""))
+                           + (f" {a.note}" if a.note else ""), record=a.record)
         print(f"{name}: {how} -> {png}")
 
 
