@@ -11,7 +11,7 @@ import h5py
 import numpy as np
 
 import validate.fsi as fsi
-from validate.record_trace import gaps, trace
+from validate.record_trace import compare, gaps, trace, turning_points
 
 
 def _history(path, t: np.ndarray, ux_mm: np.ndarray) -> None:
@@ -37,3 +37,10 @@ def test_a_plotted_history_reads_back_within_a_pixel(tmp_path, monkeypatch) -> N
     assert np.nanmedian(same) < 1.0 and np.nanpercentile(same, 95) < 2.5, same
     for shift in (3.0, -3.0):
         assert np.nanmedian(gaps(tr, t, ux + shift)) > 2.0, shift
+    # the turning points, where the line is flat, read back to a pixel
+    tp = turning_points(t, ux, 10.0)
+    assert len(tp) == 8, tp  # 95 sin(2 pi t / 1.2) over 5 s: 8 extremes inside it
+    text = compare(tr, t, ux)
+    for part in text.split("turning points: ")[1].split(", "):
+        ours, rec = (float(v.split()[0]) for v in part.split(": ")[1].split(" against "))
+        assert abs(ours - rec) < 1.0, part

@@ -25,7 +25,7 @@ from solver.coupled import CoupledSolver, subcycling_limit
 from solver.probe_export import export_csv
 from solver.run import Runner
 from solver.scene import build_scene
-from validate.rolling_tank import tip_deflection
+from validate.rolling_tank import flap_bending
 from validate.subcycling import structure_interior
 from validate.yardstick import yardstick
 
@@ -151,7 +151,7 @@ def body_text(h5: Path, name: str) -> str:
             f"{r['median_speed']:.4f} m/s (t = {r['median_speed_t']:.2f} s), largest "
             f"{r['max_speed']:.3f} m/s, det F {r['det_f_min']:.4f} to {r['det_f_max']:.4f}.")
     if name.startswith("rolling_tank"):
-        bend = tip_deflection(t, pos, pos[0] - disp[0], ROOT / "cases" / case.motions[0].file)
+        bend = flap_bending(case, t, pos, disp)
         i, j = int(np.argmax(bend)), int(np.argmin(bend))
         text += (f" Tip bending (the tip's offset from the rigidly rolled flap): largest "
                  f"{bend[i] * 1e3:+.2f} mm at t = {t[i]:.3f} s, most negative "

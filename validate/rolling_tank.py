@@ -102,3 +102,9 @@ def tip_deflection(t: np.ndarray, pos: np.ndarray, ref: np.ndarray, series: Path
     a = np.radians(np.interp(t, data[:, 0], data[:, 1]))
     rx, rz = ref[0] - axis[0], ref[2] - axis[1]
     return pos[:, 0] - (axis[0] + rx * np.cos(a) + rz * np.sin(a))
+
+
+def flap_bending(case: Case, t: np.ndarray, pos: np.ndarray, disp: np.ndarray) -> np.ndarray:
+    """tip_deflection of a tank case's tip probe (position and displacement samples), under
+    the case's own roll series (its first motion, a file beside the cases)."""
+    return tip_deflection(t, pos, pos[0] - disp[0], ROOT / "cases" / case.motions[0].file)

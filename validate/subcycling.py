@@ -33,7 +33,7 @@ import numpy as np
 from schemas.case import Case
 from solver.coupled import CoupledSolver
 from solver.run import T_STRUCTURE, Runner
-from validate.rolling_tank import tip_deflection
+from validate.rolling_tank import flap_bending
 from validate.yardstick import yardstick
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -84,7 +84,7 @@ def load_mode(name: str, mode: str, work: Path, k: int | None = None,
         t, pos, disp = g["time"][:], g["position"][:], g["displacement"][:]
         interior = structure_interior(f)
     if name.startswith("rolling_tank"):  # the tank's own roll series
-        bend = tip_deflection(t, pos, pos[0] - disp[0], path.parent / case.motions[0].file)
+        bend = flap_bending(case, t, pos, disp)
     else:
         bend = disp[:, 0]
     return {"mode": mode, "steps": tm["steps"], "sim_time": tm["sim_time"],
