@@ -27,6 +27,10 @@ C_NACTIVE, C_STEP, C_NAN, C_OUTPOS, C_OUTRHO, C_DTMIN = 0, 1, 2, 3, 4, 5
 WG = 32  # work-group size of the particle kernels (measured on PoCL, see solver/bench.py)
 RED_WG = 64
 RED_GROUPS = 64
+# blocks of cells of the cell-count scan (solver/cl/cells.cl), one work-item each: on a CPU
+# enough to keep every core busy, on a GPU enough work-items that each scans ~1,000 cells
+# of a million-cell grid
+SCAN_BLOCKS_CPU, SCAN_BLOCKS_GPU = 64, 1024
 
 
 def _round_up(n: int, m: int) -> int:
@@ -51,9 +55,11 @@ class FluidSolver(StepLoop):
     def __init__(self, scene: Scene, device: cl.Device, precision: str | None = None,
                  wg: int = WG, engine: Engine | None = None,
                  solid_body: np.ndarray | None = None, dt_groups: int = RED_GROUPS,
-                 motions: MotionTable | None = None) -> None:
+                 motions: MotionTable | None = None,
+                 scan: tuple[int, int] | None = None) -> None:
         """solid_body: per scene particle, the flexible body it belongs to (-1: none); such
-        particles are moving boundaries for the fluid (coupled scenes)."""
+        particles are moving boundaries for the fluid (coupled scenes). scan: the cell scan's
+        (blocks, work-group size), chosen from the device type unless given (tests)."""
         self.scene = scene
         eng = engine or Engine.create(device, build_spec(scene, precision))
         self.engine = eng
@@ -69,9 +75,12 @@ class FluidSolver(StepLoop):
         self.motions = motions if motions is not None else (
             build_motions(scene.case, scene.base_dir) if self.moving else None)
         self.wg = min(wg, device.max_work_group_size)
+        cpu = bool(device.type & cl.device_type.CPU)
+        # on a CPU, one block per work-group, so that PoCL spreads the blocks over the cores
+        self.scan_blocks, self.scan_wg = scan or (
+            (SCAN_BLOCKS_CPU, 1) if cpu else (SCAN_BLOCKS_GPU, min(64, device.max_work_group_size)))
         self.n = scene.n
         self.ncells = scene.ncells[0] * scene.ncells[1] * scene.ncells[2]
-        self.scan_wg = min(256, device.max_work_group_size)
         self._alloc()
         self._upload_initial()
         self._bind()
@@ -103,7 +112,7 @@ class FluidSolver(StepLoop):
                            ("pcell", n * 4), ("count", (self.ncells + 1) * 4),
                            ("begin", (self.ncells + 2) * 4), ("cursor", (self.ncells + 2) * 4),
                            ("state", 8 * rs), ("counters", 8 * 4),
-                           ("partial", self.dt_groups * rs)):
+                           ("partial", self.dt_groups * rs), ("block_sum", self.scan_blocks * 4)):
             b[name] = self._buf(size)
         if self.solid_body is not None:
             rho0 = self.scene.case.constants.rho0
@@ -181,8 +190,10 @@ class FluidSolver(StepLoop):
             ks: dict[str, cl.Kernel] = {}
             ks["cell_index"] = self._k("cell_index", n, a["pos"], a["code"], b["cell"],
                                        b["count"], b["counters"])
-            ks["scan_cells"] = self._k("scan_cells", b["count"], b["begin"], b["cursor"],
-                                       b["counters"], cl.LocalMemory(4 * self.scan_wg))
+            nblk = np.uint32(self.scan_blocks)
+            ks["scan_sums"] = self._k("scan_sums", nblk, b["count"], b["block_sum"])
+            ks["scan_write"] = self._k("scan_write", nblk, b["count"], b["block_sum"],
+                                       b["begin"], b["cursor"], b["counters"])
             ks["scatter_cells"] = self._k("scatter_cells", n, b["cell"], b["cursor"], b["perm"])
             ks["sort_cells"] = self._k("sort_cells", b["begin"], a["id"], b["perm"], b["pcell"])
             gargs = [n, b["perm"], a["pos"], z["pos"], a["vel"], z["vel"], a["rho"], z["rho"],
@@ -246,7 +257,8 @@ class FluidSolver(StepLoop):
         ks, q = self.kernels[self.parity], self.queue
         cl.enqueue_fill_buffer(q, self.b["count"], self.zero_u32, 0, (self.ncells + 1) * 4)
         self._run(ks, "cell_index", self.g_n, (self.wg,))
-        self._run(ks, "scan_cells", (self.scan_wg,), (self.scan_wg,))
+        self._run(ks, "scan_sums", (self.scan_blocks,), (self.scan_wg,))
+        self._run(ks, "scan_write", (self.scan_blocks,), (self.scan_wg,))
         self._run(ks, "scatter_cells", self.g_n, (self.wg,))
         self._run(ks, "sort_cells", self.g_cells, (self.wg,))
         self._run(ks, "gather", self.g_n, (self.wg,))

@@ -127,3 +127,32 @@ def _lattice_sums(dim: int, kernel: str, hr: float) -> tuple[float, np.ndarray]:
         fk = np.where(d > 0, dw / (hr * d), 0.0)
     m = np.einsum("ni,nj->ij", g, fk[:, None] * g)
     return float(w.sum()), m
+
+
+@pytest.mark.parametrize("scan", [(64, 1), (1024, 64), (7, 1), (3000, 8)])
+def test_cell_tables_equal_a_host_count(ctx_factory, scan) -> None:
+    """The cell scan's begin table and active count equal a host count of the particles per
+    cell, for the CPU's layout (64 blocks, one per work-group), a GPU's (1,024 blocks in
+    groups of 64), few long blocks, and more blocks than cells (empty blocks)."""
+    rng = np.random.default_rng(7)
+    case = _random_case(2, rng)
+    scene = build_scene(case)
+    fs = FluidSolver(scene, ctx_factory().devices[0], "double", scan=scan)
+    s = fs.current
+    pos = np.empty((scene.n, 2))
+    begin = np.empty(fs.ncells + 2, np.uint32)
+    cl.enqueue_copy(fs.queue, pos, s["pos"])
+    cl.enqueue_copy(fs.queue, begin, fs.b["begin"])
+    counters = np.empty(8, np.uint32)
+    cl.enqueue_copy(fs.queue, counters, fs.b["counters"], is_blocking=True)
+    nc = scene.ncells
+    # as cell_of computes it (times the inverse: particles lie exactly on cell faces)
+    ij = np.floor((pos - scene.dom_min[[0, 2]]) * (1.0 / scene.cell_size)).astype(int)
+    cell = ij[:, 0] + nc[0] * ij[:, 1]
+    count = np.bincount(cell, minlength=fs.ncells + 1)
+    expect = np.concatenate([[0], np.cumsum(count)])
+    assert fs.ncells + 1 > 64
+    np.testing.assert_array_equal(begin, expect)
+    assert counters[0] == scene.n
+    # the sort put each particle in its cell's range
+    assert (np.diff(cell) >= 0).all()

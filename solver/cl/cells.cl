@@ -27,12 +27,16 @@ inline uint cell_of(vec p) {
 /* The neighbour scan shared by every kernel that sums over neighbours: for the cell c of a
  * particle, the contiguous index ranges [jb, je) of the sorted particles in the cells around
  * it (one per row of cells: 2 NB + 1 rows in 2D, (2 NB + 1)^2 in 3D). Needs `begin`. */
+/* int max() and min() are calls into PoCL's kernel library as well */
+#define IMAX(a, b) ((a) > (b) ? (a) : (b))
+#define IMIN(a, b) ((a) < (b) ? (a) : (b))
 #if DIM == 2
 #define FOR_NEIGHBOUR_RANGES(c, jb, je)                                                    \
   {                                                                                        \
     const int cx_ = (int)((c) % NCX), cz_ = (int)((c) / NCX);                              \
-    const int x0_ = max(cx_ - NB, 0), x1_ = min(cx_ + NB, NCX - 1);                        \
-    for (int z_ = max(cz_ - NB, 0); z_ <= min(cz_ + NB, NCZ - 1); z_++) {                  \
+    const int x0_ = IMAX(cx_ - NB, 0), x1_ = IMIN(cx_ + NB, NCX - 1);                      \
+    const int z1_ = IMIN(cz_ + NB, NCZ - 1);                                               \
+    for (int z_ = IMAX(cz_ - NB, 0); z_ <= z1_; z_++) {                                    \
       const uint row_ = (uint)NCX * (uint)z_;                                              \
       const uint jb = begin[row_ + x0_], je = begin[row_ + x1_ + 1];
 #define END_NEIGHBOUR_RANGES \
@@ -43,9 +47,10 @@ inline uint cell_of(vec p) {
   {                                                                                        \
     const int cx_ = (int)((c) % NCX), cy_ = (int)(((c) / NCX) % NCY);                      \
     const int cz_ = (int)((c) / (NCX * NCY));                                              \
-    const int x0_ = max(cx_ - NB, 0), x1_ = min(cx_ + NB, NCX - 1);                        \
-    for (int z_ = max(cz_ - NB, 0); z_ <= min(cz_ + NB, NCZ - 1); z_++)                    \
-      for (int y_ = max(cy_ - NB, 0); y_ <= min(cy_ + NB, NCY - 1); y_++) {                \
+    const int x0_ = IMAX(cx_ - NB, 0), x1_ = IMIN(cx_ + NB, NCX - 1);                      \
+    const int y1_ = IMIN(cy_ + NB, NCY - 1), z1_ = IMIN(cz_ + NB, NCZ - 1);                \
+    for (int z_ = IMAX(cz_ - NB, 0); z_ <= z1_; z_++)                                      \
+      for (int y_ = IMAX(cy_ - NB, 0); y_ <= y1_; y_++) {                                  \
         const uint row_ = (uint)NCX * ((uint)y_ + (uint)NCY * (uint)z_);                   \
         const uint jb = begin[row_ + x0_], je = begin[row_ + x1_ + 1];
 #define END_NEIGHBOUR_RANGES \
@@ -73,27 +78,40 @@ __kernel void cell_index(const uint n, __global const vec *pos, __global uint *c
   atomic_inc(&count[cid]);
 }
 
-/* One work-group: exclusive scan of count[0..NCELLS] into begin[0..NCELLS+1]. */
-__kernel void scan_cells(__global const uint *count, __global uint *begin,
-                         __global uint *cursor, __global uint *counters,
-                         __local uint *tmp) {
-  const uint lid = get_local_id(0), nl = get_local_size(0);
+/* Exclusive scan of count[0..NCELLS] into begin[0..NCELLS+1] (and cursor) over nblocks
+ * contiguous blocks of cells, one work-item each: scan_sums adds up each block, scan_write
+ * adds the sums before its block and scans the block from there. A single work-group with
+ * barriers ran on one CPU core: 0.50 ms a step for the bench's 73,000 cells, 0.12 ms now. */
+inline void scan_block(const uint b, const uint nblocks, uint *k0, uint *k1) {
   const uint total = NCELLS + 1;
-  const uint chunk = (total + nl - 1) / nl;
-  const uint b0 = min(lid * chunk, total), b1 = min(b0 + chunk, total);
+  const uint chunk = (total + nblocks - 1) / nblocks;
+  *k0 = min(b * chunk, total);
+  *k1 = min(*k0 + chunk, total);
+}
+
+__kernel void scan_sums(const uint nblocks, __global const uint *count,
+                        __global uint *block_sum) {
+  const uint b = get_global_id(0);
+  if (b >= nblocks) return;
+  uint k0, k1;
+  scan_block(b, nblocks, &k0, &k1);
   uint s = 0;
-  for (uint k = b0; k < b1; k++) s += count[k];
-  tmp[lid] = s;
-  barrier(CLK_LOCAL_MEM_FENCE);
-  if (lid == 0) {
-    uint acc = 0;
-    for (uint k = 0; k < nl; k++) { const uint v = tmp[k]; tmp[k] = acc; acc += v; }
-  }
-  barrier(CLK_LOCAL_MEM_FENCE);
-  uint acc = tmp[lid];
-  for (uint k = b0; k < b1; k++) { begin[k] = acc; cursor[k] = acc; acc += count[k]; }
-  if (lid == nl - 1) {
-    begin[total] = acc;
+  for (uint k = k0; k < k1; k++) s += count[k];
+  block_sum[b] = s;
+}
+
+__kernel void scan_write(const uint nblocks, __global const uint *count,
+                         __global const uint *block_sum, __global uint *begin,
+                         __global uint *cursor, __global uint *counters) {
+  const uint b = get_global_id(0);
+  if (b >= nblocks) return;
+  uint k0, k1;
+  scan_block(b, nblocks, &k0, &k1);
+  uint acc = 0;
+  for (uint k = 0; k < b; k++) acc += block_sum[k];
+  for (uint k = k0; k < k1; k++) { begin[k] = acc; cursor[k] = acc; acc += count[k]; }
+  if (k0 < k1 && k1 == NCELLS + 1) {
+    begin[NCELLS + 1] = acc;
     counters[C_NACTIVE] = begin[NCELLS];
   }
 }

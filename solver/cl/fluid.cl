@@ -161,7 +161,9 @@ __kernel void interact_fluid(__global const uint *counters,
         const realv rr2 = dx * dx + dz * dz;
 #endif
         const maskv fb = UMASK((codeb & TYPE_MASK) == T_FLUID);
-        maskv m = in_row & (rr2 < SUPPORT2) & (rr2 >= MIN_RR2);
+        /* the particle itself (and one at its very position) need no mask: x_ab = 0 zeroes
+         * every term below */
+        maskv m = in_row & (rr2 < SUPPORT2);
         if (!fa) m &= fb;
         if (!ANY(m)) continue;
         /* lanes outside: Fk = 0 zeroes every term below (all of them carry grad W) */
@@ -180,7 +182,14 @@ __kernel void interact_fluid(__global const uint *counters,
 #endif
         const realv inv_rhob = (real)1 / rhob;
         const realv volb = MASS_F * inv_rhob;
+#if VISCO_ARTIFICIAL
+        /* one division gives both 1 / (r^2 + eta^2) and the viscosity's 1 / (rho_a + rho_b) */
+        const realv rsum = rhoa + rhob;
+        const realv q_av = (real)1 / ((rr2 + ETA2) * rsum);
+        const realv inv_r2e = q_av * rsum;
+#else
         const realv inv_r2e = (real)1 / (rr2 + ETA2);
+#endif
         arc += volb * dv_gw;
         const realv dot_rr2 = dvdx * inv_r2e;
         visc = RMAX(visc, m ? (dot_rr2 < (real)0 ? -dot_rr2 : dot_rr2) : ZERO);
@@ -194,7 +203,7 @@ __kernel void interact_fluid(__global const uint *counters,
                                     (prb > (real)0 ? (realv)((real)0.01) : (realv)((real)-0.2)));
 #endif
 #if VISCO_ARTIFICIAL
-          pi -= dvdx < (real)0 ? VISC_ALPHA * C0 * H * dot_rr2 * (real)2 / (rhoa + rhob) : ZERO;
+          pi -= dvdx < (real)0 ? ((real)2 * VISC_ALPHA * C0 * H) * dvdx * q_av : ZERO;
 #endif
           const realv mpi = MASS_F * pi;
           accx -= mpi * gwx;
