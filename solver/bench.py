@@ -60,6 +60,34 @@ def _row(name: str, n: int, case: Case, precision: str, steps: int, wall: float,
             "sim_time": sim_time}
 
 
+def profile(case: Case, precision: str, device: str | None, steps: int) -> dict[str, object]:
+    """Device time per step of each fluid kernel (OpenCL profiling events), after a warm-up:
+    where a step's time goes, to measure a change against."""
+    from solver.engine import Engine
+    from solver.programs import build_spec
+
+    dev, info = select_device(device)
+    scene = build_scene(case)
+    sol = FluidSolver(scene, dev, precision,
+                      engine=Engine.create(dev, build_spec(scene, precision), profile=True))
+    sol.steps(20)
+    sol.read_state()
+    sol.events = []
+    t0 = time.perf_counter()
+    sol.steps(steps)
+    sol.queue.finish()
+    wall = time.perf_counter() - t0
+    ms: dict[str, float] = {}
+    for name, ev in sol.events:
+        ms[name] = ms.get(name, 0.0) + (ev.profile.end - ev.profile.start) * 1e-6 / steps
+    return {"case": "dambreak2d", "particles": scene.n, "integrator": case.numerics.integrator,
+            "precision": precision, "steps": steps,
+            "wall_ms_per_step": round(1e3 * wall / steps, 3),
+            "kernel_ms_per_step": {k: round(v, 4) for k, v in
+                                   sorted(ms.items(), key=lambda kv: -kv[1])},
+            "device": info.label}
+
+
 def measure(case: Case, precision: str, device: str | None, steps: int) -> dict[str, object]:
     dev, info = select_device(device)
     scene = build_scene(case)
@@ -90,7 +118,17 @@ def main() -> None:
                     "(50: ~6,000 particles, 25: ~1,700)")
     ap.add_argument("--no-structures", action="store_true",
                     help="skip CSM3 and the dam break with a flexible plate")
+    ap.add_argument("--profile", action="store_true",
+                    help="only print each kernel's device time per step (single precision)")
     a = ap.parse_args()
+    if a.profile:
+        for integrator in ("symplectic", "verlet"):
+            r = profile(dambreak(a.dp_div, integrator), "single", a.device, a.steps)
+            print(json.dumps(r), flush=True)
+            print(f"{integrator}: {r['particles']} particles, {r['wall_ms_per_step']} ms a step")
+            for k, v in r["kernel_ms_per_step"].items():  # type: ignore[attr-defined]
+                print(f"  {k:<22}{v:>9.3f} ms  {100 * v / r['wall_ms_per_step']:5.1f}%")
+        return
     rows = []
     cases = Path(__file__).resolve().parent.parent / "cases"
     for integrator in ("symplectic", "verlet"):

@@ -19,13 +19,15 @@ class Engine:
     program: cl.Program
 
     @classmethod
-    def create(cls, device: cl.Device, spec: BuildSpec, lanes: int | None = None) -> Engine:
+    def create(cls, device: cl.Device, spec: BuildSpec, lanes: int | None = None,
+               profile: bool = False) -> Engine:
         """lanes: neighbours per SIMD step of the fluid interaction (None: the device's
-        choice, see BuildSpec.for_device)."""
+        choice, see BuildSpec.for_device). profile: a queue that times each launch (bench)."""
         ctx = cl.Context([device])
         spec = spec.for_device(device, lanes)
-        return cls(device=device, ctx=ctx, queue=cl.CommandQueue(ctx), spec=spec,
-                   program=build_program(ctx, spec))
+        props = cl.command_queue_properties.PROFILING_ENABLE if profile else 0
+        return cls(device=device, ctx=ctx, queue=cl.CommandQueue(ctx, properties=props),
+                   spec=spec, program=build_program(ctx, spec))
 
 
 class StepLoop:

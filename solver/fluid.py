@@ -70,6 +70,7 @@ class FluidSolver(StepLoop):
         self.vw = 2 if self.dim == 2 else 4  # components per stored vector
         self.ctx, self.queue, self.device, self.program = eng.ctx, eng.queue, device, eng.program
         self.solid_body = solid_body
+        self.events: list[tuple[str, cl.Event]] | None = None  # (kernel, event) when profiling
         self.dt_groups = dt_groups  # partial minima reduced by dt_finish (more when coupled)
         self.moving = self.spec.defines.get("HAS_FLUID_MOTION") == "1"
         self.motions = motions if motions is not None else (
@@ -250,7 +251,9 @@ class FluidSolver(StepLoop):
 
     def _run(self, ks: dict[str, cl.Kernel], name: str, gsize: tuple[int, ...],
              lsize: tuple[int, ...] | None) -> None:
-        cl.enqueue_nd_range_kernel(self.queue, ks[name], gsize, lsize)
+        ev = cl.enqueue_nd_range_kernel(self.queue, ks[name], gsize, lsize)
+        if self.events is not None:
+            self.events.append((name, ev))
 
     def sort(self) -> None:
         """Sort the current set by cell into the other set (and flip the parity)."""
