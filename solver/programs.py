@@ -85,6 +85,7 @@ def build_spec(scene: Scene, precision: str | None = None,
         "H": r(h), "INV_H": r(1.0 / h), "SUPPORT2": r(4.0 * h * h),
         "KERNEL_AD": r(ad), "KERNEL_FK0": r(-5.0 * ad / (h * h)),
         "GRAV_X": r(g[0]), "GRAV_Y": r(g[1]), "GRAV_Z": r(g[2]),
+        "GRAVITY_VERTICAL": "1" if g[0] == 0 and g[1] == 0 else "0",
         "CFL": r(num.cfl), "DT_MIN": r(min(dts)), "DT_MAX": r(math.inf),
         "DT_HUGE": r(math.inf),
     }

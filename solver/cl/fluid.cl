@@ -24,6 +24,7 @@ typedef int maskv;
 #define ANY(m) (m)
 #define HSUM(v) (v)
 #define HMAX(v) (v)
+#define HMIN(v) (v)
 #define VSQRT(x) RSQRT(x)
 #elif NEIGHBOUR_LANES == 8
 typedef real8 realv;
@@ -45,6 +46,7 @@ typedef int8 maskv;
 #define HSUM4(v) ((v).s0 + (v).s1 + (v).s2 + (v).s3)
 #define HSUM(v) HSUM4((v).lo + (v).hi)
 #define HMAX(v) hmax8(v)
+#define HMIN(v) hmin8(v)
 #if defined(__has_builtin) && __has_builtin(__builtin_elementwise_sqrt)
 #define VSQRT(x) __builtin_elementwise_sqrt(x)
 #elif defined(__clang__) && defined(__AVX__) && !USE_DOUBLE
@@ -73,16 +75,37 @@ inline real hmax8(const real8 v) {
   const real2 b = RMAX(a.lo, a.hi);
   return RMAX(b.x, b.y);
 }
+inline real hmin8(const real8 v) {
+  const real4 a = RMIN(v.lo, v.hi);
+  const real2 b = RMIN(a.lo, a.hi);
+  return RMIN(b.x, b.y);
+}
 #else
 #error "NEIGHBOUR_LANES must be 1 or 8"
 #endif
 #define ZERO ((realv)(0))
 
 #if NEIGHBOUR_LANES == 1
-#define kernel_fk_v kernel_fk
 #define kernel_w_v kernel_w
 #else
 DEFINE_KERNEL_FUNCTIONS(realv, VSQRT, _v)
+#endif
+
+/* Fk without its constant factor KERNEL_FK_SCALE: every sum of the pair loop is linear in Fk
+ * (and in the fluid particle mass), so the factor multiplies the sums once, at the end. */
+#if KERNEL_WENDLAND
+#define KERNEL_FK_SCALE KERNEL_FK0
+inline realv kernel_fk_shape(const realv rr2) {
+  const realv w = (real)1 - VSQRT(rr2) * ((real)0.5 * INV_H);
+  return w * w * w;
+}
+#else
+#define KERNEL_FK_SCALE (KERNEL_AD * INV_H * INV_H)
+inline realv kernel_fk_shape(const realv rr2) {
+  const realv q = VSQRT(rr2) * INV_H;
+  const realv w = (real)2 - q;
+  return q < (real)1 ? (real)-3 + (real)2.25 * q : (real)-0.75 * w * w / q;
+}
 #endif
 
 __kernel void interact_fluid(__global const uint *counters,
@@ -112,7 +135,7 @@ __kernel void interact_fluid(__global const uint *counters,
 #if KERNEL_CUBIC
   const real tens_a = pra / (rhoa * rhoa) * (pra > (real)0 ? (real)0.01 : (real)-0.2);
 #endif
-  realv accx = ZERO, accz = ZERO, arc = ZERO, ddt = ZERO, visc = ZERO;
+  realv accx = ZERO, accz = ZERO, arc = ZERO, ddt = ZERO, visc_hi = ZERO, visc_lo = ZERO;
 #if DIM == 3
   realv accy = ZERO;
 #endif
@@ -167,7 +190,7 @@ __kernel void interact_fluid(__global const uint *counters,
         if (!fa) m &= fb;
         if (!ANY(m)) continue;
         /* lanes outside: Fk = 0 zeroes every term below (all of them carry grad W) */
-        const realv fk = m ? kernel_fk_v(rr2) : ZERO;
+        const realv fk = m ? kernel_fk_shape(rr2) : ZERO;
         const realv gwx = fk * dx, gwz = fk * dz;
         const realv dvx = va.x - vxb, dvz = VZ(va) - vzb;
 #if DIM == 3
@@ -181,7 +204,6 @@ __kernel void interact_fluid(__global const uint *counters,
         const realv dx_gw = dx * gwx + dz * gwz;
 #endif
         const realv inv_rhob = (real)1 / rhob;
-        const realv volb = MASS_F * inv_rhob;
 #if VISCO_ARTIFICIAL
         /* one division gives both 1 / (r^2 + eta^2) and the viscosity's 1 / (rho_a + rho_b) */
         const realv rsum = rhoa + rhob;
@@ -190,9 +212,12 @@ __kernel void interact_fluid(__global const uint *counters,
 #else
         const realv inv_r2e = (real)1 / (rr2 + ETA2);
 #endif
-        arc += volb * dv_gw;
+        arc += inv_rhob * dv_gw;
         const realv dot_rr2 = dvdx * inv_r2e;
-        visc = RMAX(visc, m ? (dot_rr2 < (real)0 ? -dot_rr2 : dot_rr2) : ZERO);
+        /* the largest |dot_rr2| as the largest and the smallest value: one select, no abs */
+        const realv dot_m = m ? dot_rr2 : ZERO;
+        visc_hi = RMAX(visc_hi, dot_m);
+        visc_lo = RMIN(visc_lo, dot_m);
         if (fa || sa || ba) {
           realv pi = (pra + prb) * inv_rhoa * inv_rhob;
 #if KERNEL_CUBIC
@@ -203,16 +228,15 @@ __kernel void interact_fluid(__global const uint *counters,
                                     (prb > (real)0 ? (realv)((real)0.01) : (realv)((real)-0.2)));
 #endif
 #if VISCO_ARTIFICIAL
-          pi -= dvdx < (real)0 ? ((real)2 * VISC_ALPHA * C0 * H) * dvdx * q_av : ZERO;
+          pi -= ((real)2 * VISC_ALPHA * C0 * H) * RMIN(dvdx, ZERO) * q_av; /* approaching only */
 #endif
-          const realv mpi = MASS_F * pi;
-          accx -= mpi * gwx;
-          accz -= mpi * gwz;
+          accx -= pi * gwx;
+          accz -= pi * gwz;
 #if DIM == 3
-          accy -= mpi * gwy;
+          accy -= pi * gwy;
 #endif
 #if VISCO_LAMINAR
-          const realv lam = MASS_F * (real)4 * VISC_NU * dx_gw * inv_r2e / (rhoa + rhob);
+          const realv lam = ((real)4 * VISC_NU) * dx_gw * inv_r2e / (rhoa + rhob);
           accx += lam * dvx;
           accz += lam * dvz;
 #if DIM == 3
@@ -220,31 +244,36 @@ __kernel void interact_fluid(__global const uint *counters,
 #endif
 #endif
 #if DDT_MOLTENI
-          if (fa) ddt += fb ? (rhoa * inv_rhob - (real)1) * dx_gw * inv_r2e * MASS_F : ZERO;
+          if (fa) ddt += fb ? (rhoa * inv_rhob - (real)1) * dx_gw * inv_r2e : ZERO;
 #elif DDT_FOURTAKAS
           if (fa) {
-#if DIM == 3
-            const realv gz = -(GRAV_X * dx + GRAV_Y * dy + GRAV_Z * dz); /* |g| (z_a - z_b) */
+            /* x = rho0 |g| (z_a - z_b) / B, its constants folded (gravity along z alone: one
+             * product) */
+#if GRAVITY_VERTICAL
+            const realv x = (-(GRAV_Z) * RHO0 * INV_B_EOS) * dz;
+#elif DIM == 3
+            const realv x = (-RHO0 * INV_B_EOS) * (GRAV_X * dx + GRAV_Y * dy + GRAV_Z * dz);
 #else
-            const realv gz = -(GRAV_X * dx + GRAV_Z * dz); /* |g| (z_a - z_b) */
+            const realv x = (-RHO0 * INV_B_EOS) * (GRAV_X * dx + GRAV_Z * dz);
 #endif
-            /* rho0 [(1 + x)^(1/gamma) - 1] with x = rho0 g z_ab / B < 1e-3 over a kernel
-             * support: its second-order expansion equals it to round-off, without a pow. */
-            const realv x = RHO0 * gz * INV_B_EOS;
-            const realv rhoh = RHO0 * INV_GAMMA * x * ((real)1 + (real)0.5 * (INV_GAMMA - (real)1) * x);
-            ddt += fb ? ((rhob - rhoa) - rhoh) * dx_gw * inv_r2e * volb : ZERO;
+            /* rho0 [(1 + x)^(1/gamma) - 1] with x < 1e-3 over a kernel support: its
+             * second-order expansion equals it to round-off, without a pow. */
+            const realv rhoh = x * ((RHO0 * INV_GAMMA) +
+                                    (RHO0 * INV_GAMMA * (real)0.5 * (INV_GAMMA - (real)1)) * x);
+            ddt += fb ? ((rhob - rhoa) - rhoh) * dx_gw * inv_r2e * inv_rhob : ZERO;
           }
 #endif
         }
       }
   END_NEIGHBOUR_RANGES
+  const real scale = MASS_F * KERNEL_FK_SCALE;
 #if DIM == 3
-  const vec acc = (vec)(HSUM(accx), HSUM(accy), HSUM(accz), (real)0);
+  const vec acc = scale * (vec)(HSUM(accx), HSUM(accy), HSUM(accz), (real)0);
 #else
-  const vec acc = (vec)(HSUM(accx), HSUM(accz));
+  const vec acc = scale * (vec)(HSUM(accx), HSUM(accz));
 #endif
-  drho[i] = rhoa * HSUM(arc) + DDT_COEF * HSUM(ddt);
-  const real dtcv = H / (C0 + H * HMAX(visc));
+  drho[i] = scale * (rhoa * HSUM(arc) + DDT_COEF * HSUM(ddt));
+  const real dtcv = H / (C0 + H * RMAX(HMAX(visc_hi), -HMIN(visc_lo)));
   if (fa) {
     const vec a = acc + gravity_vec();
     ace[i] = a;
