@@ -196,7 +196,8 @@ class FluidSolver(StepLoop):
             ks["scan_write"] = self._k("scan_write", nblk, b["count"], b["block_sum"],
                                        b["begin"], b["cursor"], b["counters"])
             ks["scatter_cells"] = self._k("scatter_cells", n, b["cell"], b["cursor"], b["perm"])
-            ks["sort_cells"] = self._k("sort_cells", b["begin"], a["id"], b["perm"], b["pcell"])
+            ks["sort_cells"] = self._k("sort_cells", n, b["begin"], b["cell"], a["id"], b["perm"],
+                                       b["pcell"])
             gargs = [n, b["perm"], a["pos"], z["pos"], a["vel"], z["vel"], a["rho"], z["rho"],
                      a["code"], z["code"], a["id"], z["id"]]
             if verlet:
@@ -236,7 +237,6 @@ class FluidSolver(StepLoop):
                         st["pos"], b["ace"], self.real(0), self.real(0), self.real(0),
                         b["group_load"], rs_loc) for st in self.sets]
         self.g_n = (_round_up(self.n, self.wg),)
-        self.g_cells = (_round_up(self.ncells + 1, self.wg),)
         self.zero_u32 = np.uint32(0)
 
     def interact_args(self, parity: int) -> list[object]:
@@ -263,7 +263,7 @@ class FluidSolver(StepLoop):
         self._run(ks, "scan_sums", (self.scan_blocks,), (self.scan_wg,))
         self._run(ks, "scan_write", (self.scan_blocks,), (self.scan_wg,))
         self._run(ks, "scatter_cells", self.g_n, (self.wg,))
-        self._run(ks, "sort_cells", self.g_cells, (self.wg,))
+        self._run(ks, "sort_cells", self.g_n, (self.wg,))
         self._run(ks, "gather", self.g_n, (self.wg,))
 
     def interact(self) -> None:

@@ -133,7 +133,8 @@ def _lattice_sums(dim: int, kernel: str, hr: float) -> tuple[float, np.ndarray]:
 def test_cell_tables_equal_a_host_count(ctx_factory, scan) -> None:
     """The cell scan's begin table and active count equal a host count of the particles per
     cell, for the CPU's layout (64 blocks, one per work-group), a GPU's (1,024 blocks in
-    groups of 64), few long blocks, and more blocks than cells (empty blocks)."""
+    groups of 64), few long blocks, and more blocks than cells (empty blocks); inside each
+    cell the particles are in id order."""
     rng = np.random.default_rng(7)
     case = _random_case(2, rng)
     scene = build_scene(case)
@@ -141,6 +142,10 @@ def test_cell_tables_equal_a_host_count(ctx_factory, scan) -> None:
     s = fs.current
     pos = np.empty((scene.n, 2))
     begin = np.empty(fs.ncells + 2, np.uint32)
+    pid = np.empty(scene.n, np.uint32)
+    pcell = np.empty(scene.n, np.uint32)
+    cl.enqueue_copy(fs.queue, pid, s["id"])
+    cl.enqueue_copy(fs.queue, pcell, fs.b["pcell"])
     cl.enqueue_copy(fs.queue, pos, s["pos"])
     cl.enqueue_copy(fs.queue, begin, fs.b["begin"])
     counters = np.empty(8, np.uint32)
@@ -154,5 +159,10 @@ def test_cell_tables_equal_a_host_count(ctx_factory, scan) -> None:
     assert fs.ncells + 1 > 64
     np.testing.assert_array_equal(begin, expect)
     assert counters[0] == scene.n
-    # the sort put each particle in its cell's range
+    # the sort put each particle in its cell's range, by id inside a cell (the order that
+    # makes runs deterministic)
     assert (np.diff(cell) >= 0).all()
+    np.testing.assert_array_equal(pcell, cell)  # each sorted particle's cell, as the scans read
+    same = np.diff(cell) == 0
+    assert (np.diff(pid.astype(np.int64))[same] > 0).all()
+    assert sorted(pid) == list(range(scene.n))

@@ -123,12 +123,19 @@ __kernel void scatter_cells(const uint n, __global const uint *cell, __global ui
   perm[atomic_inc(&cursor[cell[i]])] = i;
 }
 
-/* One work-item per cell: insertion sort of its slice of perm by particle id. */
-__kernel void sort_cells(__global const uint *begin, __global const uint *id,
-                         __global uint *perm, __global uint *sorted_cell) {
-  const uint c = get_global_id(0);
-  if (c > NCELLS) return;
-  const uint b = begin[c], e = begin[c + 1];
+/* Insertion sort of each cell's slice of perm by particle id, by the work-item of the slice's
+ * first index (one work-item per particle: a grid has more cells than particles, most of
+ * them empty). Another work-item of the slice may read perm while it is sorted, but any
+ * value it reads belongs to the same cell, so it returns as it should. */
+__kernel void sort_cells(const uint n, __global const uint *begin, __global const uint *cell,
+                         __global const uint *id, __global uint *perm,
+                         __global uint *sorted_cell) {
+  const uint k0 = get_global_id(0);
+  if (k0 >= n) return;
+  const uint c = cell[perm[k0]];
+  const uint b = begin[c];
+  if (k0 != b) return;
+  const uint e = begin[c + 1];
   for (uint k = b + 1; k < e; k++) {
     const uint p = perm[k], key = id[p];
     uint m = k;
