@@ -111,7 +111,7 @@ class FluidSolver(StepLoop):
                            ("dtlim", n * rs), ("pos_pre", n * vs), ("vel_pre", n * vs),
                            ("rho_pre", n * rs), ("cell", n * 4), ("perm", n * 4),
                            ("pcell", n * 4), ("count", (self.ncells + 1) * 4),
-                           ("begin", (self.ncells + 2) * 4), ("cursor", (self.ncells + 2) * 4),
+                           ("begin", (self.ncells + 2) * 4),
                            ("state", 8 * rs), ("counters", 8 * 4),
                            ("partial", self.dt_groups * rs), ("block_sum", self.scan_blocks * 4)):
             b[name] = self._buf(size)
@@ -168,6 +168,8 @@ class FluidSolver(StepLoop):
             cl.enqueue_copy(q, s["velm1"], v0)
             cl.enqueue_copy(q, s["rhom1"], sc.rho_init.astype(self.real))
         cl.enqueue_copy(q, self.b["state"], np.zeros(8, dtype=self.real))
+        # the cell counts start at zero once; each sort's scatter counts them back to zero
+        cl.enqueue_fill_buffer(q, self.b["count"], np.uint32(0), 0, (self.ncells + 1) * 4)
         # a load probe sampled at t = 0 reads ace before the first interaction
         cl.enqueue_fill_buffer(q, self.b["ace"], self.real(0), 0, self.n * self.vw
                                * np.dtype(self.real).itemsize)
@@ -194,8 +196,9 @@ class FluidSolver(StepLoop):
             nblk = np.uint32(self.scan_blocks)
             ks["scan_sums"] = self._k("scan_sums", nblk, b["count"], b["block_sum"])
             ks["scan_write"] = self._k("scan_write", nblk, b["count"], b["block_sum"],
-                                       b["begin"], b["cursor"], b["counters"])
-            ks["scatter_cells"] = self._k("scatter_cells", n, b["cell"], b["cursor"], b["perm"])
+                                       b["begin"], b["counters"])
+            ks["scatter_cells"] = self._k("scatter_cells", n, b["cell"], b["begin"], b["count"],
+                                          b["perm"])
             ks["sort_cells"] = self._k("sort_cells", n, b["begin"], b["cell"], a["id"], b["perm"],
                                        b["pcell"])
             gargs = [n, b["perm"], a["pos"], z["pos"], a["vel"], z["vel"], a["rho"], z["rho"],
@@ -237,7 +240,6 @@ class FluidSolver(StepLoop):
                         st["pos"], b["ace"], self.real(0), self.real(0), self.real(0),
                         b["group_load"], rs_loc) for st in self.sets]
         self.g_n = (_round_up(self.n, self.wg),)
-        self.zero_u32 = np.uint32(0)
 
     def interact_args(self, parity: int) -> list[object]:
         """interact_fluid's arguments for a step of this parity (it reads the set the sort
@@ -257,8 +259,7 @@ class FluidSolver(StepLoop):
 
     def sort(self) -> None:
         """Sort the current set by cell into the other set (and flip the parity)."""
-        ks, q = self.kernels[self.parity], self.queue
-        cl.enqueue_fill_buffer(q, self.b["count"], self.zero_u32, 0, (self.ncells + 1) * 4)
+        ks = self.kernels[self.parity]
         self._run(ks, "cell_index", self.g_n, (self.wg,))
         self._run(ks, "scan_sums", (self.scan_blocks,), (self.scan_wg,))
         self._run(ks, "scan_write", (self.scan_blocks,), (self.scan_wg,))

@@ -78,7 +78,7 @@ __kernel void cell_index(const uint n, __global const vec *pos, __global uint *c
   atomic_inc(&count[cid]);
 }
 
-/* Exclusive scan of count[0..NCELLS] into begin[0..NCELLS+1] (and cursor) over nblocks
+/* Exclusive scan of count[0..NCELLS] into begin[0..NCELLS+1] over nblocks
  * contiguous blocks of cells, one work-item each: scan_sums adds up each block, scan_write
  * adds the sums before its block and scans the block from there. A single work-group with
  * barriers ran on one CPU core: 0.50 ms a step for the bench's 73,000 cells, 0.12 ms now. */
@@ -102,25 +102,30 @@ __kernel void scan_sums(const uint nblocks, __global const uint *count,
 
 __kernel void scan_write(const uint nblocks, __global const uint *count,
                          __global const uint *block_sum, __global uint *begin,
-                         __global uint *cursor, __global uint *counters) {
+                         __global uint *counters) {
   const uint b = get_global_id(0);
   if (b >= nblocks) return;
   uint k0, k1;
   scan_block(b, nblocks, &k0, &k1);
   uint acc = 0;
   for (uint k = 0; k < b; k++) acc += block_sum[k];
-  for (uint k = k0; k < k1; k++) { begin[k] = acc; cursor[k] = acc; acc += count[k]; }
+  for (uint k = k0; k < k1; k++) { begin[k] = acc; acc += count[k]; }
   if (k0 < k1 && k1 == NCELLS + 1) {
     begin[NCELLS + 1] = acc;
     counters[C_NACTIVE] = begin[NCELLS];
   }
 }
 
-__kernel void scatter_cells(const uint n, __global const uint *cell, __global uint *cursor,
+/* Each particle takes a slot of its cell's slice by counting the cell's count down: the
+ * order inside a cell is sort_cells' to fix, and the counts end at zero, ready for the next
+ * cell_index (no clearing pass, no cursor table). */
+__kernel void scatter_cells(const uint n, __global const uint *cell,
+                            __global const uint *begin, __global uint *count,
                             __global uint *perm) {
   const uint i = get_global_id(0);
   if (i >= n) return;
-  perm[atomic_inc(&cursor[cell[i]])] = i;
+  const uint c = cell[i];
+  perm[begin[c] + atomic_dec(&count[c]) - 1u] = i;
 }
 
 /* Insertion sort of each cell's slice of perm by particle id, by the work-item of the slice's
