@@ -53,7 +53,11 @@ def test_front_within_10_percent_to_T_2_5(runs) -> None:
     0.1; its column drawn (1 + dx) x (2 + dx)), run here with --tf 0.6 and --dx 0.05 / 0.03,
     through front_errors on its x_max / L: 12.1% / 17.3% (Z(2.5) = 3.14 / 3.26). Martin &
     Moyce's n^2 = 2 columns (as PySPH's db_exp_data.py digitises them) give Z(2.5) = 2.94 and
-    3.03: the experiments differ by 5 to 9% among themselves at that time."""
+    3.03: the experiments differ by 5 to 9% among themselves at that time. The digitised K&O
+    points themselves slow down and then jump: between consecutive points from T = 1.54 their
+    front advances at dZ/dT = 0.88, 0.96, 0.98, then 1.65 (to T = 3.10), while the L/40 run
+    here advances at 1.16, 1.28, 1.37, 1.29 over the same intervals (18 Dec), so the gap
+    peaks at T = 2.72 (+16.4%) and is back to +9.9% at T = 3.10."""
     err = _errors(runs, T_END)
     assert np.abs(err).max() < 0.10, err
 
