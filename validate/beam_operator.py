@@ -41,10 +41,14 @@ BEAM_L = 0.6 - (0.2 + math.sqrt(0.05**2 - 0.01**2))
 BETA1 = 1.875104  # first root of cos b cosh b = -1 (clamped-free)
 
 
-def csm3_case(dp: float, coefh: float) -> Case:
+def csm3_case(dp: float, coefh: float, extra: float = 0.0) -> Case:
+    """The CSM3 case at dp and coefh, in double; extra [m] lengthens the beam (and moves
+    point A with its tip)."""
     d = json.loads((ROOT / "cases" / "turek_hron_csm3.json").read_text())
     d["dp"], d["coefh"] = dp, coefh
     d["numerics"]["precision"] = "double"
+    d["geometry"][1]["size"][0] += extra
+    d["probes"][0]["position"][0] += extra
     return Case.model_validate(d)
 
 
@@ -120,13 +124,14 @@ def beam_response(case: Case, device: cl.Device) -> dict[str, float]:
             "wall": time.perf_counter() - t0}
 
 
-def euler_bernoulli(case: Case) -> tuple[float, float]:
+def euler_bernoulli(case: Case, length: float = BEAM_L) -> tuple[float, float]:
+    """Static tip deflection and first frequency of the nominal clamped-free beam."""
     b = case.flexible_bodies[0]
     ep = b.youngs_modulus / (1 - b.poisson_ratio**2)  # plane strain
     ei = ep * BEAM_T**3 / 12
     mu = b.density * BEAM_T
-    tip = mu * case.constants.gravity[2] * BEAM_L**4 / (8 * ei)
-    freq = BETA1**2 / (2 * math.pi) * math.sqrt(ei / (mu * BEAM_L**4))
+    tip = mu * case.constants.gravity[2] * length**4 / (8 * ei)
+    freq = BETA1**2 / (2 * math.pi) * math.sqrt(ei / (mu * length**4))
     return tip, freq
 
 
@@ -135,6 +140,9 @@ def main() -> None:
     ap.add_argument("--across", default="4,8,16,32", help="particles across the beam")
     ap.add_argument("--coefh", default="1,1.2")
     ap.add_argument("--device", default=None)
+    ap.add_argument("--longer", default="0.35,1.05",
+                    help="lengthen the beam by these [m] for the second table (coefh 1)")
+    ap.add_argument("--longer-across", default="4,8,16,32")
     a = ap.parse_args()
     device, info = select_device(a.device)
     lines = ["# CSM3's beam in the linear regime: the structure kernel's own stiffness", "",
@@ -161,6 +169,27 @@ def main() -> None:
                 f"| {n} | {case.dp:g} | {ch:g} | {r['ns']} | {1e3 * r['tip']:.3f} | "
                 f"{1e3 * tip:.3f} | {100 * (r['tip'] / tip - 1):+.2f}% | {r['freq']:.4f} | "
                 f"{freq:.4f} | {100 * (r['freq'] / freq - 1):+.2f}% | {r['asym']:.1e} | "
+                f"{r['wall']:.1f} |")
+            print(lines[-1], flush=True)
+    lines += ["", "## The same beam, longer", "",
+              "The clamp's share of a beam's error shrinks as the beam grows; the section's own "
+              "error does not. The same drawing with the beam lengthened (point A at its tip), "
+              "coefh 1, against Euler-Bernoulli for each free length. Here the frequency error "
+              "grows with length: the drawn section is stiffer than the nominal one in K/M, and "
+              "at CSM3's length the compliance of the embedded root offsets part of that "
+              "(down to an apparent -0.05% at 32 across). The section's error falls about "
+              "first order with the particles across from 16 on.", "",
+              "| across | free length [m] | L/t | structure particles | tip err | f1 err | "
+              "wall [s] |", "|" + "---|" * 7]
+    extras = [0.0] + [float(s) for s in a.longer.split(",") if s]
+    for n in (int(s) for s in a.longer_across.split(",")):
+        for extra in extras:
+            case = csm3_case(BEAM_T / n, 1.0, extra)
+            r = beam_response(case, device)
+            tip, freq = euler_bernoulli(case, BEAM_L + extra)
+            lines.append(
+                f"| {n} | {BEAM_L + extra:.5f} | {(BEAM_L + extra) / BEAM_T:.1f} | {r['ns']} | "
+                f"{100 * (r['tip'] / tip - 1):+.2f}% | {100 * (r['freq'] / freq - 1):+.2f}% | "
                 f"{r['wall']:.1f} |")
             print(lines[-1], flush=True)
     OUT.mkdir(parents=True, exist_ok=True)
