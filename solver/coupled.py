@@ -179,9 +179,9 @@ class CoupledSolver(StepLoop):
         # During a step of parity p the advanced set is sets[1 - p].
         self._go(self.k_sync[self.fluid.parity], self.g_s)
 
-    def _forces(self) -> None:
+    def _forces(self, with_dt: bool = True) -> None:
         self._sync()
-        self.fluid.interact()
+        self.fluid.interact(with_dt)
         self._go(self.k_force, self.g_s)
         self.struct.forces()
 
@@ -214,7 +214,7 @@ class CoupledSolver(StepLoop):
         s.integrate("predictor")
         f.move(1)
         s.move(1)
-        self._forces()
+        self._forces(with_dt=False)
         f.integrate("corrector")
         s.integrate("corrector")
         f.move(2)
@@ -254,7 +254,7 @@ class CoupledSolver(StepLoop):
             cl.enqueue_copy(q, self.v_save, st["v"])
             self._substeps(k)  # the trial, under F^n
             self._go(self.k_sync_mean[f.parity], self.g_s)
-            f.interact()
+            f.interact(with_dt=False)
             self._go(self.k_force, self.g_s)  # the corrector's force
             cl.enqueue_copy(q, st["x"], self.x_save)
             cl.enqueue_copy(q, st["xlo"], self.xlo_save)

@@ -207,6 +207,7 @@ class FluidSolver(StepLoop):
                 gargs += [a["velm1"], z["velm1"], a["rhom1"], z["rhom1"]]
             ks["gather"] = self._k("gather", *gargs, b["press"])
             ks["interact_fluid"] = self._k("interact_fluid", *self.interact_args(p))
+            ks["interact_fluid_nodt"] = self._k("interact_fluid_nodt", *self.interact_args(p))
             ks["dt_partial"] = self._k("dt_partial", b["counters"], b["dtlim"], b["partial"],
                                        np.uint32(0), cl.LocalMemory(rs * RED_WG))
             ks["dt_finish"] = self._k("dt_finish", np.uint32(self.dt_groups), b["partial"],
@@ -267,8 +268,11 @@ class FluidSolver(StepLoop):
         self._run(ks, "sort_cells", self.g_n, (self.wg,))
         self._run(ks, "gather", self.g_n, (self.wg,))
 
-    def interact(self) -> None:
-        self._run(self.kernels[self.parity], "interact_fluid", self.g_n, (self.wg,))
+    def interact(self, with_dt: bool = True) -> None:
+        """with_dt=False: a step's second pass, which leaves dtlim as the first one wrote it
+        (the step's dt is reduced after the first)."""
+        name = "interact_fluid" if with_dt else "interact_fluid_nodt"
+        self._run(self.kernels[self.parity], name, self.g_n, (self.wg,))
 
     def dt_partial(self) -> None:
         self._run(self.kernels[self.parity], "dt_partial", (RED_GROUPS * RED_WG,), (RED_WG,))
@@ -307,7 +311,7 @@ class FluidSolver(StepLoop):
         else:
             self.integrate("predictor")
             self.move(1)
-            self.interact()
+            self.interact(with_dt=False)
             self.integrate("corrector")
         self.move(2)
         self.parity = 1 - self.parity

@@ -8,6 +8,10 @@ the 3D scene) and 3.2e-15 (double) of the largest acceleration or density rate o
 scenes; the bounds below are 1e-5 and 5e-14. Lanes that read the wrong component (x and z
 velocities swapped, tried) fail it at 0.11 of the largest acceleration. CI has no GPU, so
 this test is what keeps the GPUs' build right.
+
+Each build's second-pass kernel (interact_fluid_nodt, a symplectic step's corrector pass)
+must give the same accelerations and density rates bit for bit, and leave the time-step
+limits as they were: the step's dt was reduced from the first pass.
 """
 
 from __future__ import annotations
@@ -54,10 +58,10 @@ def _dambreak3d() -> Case:
     })
 
 
-def _pass(fs: FluidSolver, lanes: int) -> dict[str, np.ndarray]:
+def _pass(fs: FluidSolver, lanes: int, kernel: str = "interact_fluid") -> dict[str, np.ndarray]:
     """One interaction pass of the `lanes` build on the solver's current state."""
     prog = build_program(fs.ctx, fs.spec.for_device(fs.device, lanes))
-    k = cl.Kernel(prog, "interact_fluid")
+    k = cl.Kernel(prog, kernel)
     k.set_args(*fs.interact_args(fs.parity))
     cl.enqueue_nd_range_kernel(fs.queue, k, fs.g_n, (fs.wg,))
     n, out = fs.read_state().n_active, {}
@@ -76,6 +80,13 @@ def _compare(fs: FluidSolver, precision: str) -> None:
         assert scale > 0, name
         err = np.abs(eight[name] - one[name]).max() / scale
         assert err < TOL[precision], f"{name}: {err:.2e} of the largest value"
+    for lanes, full in ((1, one), (8, eight)):
+        cl.enqueue_fill_buffer(fs.queue, fs.b["dtlim"], fs.real(-1), 0,
+                               fs.n * np.dtype(fs.real).itemsize)
+        second = _pass(fs, lanes, "interact_fluid_nodt")
+        for name in ("ace", "drho"):
+            np.testing.assert_array_equal(second[name], full[name], err_msg=f"{lanes}: {name}")
+        assert (second["dtlim"] == -1).all(), f"{lanes}: the second pass wrote dtlim"
 
 
 @pytest.mark.parametrize(("precision", "numerics"), [

@@ -108,16 +108,25 @@ inline realv kernel_fk_shape(const realv rr2) {
 }
 #endif
 
-__kernel void interact_fluid(__global const uint *counters,
-                             __global const vec *pos, __global const vec *vel,
-                             __global const real *rho, __global const real *press,
-                             __global const uint *code, __global const uint *pcell,
-                             __global const uint *begin,
-                             __global vec *ace, __global real *drho, __global real *dtlim
 #if COUPLED
-                             , __global const real *solid_ratio
+#define INTERACT_SOLID , __global const real *solid_ratio
+#define INTERACT_SOLID_PASS , solid_ratio
+#else
+#define INTERACT_SOLID
+#define INTERACT_SOLID_PASS
 #endif
-                             ) {
+#define INTERACT_PARAMS                                                                    \
+  __global const uint *counters, __global const vec *pos, __global const vec *vel,         \
+      __global const real *rho, __global const real *press, __global const uint *code,     \
+      __global const uint *pcell, __global const uint *begin, __global vec *ace,           \
+      __global real *drho, __global real *dtlim INTERACT_SOLID
+#define INTERACT_PASS                                                                      \
+  counters, pos, vel, rho, press, code, pcell, begin, ace, drho, dtlim INTERACT_SOLID_PASS
+
+/* with_dt: also each particle's time-step limit (dtlim), which only a step's first
+ * interaction needs (the step's dt is reduced from it); a constant at each call, so the
+ * second pass (interact_fluid_nodt) compiles without the viscous maxima and the limits. */
+inline void interact(INTERACT_PARAMS, const bool with_dt) {
   const uint i = get_global_id(0);
   if (i >= counters[C_NACTIVE]) return;
   const vec pa = pos[i], va = vel[i];
@@ -215,9 +224,11 @@ __kernel void interact_fluid(__global const uint *counters,
         arc += inv_rhob * dv_gw;
         const realv dot_rr2 = dvdx * inv_r2e;
         /* the largest |dot_rr2| as the largest and the smallest value: one select, no abs */
-        const realv dot_m = m ? dot_rr2 : ZERO;
-        visc_hi = RMAX(visc_hi, dot_m);
-        visc_lo = RMIN(visc_lo, dot_m);
+        if (with_dt) {
+          const realv dot_m = m ? dot_rr2 : ZERO;
+          visc_hi = RMAX(visc_hi, dot_m);
+          visc_lo = RMIN(visc_lo, dot_m);
+        }
         if (fa || sa || ba) {
           realv pi = (pra + prb) * inv_rhoa * inv_rhob;
 #if KERNEL_CUBIC
@@ -273,18 +284,24 @@ __kernel void interact_fluid(__global const uint *counters,
   const vec acc = scale * (vec)(HSUM(accx), HSUM(accz));
 #endif
   drho[i] = scale * (rhoa * HSUM(arc) + DDT_COEF * HSUM(ddt));
-  const real dtcv = H / (C0 + H * RMAX(HMAX(visc_hi), -HMIN(visc_lo)));
   if (fa) {
     const vec a = acc + gravity_vec();
     ace[i] = a;
-    const real amag = RSQRT(VDOT(a, a));
-    dtlim[i] = RMIN(RSQRT(H / RMAX(amag, (real)1e-30)), dtcv);
+    if (with_dt) {
+      const real dtcv = H / (C0 + H * RMAX(HMAX(visc_hi), -HMIN(visc_lo)));
+      const real amag = RSQRT(VDOT(a, a));
+      dtlim[i] = RMIN(RSQRT(H / RMAX(amag, (real)1e-30)), dtcv);
+    }
   } else {
 #if COUPLED
     ace[i] = sa ? solid_ratio[codea >> 8] * acc : (ba ? acc : (vec)(0));
 #else
     ace[i] = ba ? acc : (vec)(0);
 #endif
-    dtlim[i] = dtcv;
+    if (with_dt) dtlim[i] = H / (C0 + H * RMAX(HMAX(visc_hi), -HMIN(visc_lo)));
   }
 }
+
+__kernel void interact_fluid(INTERACT_PARAMS) { interact(INTERACT_PASS, true); }
+
+__kernel void interact_fluid_nodt(INTERACT_PARAMS) { interact(INTERACT_PASS, false); }
