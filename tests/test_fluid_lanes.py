@@ -32,11 +32,13 @@ from .conftest import CASES, load_case_dict
 TOL = {"single": 1e-5, "double": 5e-14}
 
 
-def _dambreak(**numerics: object) -> Case:
+def _dambreak(gravity: list[float] | None = None, **numerics: object) -> Case:
     d = load_case_dict("dambreak2d.json")
     d["dp"] = 0.146 / 20
     d["lattice_origin"] = [d["dp"] / 2, 0.0, d["dp"] / 2]
     d["numerics"].update(numerics)
+    if gravity is not None:
+        d["constants"]["gravity"] = gravity
     return Case.model_validate(d)
 
 
@@ -102,6 +104,17 @@ def test_lanes_equal_one_by_one_2d(ctx_factory, precision: str, numerics: dict) 
     for _ in range(200):  # the column falls and spreads: velocities and a free surface
         fs.step()
     _compare(fs, precision)
+
+
+def test_lanes_equal_one_by_one_tilted_gravity(ctx_factory) -> None:
+    """Gravity with an x component: Fourtakas' hydrostatic term takes its general form
+    (GRAVITY_VERTICAL 0)."""
+    fs = FluidSolver(build_scene(_dambreak(gravity=[2.0, 0.0, -9.6])),
+                     ctx_factory().devices[0], "single")
+    assert fs.spec.defines["GRAVITY_VERTICAL"] == "0"
+    for _ in range(200):
+        fs.step()
+    _compare(fs, "single")
 
 
 @pytest.mark.parametrize("precision", ["single", "double"])
