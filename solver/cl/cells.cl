@@ -24,12 +24,13 @@ inline uint cell_of(vec p) {
 #endif
 }
 
-/* The neighbour scan shared by every kernel that sums over neighbours: for the cell c of a
- * particle, the contiguous index ranges [jb, je) of the sorted particles in the cells around
- * it (one per row of cells: 2 NB + 1 rows in 2D, (2 NB + 1)^2 in 3D). Needs `begin`. */
 /* int max() and min() are calls into PoCL's kernel library as well */
 #define IMAX(a, b) ((a) > (b) ? (a) : (b))
 #define IMIN(a, b) ((a) < (b) ? (a) : (b))
+
+/* The neighbour scan shared by every kernel that sums over neighbours: for the cell c of a
+ * particle, the contiguous index ranges [jb, je) of the sorted particles in the cells around
+ * it (one per row of cells: 2 NB + 1 rows in 2D, (2 NB + 1)^2 in 3D). Needs `begin`. */
 #if DIM == 2
 #define FOR_NEIGHBOUR_RANGES(c, jb, je)                                                    \
   {                                                                                        \

@@ -284,11 +284,11 @@ inline void interact(INTERACT_PARAMS, const bool with_dt) {
   const vec acc = scale * (vec)(HSUM(accx), HSUM(accz));
 #endif
   drho[i] = scale * (rhoa * HSUM(arc) + DDT_COEF * HSUM(ddt));
+  const real dtcv = with_dt ? H / (C0 + H * RMAX(HMAX(visc_hi), -HMIN(visc_lo))) : (real)0;
   if (fa) {
     const vec a = acc + gravity_vec();
     ace[i] = a;
     if (with_dt) {
-      const real dtcv = H / (C0 + H * RMAX(HMAX(visc_hi), -HMIN(visc_lo)));
       const real amag = RSQRT(VDOT(a, a));
       dtlim[i] = RMIN(RSQRT(H / RMAX(amag, (real)1e-30)), dtcv);
     }
@@ -298,7 +298,7 @@ inline void interact(INTERACT_PARAMS, const bool with_dt) {
 #else
     ace[i] = ba ? acc : (vec)(0);
 #endif
-    if (with_dt) dtlim[i] = H / (C0 + H * RMAX(HMAX(visc_hi), -HMIN(visc_lo)));
+    if (with_dt) dtlim[i] = dtcv;
   }
 }
 
