@@ -287,6 +287,17 @@ class FlexibleBody(Strict):
         False,
         description="Allow a body fewer than 4 particles across (warned, not refused).",
     )
+    gradient_correction: Literal["linear", "quadratic"] = Field(
+        "linear",
+        description="How the reference kernel gradients are corrected. linear: L_a = M_a^-1 "
+        "(Bonet-Lok; DualSPHysics), exact for linear fields. quadratic: corrected so that "
+        "the gradient of any quadratic field is exact too, so that a bent body's strain is "
+        "exact at its free surfaces (where linear correction is one-sided); identical to "
+        "linear in a symmetric interior. With quadratic, draw the body cell-centred "
+        "(lattice_origin half a dp off its faces: the faces lie half a dp beyond the outer "
+        "particles) and its clamp rigid (drawn after the body); see "
+        "docs/validation/csm3_operator.md.",
+    )
 
     @model_validator(mode="after")
     def _nu(self) -> FlexibleBody:
@@ -416,7 +427,9 @@ class BodyPointProbe(Strict):
     kind: Literal["body_point"] = "body_point"
     name: str = Field(..., pattern=r"^[A-Za-z0-9_-]{1,64}$", description="Name [A-Za-z0-9_-].")
     position: Vec3 = Field(
-        ..., description="Reference position [m]; the probe follows the nearest body particle."
+        ..., description="Reference position [m]; the probe follows the material point "
+        "there: the nearest body particle, carried to the point by its deformation gradient "
+        "(x = x_p + F_p (X - X_p)), so a point between particles is followed too."
     )
     body_mk: int | None = Field(
         None, description="Restrict the search to this flexible body's mk; default: any body."

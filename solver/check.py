@@ -129,7 +129,11 @@ def report(scene: Scene, precision: str | None = None,
             row = {"mk": b.mk, "particles": model.body_counts[k],
                    "clamp_particles": model.clamp_counts[k],
                    "particles_across": model.across[k],
-                   "constitutive_model": b.constitutive_model}
+                   "constitutive_model": b.constitutive_model,
+                   "gradient_correction": b.gradient_correction}
+            if b.gradient_correction == "quadratic" and model.linear_fallback:
+                # particles whose neighbours cannot carry the quadratic moments (a corner)
+                row["linear_correction_particles"] = model.linear_fallback[k]
             if not b.clamp_mks:
                 row["note"] = "free body: no clamp holds it"
             bodies.append(row)

@@ -32,8 +32,12 @@ class Interpolator:
 @dataclass
 class _Probe:
     spec: PointProbe | WaterLevelGauge | BodyPointProbe | BodyForceProbe
-    points: np.ndarray  # (M, 3); for body_point: the followed particle's reference position
-    index: int = -1  # body_point: the structure particle followed
+    points: np.ndarray  # (M, 3); for body_point: the followed reference position
+    index: int = -1  # body_point: the nearest structure particle
+    # body_point: x(X) = x_p + sum_b w_b (x_b - x_p) over p's neighbours (material_point)
+    near: np.ndarray | None = None
+    weights: np.ndarray | None = None
+    shifts: np.ndarray | None = None
     next_time: float = 0.0
     rows: dict[str, list] = field(default_factory=dict)
 
@@ -62,8 +66,11 @@ class ProbeSet:
             if isinstance(spec, BodyPointProbe):
                 assert structure is not None
                 idx = nearest_body_particle(case, structure, spec)
+                near, w, shifts = material_point(structure, idx, np.asarray(spec.position),
+                                                 case.dp**case.dimension)
                 self.probes.append(_Probe(
-                    spec=spec, points=structure.x0[[idx]], index=idx,
+                    spec=spec, points=np.asarray([spec.position], dtype=float), index=idx,
+                    near=near, weights=w, shifts=shifts,
                     rows={"time": [], "position": [], "displacement": [], "velocity": []}))
                 continue
             if isinstance(spec, PointProbe):
@@ -87,12 +94,21 @@ class ProbeSet:
             return
         body = [p for p in due if isinstance(p.spec, BodyPointProbe)]
         if body:
-            x, v = solver.read_points(np.array([p.index for p in body]))  # type: ignore[attr-defined]
-            for k, p in enumerate(body):
+            idx = np.concatenate([np.concatenate([[p.index], p.near]) for p in body])
+            x, v = solver.read_points(idx)  # type: ignore[attr-defined]
+            k = 0
+            for p in body:
+                n = 1 + len(p.near)
+                xp, vp = x[k], v[k]
+                # offsets to the neighbours as the kernels take them (across a period)
+                dx = x[k + 1:k + n] - xp - p.shifts
+                dv = v[k + 1:k + n] - vp
+                k += n
+                pos = xp + p.weights @ dx
                 p.rows["time"].append(t)
-                p.rows["position"].append(x[k])
-                p.rows["displacement"].append(x[k] - p.points[0])
-                p.rows["velocity"].append(v[k])
+                p.rows["position"].append(pos)
+                p.rows["displacement"].append(pos - p.points[0])
+                p.rows["velocity"].append(vp + p.weights @ dv)
                 p.next_time = next_multiple(t, p.spec.interval, tol)
         for p in (p for p in due if isinstance(p.spec, BodyForceProbe)):
             f, m = solver.fluid_load(p.index, np.asarray(p.spec.moment_point))  # type: ignore[attr-defined]
@@ -156,6 +172,29 @@ class ProbeSet:
              "elevation": "m", "position": "m", "displacement": "m",
              "force": "N (per unit depth in 2D: N/m)", "moment": "N m (2D: N m/m)"}
         return {p.spec.name: {k: u[k] for k in p.rows} for p in self.probes}
+
+
+def material_point(structure: StructureModel, idx: int, position: np.ndarray,
+                   vol0: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """How a body_point probe follows the material point at `position` (reference), between
+    particles too (a cell-centred body has none on its mid-line): from the nearest particle p
+    by its deformation gradient, x = x_p + F_p (X - X_p), with F_p = sum_b V0 (x_b - x_p) (x)
+    G_pb as the kernels form it, i.e. weights w_b = V0 G_pb . (X - X_p) on p's neighbours
+    (none when the point is a particle). Returns the neighbours, their weights and the
+    y shift of each pair's offset (periodic scenes: x_b - x_p across the period)."""
+    m = structure
+    p0, p1 = int(m.pstart[idx]), int(m.pstart[idx + 1])
+    near = m.pj[p0:p1].astype(np.int64)
+    g = m.pgw[p0:p1] @ m.lcorr[idx].T  # G_pb = L_p grad W0_pb (L = I with quadratic)
+    off = position - m.x0[idx]
+    w = vol0 * (g @ off)
+    reach = float(np.abs(m.x0[near] - m.x0[idx]).max()) if len(near) else 0.0
+    if np.linalg.norm(off) <= 1e-9 * reach:  # on the particle, to the lattice's rounding:
+        near, w = near[:0], w[:0]  # it alone is read
+    shifts = np.zeros((len(near), 3))
+    if m.pshift is not None:
+        shifts[:, 1] = m.pshift[p0:p0 + len(near)]  # the kernels' x_a - x_b + shift
+    return near, w, shifts
 
 
 def nearest_body_particle(case: Case, structure: StructureModel, spec: BodyPointProbe) -> int:

@@ -116,6 +116,10 @@ def build_spec(scene: Scene, precision: str | None = None,
         hg = any(b.hourglass_factor > 0 for b in case.flexible_bodies)
         d["HOURGLASS"] = "1" if hg else "0"
         d["PERIODIC_Y"] = "1" if case.periodicity.y is not None else "0"
+        quad = any(b.gradient_correction == "quadratic" for b in case.flexible_bodies)
+        d["PAIR_GRADIENTS"] = "1" if quad else "0"
+        if quad:
+            feats.add("quadratic_gradients")
         if case.periodicity.y is not None:
             feats.add("periodic_y")
         if hg:

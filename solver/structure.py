@@ -93,6 +93,8 @@ class StructureSolver(StepLoop):
         }
         if m.pshift is not None:
             self.b["pshift"] = self._ro(m.pshift.astype(r))
+        if m.pgr is not None:
+            self.b["pgr"] = self._ro(pack(m.pgr, d, r))
         if self.moving:
             mt = build_motions(self.scene.case, self.scene.base_dir)
             smot = mt.per_particle(self.scene.particles.mk[m.ids])
@@ -118,8 +120,9 @@ class StructureSolver(StepLoop):
         per = [b["pshift"]] if "pshift" in b else []
         self.k_def = self._k("tl_deformation", ns, b["x"], b["xlo"], b["pstart"], b["pj"],
                              b["pgw"], b["lcorr"], b["sflag"], b["mats"], b["fdef"], b["pl"], *per)
+        pgr = [b["pgr"]] if "pgr" in b else []
         fargs = [ns, b["x0"], b["x"], b["xlo"], b["pstart"], b["pj"], b["pgw"], b["phg"],
-                 b["sflag"], b["mats"], b["fdef"], b["pl"], b["acc"], *per]
+                 b["sflag"], b["mats"], b["fdef"], b["pl"], b["acc"], *per, *pgr]
         if self.coupled:
             fargs.append(b["afluid"])
         self.k_force = self._k("tl_forces", *fargs, b["dtlim"])
@@ -152,7 +155,7 @@ class StructureSolver(StepLoop):
                 b["pj"], b["pgw"], b["phg"], b["lcorr"], b["sflag"], b["mats"], b["fdef"],
                 b["pl"], b["acc"], b["x_pre"], b["xlo_pre"], b["v_pre"], b["state"],
                 b["counters"],
-                cl.LocalMemory(rs * self.fused_wg), *per,
+                cl.LocalMemory(rs * self.fused_wg), *per, *pgr,
                 *([b["smotion"], b["mtab"], b["mser"]] if self.moving else []))
         self.k_out = self._k("tl_stress_output", ns, b["sflag"], b["mats"], b["fdef"],
                              b["vm"], b["detf"])

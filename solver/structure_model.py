@@ -41,6 +41,9 @@ class StructureModel:
     clamp_counts: list[int]
     body_counts: list[int]
     pshift: np.ndarray | None = None  # (npairs,) y added to x_a - x_b (periodic scenes)
+    # With quadratic gradients (any body): pgw holds G_ab, pgr G_ba of each pair, lcorr = I
+    pgr: np.ndarray | None = None
+    linear_fallback: list[int] | None = None  # particles per body left with linear correction
 
     @property
     def ns(self) -> int:
@@ -184,7 +187,66 @@ def build_structure(scene: Scene) -> StructureModel:
     for i, ai in enumerate(axes):
         for j, aj in enumerate(axes):
             lcorr[:, ai, aj] = inv[:, i, j]
+    quad = np.array([b.gradient_correction == "quadratic" for b in case.flexible_bodies])
+    pgr = None
+    nfall = [0] * len(case.flexible_bodies)
+    if quad.any():
+        # Per-pair corrected gradients G_ab (L folded in), so that F_a = -V0 sum x_ab (x) G_ab
+        # and the force takes P_a G_ab - P_b G_ba: G_ba is not -G_ab at a surface.
+        g = np.einsum("pij,pj->pi", lcorr[a], gw)
+        qa = quad[body]
+        gq, ok = quadratic_gradients(xab, gw, w, a, ns, h, vol0, axes)
+        use = (qa & ok)[a]
+        g[use] = gq[use]
+        for k in np.flatnonzero(quad):
+            nfall[k] = int(np.sum((body == k) & ~clamp & ~ok))
+        rev = reverse_pairs(a, bb, bshift)
+        pgr = g[rev]
+        gw = g
+        lcorr = np.tile(np.eye(3), (ns, 1, 1))
     return StructureModel(ids=ids, body=body, clamp=clamp, x0=x0, pstart=pstart, pj=bb,
                           pgw=gw, phg=phg, lcorr=lcorr, materials=mats, across=across,
                           clamp_counts=ccounts, body_counts=bcounts,
-                          pshift=bshift if period is not None else None)
+                          pshift=bshift if period is not None else None, pgr=pgr,
+                          linear_fallback=nfall)
+
+
+def quadratic_gradients(xab: np.ndarray, gw: np.ndarray, w: np.ndarray, a: np.ndarray,
+                        ns: int, h: float, vol0: float,
+                        axes: list[int]) -> tuple[np.ndarray, np.ndarray]:
+    """Corrected gradients G_ab = C_a phi_ab, exact for quadratic fields: with d = X_b - X_a,
+    sum_b V0 d (x) G_ab = I and sum_b V0 d_i d_j G_ab = 0. phi holds grad W0 and W0 times the
+    quadratic monomials, so that where the neighbourhood is symmetric (the quadratic moments
+    of grad W vanish) C_a reduces to L_a and G_ab to L_a grad W0_ab. Returns G (npairs, 3) and
+    whether each particle's moments were invertible: one with fewer independent neighbours
+    than moments (2 + 3 in 2D, 3 + 6 in 3D) keeps the linear correction. On a lattice at
+    coefh >= 1 (2h = 2 sqrt(dim) coefh dp) even a corner has enough (7 in 2D)."""
+    nd = len(axes)
+    d = -xab[:, axes] / h  # scaled: the moment matrix is O(1)
+    iu = [(i, j) for i in range(nd) for j in range(i, nd)]
+    q = np.stack([d[:, i] * d[:, j] for i, j in iu], axis=1)
+    pmono = np.concatenate([d, q], axis=1)
+    phi = np.concatenate([gw[:, axes] * h ** (nd + 1), (w * h**nd)[:, None] * q], axis=1)
+    nb = pmono.shape[1]
+    mom = np.zeros((ns, nb, nb))
+    np.add.at(mom, a, np.einsum("pi,pj->pij", pmono, phi))
+    sv = np.linalg.svd(mom, compute_uv=False)
+    ok = sv[:, -1] > 1e-6 * sv[:, 0]
+    rhs = np.zeros((nb, nd))
+    rhs[:nd, :nd] = np.eye(nd)
+    ct = np.zeros((ns, nb, nd))
+    ct[ok] = np.linalg.solve(mom[ok], np.broadcast_to(rhs, (int(ok.sum()), nb, nd)))
+    # sum_b d (x) (C phi) = I with d scaled by 1/h: G = C phi / (V0 h)
+    g_in = np.einsum("pki,pk->pi", ct[a], phi) / (vol0 * h)
+    g = np.zeros_like(xab)
+    g[:, axes] = g_in
+    return g, ok
+
+
+def reverse_pairs(a: np.ndarray, b: np.ndarray, shift: np.ndarray) -> np.ndarray:
+    """Index of pair (b, a) for each pair (a, b) (a periodic pair's reverse has -shift)."""
+    key = np.lexsort((shift, b, a))
+    rkey = np.lexsort((-shift, a, b))
+    rev = np.empty(len(a), dtype=np.int64)
+    rev[key] = rkey
+    return rev

@@ -38,6 +38,9 @@ SCENES = {
     "cantilever3d_periodic_double": (lambda: load_case_dict("cantilever3d_svk_periodic.json"),
                                      "double"),
     "moving_clamp_double": (_moving_clamp, "double"),
+    # pair gradients (quadratic correction): the force reads the reverse pair's G_ba too
+    "csm3_quadratic_single": (lambda: load_case_dict("turek_hron_csm3_quadratic.json"),
+                              "single"),
 }
 
 

@@ -52,6 +52,32 @@ def csm3_case(dp: float, coefh: float, extra: float = 0.0) -> Case:
     return Case.model_validate(d)
 
 
+# Drawing, root and gradient correction: (lattice, root, correction) of each variant.
+VARIANTS = {
+    "xml": ("node", "embedded", "linear"),  # DualSPHysics' CaseTurekHronCSM3, the case file
+    "rigid root": ("node", "rigid", "linear"),
+    "cell-centred, rigid root": ("cell", "rigid", "linear"),
+    "xml, quadratic": ("node", "embedded", "quadratic"),
+    "quadratic": ("cell", "rigid", "quadratic"),  # cases/turek_hron_csm3_quadratic.json
+}
+
+
+def variant_case(dp: float, lattice: str, root: str, correction: str) -> Case:
+    """CSM3's beam drawn on the node lattice (n + 1 rows, faces on the outer rows) or
+    cell-centred (n rows, faces half a dp beyond them); its root inside the clamp circle left
+    as free body particles (embedded: the circle drawn first, the beam overwrites it) or
+    rigid (the circle drawn after the beam); linear or quadratic gradient correction."""
+    d = json.loads((ROOT / "cases" / "turek_hron_csm3.json").read_text())
+    d["dp"] = dp
+    d["numerics"]["precision"] = "double"
+    if lattice == "cell":
+        d["lattice_origin"] = [-0.1 + dp / 2, 0.0, -0.1 + dp / 2]
+    if root == "rigid":
+        d["geometry"] = d["geometry"][::-1]
+    d["flexible_bodies"][0]["gradient_correction"] = correction
+    return Case.model_validate(d)
+
+
 def linear_operator(sol: StructureSolver, h: float, dp: float,
                     eps_rel: float = 1e-6) -> sp.csr_matrix:
     """K with f = -K u about the reference state, over the in-plane (2D) or all (3D) degrees
@@ -143,6 +169,7 @@ def main() -> None:
     ap.add_argument("--longer", default="0.35,1.05",
                     help="lengthen the beam by these [m] for the second table (coefh 1)")
     ap.add_argument("--longer-across", default="4,8,16,32")
+    ap.add_argument("--variant-across", default="4,8,16,32")
     a = ap.parse_args()
     device, info = select_device(a.device)
     lines = ["# CSM3's beam in the linear regime: the structure kernel's own stiffness", "",
@@ -189,6 +216,30 @@ def main() -> None:
             tip, freq = euler_bernoulli(case, BEAM_L + extra)
             lines.append(
                 f"| {n} | {BEAM_L + extra:.5f} | {(BEAM_L + extra) / BEAM_T:.1f} | {r['ns']} | "
+                f"{100 * (r['tip'] / tip - 1):+.2f}% | {100 * (r['freq'] / freq - 1):+.2f}% | "
+                f"{r['wall']:.1f} |")
+            print(lines[-1], flush=True)
+    lines += ["", "## Drawing, root and gradient correction", "",
+              "What the two errors above are made of, coefh 1, CSM3's length. The drawn "
+              "root: embedded (the XML: the beam overwrites the clamp circle, so its part "
+              "inside the circle is free body particles held by the kernel sums alone) or "
+              "rigid (the circle drawn after the beam: as FEATFLOW's cylinder). The lattice: "
+              "node (n + 1 rows, the faces on the outer rows) or cell-centred (n rows, the "
+              "faces half a dp beyond them). The correction: linear (L_a) or quadratic "
+              "(gradients exact for quadratic fields, so a bent section's strain is exact at "
+              "its faces). With the rigid root the length no longer matters: the embedded "
+              "root's compliance is what offsets the node lattice's stiff section. With "
+              "exact bending strain the node lattice behaves as a section a row thicker, and "
+              "the cell-centred one converges at second order.", "",
+              "| drawing | lattice | root | correction | across | structure particles | "
+              "tip err | f1 err | wall [s] |", "|" + "---|" * 9]
+    for name, (lattice, root, corr) in VARIANTS.items():
+        for n in (int(s) for s in a.variant_across.split(",")):
+            case = variant_case(BEAM_T / n, lattice, root, corr)
+            r = beam_response(case, device)
+            tip, freq = euler_bernoulli(case)
+            lines.append(
+                f"| {name} | {lattice} | {root} | {corr} | {n} | {r['ns']} | "
                 f"{100 * (r['tip'] / tip - 1):+.2f}% | {100 * (r['freq'] / freq - 1):+.2f}% | "
                 f"{r['wall']:.1f} |")
             print(lines[-1], flush=True)

@@ -37,29 +37,70 @@ def reference_values() -> dict[str, dict[str, float]]:
     return rows
 
 
-def run(dp: float, coefh: float | None, end: float, precision: str,
-        workdir: Path) -> tuple[dict, float]:
-    d = json.loads((ROOT / "cases" / "turek_hron_csm3.json").read_text())
+# The drawings compared: DualSPHysics' XML as is (node lattice, the beam's root embedded in
+# the clamp circle, linear correction) and the convergent one (cell-centred beam, the circle
+# drawn after it so that its root is rigid, quadratic correction).
+CASES = {"xml": "turek_hron_csm3.json", "quadratic": "turek_hron_csm3_quadratic.json"}
+
+
+def case_dict(drawing: str, dp: float) -> dict:
+    """The CSM3 case of a drawing at dp; the cell-centred one keeps its lattice half a dp off
+    the beam's faces at any dp."""
+    d = json.loads((ROOT / "cases" / CASES[drawing]).read_text())
     d["dp"] = dp
+    if drawing == "quadratic":
+        d["lattice_origin"] = [-0.1 + dp / 2, 0.0, -0.1 + dp / 2]
+    return d
+
+
+def run(dp: float, coefh: float | None, end: float, precision: str,
+        workdir: Path, drawing: str = "xml", reuse: bool = False) -> tuple[dict, float]:
+    """One run's point A history and wall time. reuse: read a finished run of the same case
+    and precision from workdir instead (its wall time from the file's timing summary)."""
+    d = case_dict(drawing, dp)
     d["time"] = {"end": end, "output_interval": 0.1}
-    tag = ""
+    tag = "" if drawing == "xml" else f"_{drawing}"
     if coefh is not None:
         d["coefh"] = coefh
-        tag = f"_coefh{coefh:g}"
+        tag += f"_coefh{coefh:g}"
     out = workdir / f"csm3_dp{dp}{tag}.h5"
-    t0 = time.perf_counter()
-    summary = Runner(Case.model_validate(d), out, precision=precision, progress=True).run()
-    wall = time.perf_counter() - t0
+    case = Case.model_validate(d)
+    wall = stored_wall(out, case, precision) if reuse else None
+    if wall is None:
+        t0 = time.perf_counter()
+        Runner(case, out, precision=precision, progress=True).run()
+        wall = time.perf_counter() - t0
     with h5py.File(out, "r") as f:
         g = f["probes/point_A"]
-        res = {"t": g["time"][:], "u": g["displacement"][:], "steps": summary.steps}
+        steps = json.loads(f.attrs["timing"])["steps"]
+        res = {"t": g["time"][:], "u": g["displacement"][:], "steps": steps}
     return res, wall
+
+
+def stored_wall(out: Path, case: Case, precision: str) -> float | None:
+    """The wall time of a finished run of this very case and precision stored at out."""
+    if not out.exists():
+        return None
+    try:
+        with h5py.File(out, "r") as f:
+            same = (Case.model_validate_json(f.attrs["case"]) == case
+                    and f.attrs["precision"] == precision)
+            timing = json.loads(f.attrs["timing"])
+    except (OSError, KeyError, ValueError):
+        return None
+    done = same and not timing.get("stopped") and timing["sim_time"] >= case.time.end * (1 - 1e-6)
+    return float(timing["wall_time"]) if done else None
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--dps", default="0.005,0.0025,0.0025@1.2",
-                    help="runs, each dp or dp@coefh (default: the case's coefh)")
+    ap.add_argument("--dps",
+                    default="0.005,0.0025,0.0025@1.2,quadratic:0.005,quadratic:0.0025",
+                    help="runs, each [drawing:]dp[@coefh]; drawing xml (default) or "
+                    "quadratic, coefh by default the case's")
+    ap.add_argument("--md", default="csm3.md", help="table file under docs/validation")
+    ap.add_argument("--reuse", action="store_true",
+                    help="take finished runs of the same cases from results/validate")
     ap.add_argument("--end", type=float, default=5.0)
     ap.add_argument("--precision", default="single")
     a = ap.parse_args()
@@ -78,17 +119,24 @@ def main() -> None:
              "errors against the table and, in brackets, against that window. The "
              "discrete operator's own error at each resolution, without the large "
              "deflection, is in csm3_operator.md (validate.beam_operator).", "",
-             "| dp | coefh | quantity | flexsph mean | FEATFLOW mean | err | flexsph amplitude | "
-             "FEATFLOW amplitude | err | flexsph freq [Hz] | FEATFLOW freq | err | wall [s] | "
-             "steps/s |", "|" + "---|" * 14]
+             "Drawings: xml is DualSPHysics' CaseTurekHronCSM3 as its XML draws it "
+             "(cases/turek_hron_csm3.json: node lattice, n + 1 rows for n across, the beam's "
+             "root embedded in the clamp circle as free body particles, linear kernel "
+             "correction); quadratic is cases/turek_hron_csm3_quadratic.json (cell-centred "
+             "beam, n rows, the circle drawn after it so that the root inside it is rigid as "
+             "FEATFLOW's cylinder is, quadratic gradient correction).", "",
+             "| drawing | dp | coefh | quantity | flexsph mean | FEATFLOW mean | err | "
+             "flexsph amplitude | FEATFLOW amplitude | err | flexsph freq [Hz] | "
+             "FEATFLOW freq | err | wall [s] | steps/s |", "|" + "---|" * 15]
     curves = {}
-    case_coefh = json.loads((ROOT / "cases" / "turek_hron_csm3.json").read_text())["coefh"]
     for tok in a.dps.split(","):
+        drawing, _, tok = tok.rpartition(":")
+        drawing = drawing or "xml"
         dp_s, _, ch_s = tok.partition("@")
         dp, coefh = float(dp_s), (float(ch_s) if ch_s else None)
-        res, wall = run(dp, coefh, a.end, a.precision, work)
-        ch = coefh if coefh is not None else case_coefh
-        curves[(dp, ch)] = res
+        res, wall = run(dp, coefh, a.end, a.precision, work, drawing, a.reuse)
+        ch = coefh if coefh is not None else case_dict(drawing, dp)["coefh"]
+        curves[(drawing, dp, ch)] = res
         for q, col in (("ux", 0), ("uy", 2)):
             s = last_period(res["t"], res["u"][:, col] * 1e3)
             r = ref[f"{q}_A_mm"]
@@ -105,10 +153,10 @@ def main() -> None:
             for k, fmt in (("mean", ".3f"), ("amplitude", ".3f"), ("freq", ".4f")):
                 cells += [f"{s[k]:{fmt}}", f"{r[k]:{fmt}} ({h[k]:{fmt}})",
                           f"{err(s[k], r[k])} ({err(s[k], h[k])})"]
-            lines.append(f"| {dp} | {ch:g} | {q} | " + " | ".join(cells)
+            lines.append(f"| {drawing} | {dp} | {ch:g} | {q} | " + " | ".join(cells)
                          + f" | {wall:.1f} | {res['steps'] / wall:.0f} |")
         print(lines[-2], lines[-1], sep="\n", flush=True)
-    (OUT / "csm3.md").write_text("\n".join(lines) + "\n")
+    (OUT / a.md).write_text("\n".join(lines) + "\n")
     try:
         import matplotlib
 
@@ -117,18 +165,18 @@ def main() -> None:
 
         fig, ax = plt.subplots(figsize=(9, 4))
         ax.plot(hist[:, 0], hist[:, 2] * 1e3, "k-", lw=1.5, label="FEATFLOW (level 4)")
-        for (dp, ch), res in curves.items():
+        for (drawing, dp, ch), res in curves.items():
             ax.plot(res["t"], res["u"][:, 2] * 1e3, lw=1,
-                    label=f"flexsph dp = {dp}, coefh {ch:g}")
+                    label=f"flexsph {drawing}, dp = {dp}, coefh {ch:g}")
         ax.set_xlabel("t [s]")
         ax.set_ylabel("uy at point A [mm]")
         ax.set_title("Turek-Hron CSM3")
         ax.legend()
         fig.tight_layout()
-        fig.savefig(OUT / "csm3_uy.png", dpi=120)
+        fig.savefig(OUT / Path(a.md).with_name(Path(a.md).stem + "_uy.png").name, dpi=120)
     except ImportError:
         print("matplotlib missing: no plot")
-    print(f"wrote {OUT / 'csm3.md'}")
+    print(f"wrote {OUT / a.md}")
 
 
 if __name__ == "__main__":

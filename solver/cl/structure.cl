@@ -1,7 +1,8 @@
 /* Total Lagrangian SPH for flexible bodies (O'Connor & Rogers 2021; Ganzenmueller 2015).
  * Structure particles (the bodies and the clamp particles within 2h of them) carry fixed
  * reference neighbour lists (CSR: pstart, pj), reference kernel gradients pgw = grad W0_ab and
- * the kernel correction L_a, all computed once on the host. Per step: F, Green-Lagrange strain,
+ * the kernel correction L_a (or, with PAIR_GRADIENTS, the corrected gradients of each pair
+ * and of its reverse), all computed once on the host. Per step: F, Green-Lagrange strain,
  * second and first Piola-Kirchhoff stress, internal and hourglass forces, integration. Clamp
  * particles join the sums but move only with their own (prescribed) motion.
  *
@@ -115,6 +116,17 @@ inline void two_sum(const vec a, const vec b, __global vec *hi, __global vec *lo
 #define PSHIFT_ARG
 #define PSHIFT_PASS
 #endif
+/* Quadratic gradient correction (structure_model.quadratic_gradients): pgw holds the corrected
+ * G_ab itself (L folded in, lcorr unused) and pgr the reverse pair's G_ba, which is not -G_ab
+ * near a surface; the force is then sum_b (P_a G_ab - P_b G_ba), the derivative of the same
+ * strain energy. Linear correction keeps pgw = grad W0 and L_a, and G_ba = -L_b grad W0_ab. */
+#if PAIR_GRADIENTS
+#define PGR_ARG , __global const vec *pgr
+#define PGR_PASS , pgr
+#else
+#define PGR_ARG
+#define PGR_PASS
+#endif
 #if COUPLED
 #define AFLUID_ARG , __global const vec *afluid
 #define AFLUID_PASS , afluid
@@ -139,13 +151,21 @@ inline void deformation_at(const uint a, DEFORMATION_PARAMS) {
     const uint b = pj[p];
     fr += outer(PAIR_DX(xa, x[b], p) + (xla - xlo[b]), pgw[p]);
   }
+#if PAIR_GRADIENTS
+  const mat f = (real)(-VOL0) * fr;
+#else
   const mat la = lcorr[a];
   const mat f = mmul((real)(-VOL0) * fr, la);
+#endif
   __global const real *m = mats + (sflag[a] >> S_BODY_SHIFT) * M_STRIDE;
   const mat s = pk2_stress(green_lagrange(f), m);
   const real rho0 = m[M_RHO];
   fdef[a] = f;
+#if PAIR_GRADIENTS
+  pl[a] = mmul(f, s) * ((real)1 / (rho0 * rho0));
+#else
   pl[a] = mmul(mmul(f, s), la) * ((real)1 / (rho0 * rho0));
+#endif
 }
 
 __kernel void tl_deformation(const uint ns, DEFORMATION_PARAMS) {
@@ -160,9 +180,9 @@ __kernel void tl_deformation(const uint ns, DEFORMATION_PARAMS) {
       __global const uint *pstart,                                                             \
       __global const uint *pj, __global const vec *pgw, __global const real *phg,              \
       __global const uint *sflag, __global const real *mats, __global const mat *fdef,         \
-      __global const mat *pl, __global vec *acc PSHIFT_ARG AFLUID_ARG
+      __global const mat *pl, __global vec *acc PSHIFT_ARG PGR_ARG AFLUID_ARG
 #define FORCES_PASS \
-  x0, x, xlo, pstart, pj, pgw, phg, sflag, mats, fdef, pl, acc PSHIFT_PASS AFLUID_PASS
+  x0, x, xlo, pstart, pj, pgw, phg, sflag, mats, fdef, pl, acc PSHIFT_PASS PGR_PASS AFLUID_PASS
 inline real forces_at(const uint a, FORCES_PARAMS) {
   const uint fl = sflag[a];
   if (fl & S_CLAMP) {
@@ -182,7 +202,11 @@ inline real forces_at(const uint a, FORCES_PARAMS) {
   const uint p1 = pstart[a + 1];
   for (uint p = pstart[a]; p < p1; p++) {
     const uint b = pj[p];
+#if PAIR_GRADIENTS
+    s += mvec(pla, pgw[p]) - mvec(pl[b], pgr[p]);
+#else
     s += mvec(pla + pl[b], pgw[p]);
+#endif
 #if HOURGLASS
     const vec xab = PAIR_DX(xa, x[b], p) + (xla - xlo[b]);
     const vec x0ab = PAIR_DX(x0a, x0[b], p);

@@ -40,7 +40,8 @@ __kernel void tl_steps(const uint nsteps, const uint ns, __global const vec *x0,
                        __global mat *fdef, __global mat *pl, __global vec *acc,
                        __global vec *x_pre, __global vec *xlo_pre, __global vec *v_pre,
                        __global real *state,
-                       __global uint *counters, __local real *tmp PSHIFT_ARG FUSED_MOTION_ARGS) {
+                       __global uint *counters,
+                       __local real *tmp PSHIFT_ARG PGR_ARG FUSED_MOTION_ARGS) {
   const uint lid = get_local_id(0), nl = get_local_size(0);
   for (uint k = 0; k < nsteps; k++) {
     real dtmin = DT_HUGE;
