@@ -5,7 +5,9 @@ References: a corrected gradient built to reproduce the monomials up to degree 2
 gradient of any quadratic field exactly (the moment conditions it is solved from), so a
 quadratic displacement gives F exactly at every particle, faces and corners included, where
 the linear correction (Bonet & Lok 1999) is exact for affine maps only; Euler-Bernoulli for
-CSM3's beam (validate.beam_operator: free length 0.35101 m, plane-strain modulus).
+CSM3's beam (validate.beam_operator: free length 0.35101 m, plane-strain modulus). The
+linearised operator's symmetry and null space are checked for both corrections in
+test_structure.
 """
 
 from __future__ import annotations
@@ -96,30 +98,6 @@ def test_quadratic_correction_equals_linear_in_a_symmetric_interior(dim: int) ->
         b = rev_b[p]
         q = quad.pstart[b] + np.flatnonzero(quad.pj[quad.pstart[b]:quad.pstart[b + 1]] == a[p])
         np.testing.assert_array_equal(quad.pgr[p], quad.pgw[q[0]])
-
-
-def test_quadratic_correction_keeps_a_symmetric_operator_and_rigid_null_space(
-        ctx_factory) -> None:
-    """The force is still the derivative of one stored energy (P_a G_ab - P_b G_ba), so the
-    linearised operator stays symmetric, rigid motions cost nothing, and no other zero mode
-    appears (as test_structure checks for the linear correction)."""
-    import scipy.sparse.linalg as sla
-
-    from validate.beam_operator import linear_operator
-
-    case = _plate(2, "quadratic")
-    scene = build_scene(case)
-    sol = StructureSolver(scene, ctx_factory().devices[0], "double")
-    k = linear_operator(sol, scene.h, case.dp)
-    scale = abs(k).max()
-    assert abs(k - k.T).max() < 1e-6 * scale
-    x = sol.model.x0[:, [0, 2]] - sol.model.x0[:, [0, 2]].mean(axis=0)
-    for u in (np.tile([1.0, 0.0], len(x)), np.tile([0.0, 1.0], len(x)),
-              np.stack([-x[:, 1], x[:, 0]], axis=1).ravel() / np.abs(x).max()):
-        assert np.abs(k @ u).max() < 1e-6 * scale
-    low = np.sort(sla.eigsh(k.tocsc(), k=4, sigma=-1.0, which="LM")[0]) / scale
-    assert low[0] > -1e-6
-    assert low[3] > 1e-5
 
 
 def test_quadratic_drawing_of_csm3_beam_is_within_2_percent_of_euler_bernoulli(

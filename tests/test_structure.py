@@ -57,15 +57,20 @@ def test_affine_patch_gives_exact_F(ctx_factory, dim: int) -> None:
     assert np.abs(f - a).max() < 1e-5  # every particle, edges and corners included
 
 
-def test_linearised_operator_is_symmetric_with_rigid_modes_in_its_null_space(ctx_factory) -> None:
+@pytest.mark.parametrize("correction", ["linear", "quadratic"])
+def test_linearised_operator_is_symmetric_with_rigid_modes_in_its_null_space(
+        ctx_factory, correction: str) -> None:
     """validate.beam_operator differentiates the force kernel itself. The TLSPH force is the
-    gradient of a stored energy (kernel-corrected, symmetric pair form), so its linearisation
-    about the reference state is symmetric, and rigid translations and infinitesimal rotations
-    cost no force: both to finite-difference accuracy (measured 2e-10 and 5e-10 of the largest
-    entry), and on this plate those three are its only zero modes."""
+    gradient of a stored energy (kernel-corrected, symmetric pair form; with the quadratic
+    correction P_a G_ab - P_b G_ba), so its linearisation about the reference state is
+    symmetric, and rigid translations and infinitesimal rotations cost no force: both to
+    finite-difference accuracy (measured 2e-10 and 5e-10 of the largest entry), and on this
+    plate those three are its only zero modes."""
     from validate.beam_operator import linear_operator
 
-    case = _free_plate(2)
+    d = _free_plate(2).model_dump()
+    d["flexible_bodies"][0]["gradient_correction"] = correction
+    case = Case.model_validate(d)
     scene = build_scene(case)
     sol = StructureSolver(scene, ctx_factory().devices[0], "double")
     k = linear_operator(sol, scene.h, case.dp)
