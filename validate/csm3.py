@@ -1,7 +1,9 @@
 """Turek-Hron CSM3 to 5 s at dp = 0.005 and 0.0025 against FEATFLOW (`make validate`).
 
 The case's coefh is 1 (as DualSPHysics' input); a third run at dp = 0.0025 with coefh 1.2
-shows what the wider kernel buys (the study, docs/accuracy.md, has the trade at 2.5 s).
+shows what the wider kernel buys (the study, docs/accuracy.md, has the trade at 2.5 s). The
+convergent drawing (cases/turek_hron_csm3_quadratic.json: cell-centred beam, rigid root,
+quadratic gradient correction) runs at 0.005, 0.0025 and 0.00125.
 
 Writes docs/validation/csm3.md (table) and docs/validation/csm3_uy.png (uy(t) against the
 FEATFLOW history). References: ../shared/validation/turek_hron_csm3_reference_values.csv and
@@ -95,7 +97,7 @@ def stored_wall(out: Path, case: Case, precision: str) -> float | None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--dps",
-                    default="0.005,0.0025,0.0025@1.2,quadratic:0.005,quadratic:0.0025",
+                    default="0.005,0.0025,0.0025@1.2,quadratic:0.005,quadratic:0.0025,quadratic:0.00125",
                     help="runs, each [drawing:]dp[@coefh]; drawing xml (default) or "
                     "quadratic, coefh by default the case's")
     ap.add_argument("--md", default="csm3.md", help="table file under docs/validation")
