@@ -158,6 +158,19 @@ def main() -> None:
             lines.append(f"| {drawing} | {dp} | {ch:g} | {q} | " + " | ".join(cells)
                          + f" | {wall:.1f} | {res['steps'] / wall:.0f} |")
         print(lines[-2], lines[-1], sep="\n", flush=True)
+    # How far FEATFLOW's own history, over a window where a 5 s run ends, is from its table:
+    # the floor under any comparison of a 5 s run with the table.
+    floor = []
+    for q, col in (("ux", 1), ("uy", 2)):
+        h = period_at(hist[:, 0], hist[:, col] * 1e3, 0.9 * a.end)
+        r = ref[f"{q}_A_mm"]
+        floor.append(f"{q} mean {h['mean']:.3f} mm ({100 * (h['mean'] / r['mean'] - 1):+.2f}%), "
+                     f"amplitude {h['amplitude']:.3f} mm "
+                     f"({100 * (h['amplitude'] / r['amplitude'] - 1):+.2f}%), frequency "
+                     f"{h['freq']:.4f} Hz ({100 * (h['freq'] / r['freq'] - 1):+.2f}%)")
+    lines += ["", f"FEATFLOW's history itself, over its period around t = {0.9 * a.end:g} s, "
+              "against its table: " + "; ".join(floor) + ". A converged run to "
+              f"{a.end:g} s is that far from the table."]
     (OUT / a.md).write_text("\n".join(lines) + "\n")
     try:
         import matplotlib
