@@ -10,7 +10,7 @@ OUT ?= results/$(basename $(notdir $(CASE))).h5
 $(VENV)/.installed: pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -e '.[test,plots]'
+	$(PY) -m pip install -q -e '.[test,plots,validate]'
 	touch $@
 
 run: $(VENV)/.installed

@@ -4,8 +4,8 @@ structure_model.quadratic_gradients) and the body_point probe between particles.
 References: a corrected gradient built to reproduce the monomials up to degree 2 gives the
 gradient of any quadratic field exactly (the moment conditions it is solved from), so a
 quadratic displacement gives F exactly at every particle, faces and corners included, where
-the linear correction (Bonet & Lok 1999) is exact for affine maps only; Euler-Bernoulli for
-CSM3's beam (validate.beam_operator: free length 0.35101 m, plane-strain modulus). The
+the linear correction (Bonet & Lok 1999) is exact for affine maps only; a finite-element
+solution of CSM3's beam in the linear regime (validate.beam_fem). The
 linearised operator's symmetry and null space are checked for both corrections in
 test_structure.
 """
@@ -100,25 +100,26 @@ def test_quadratic_correction_equals_linear_in_a_symmetric_interior(dim: int) ->
         np.testing.assert_array_equal(quad.pgr[p], quad.pgw[q[0]])
 
 
-def test_quadratic_drawing_of_csm3_beam_is_within_2_percent_of_euler_bernoulli(
+def test_quadratic_drawing_of_csm3_beam_is_within_2_percent_of_finite_elements(
         ctx_factory) -> None:
     """The linearised solver kernel (validate.beam_operator) on CSM3's beam at 8 particles
-    across (dp 0.0025): the static tip deflection under the case's gravity against
-    Euler-Bernoulli for the nominal beam. Measured: the convergent drawing (cell-centred,
-    rigid root, quadratic correction) +1.21% (-0.38% at 16 across); DualSPHysics' drawing
-    with linear correction -4.10%, and with the rigid root alone -11.44% (its section is a
-    row too thick, docs/validation/csm3_operator.md)."""
-    from validate.beam_operator import BEAM_T, beam_response, euler_bernoulli
+    across (dp 0.0025): the static tip deflection under the case's gravity against a
+    finite-element solution of the same beam (validate.beam_fem: plane strain, Q2, fixed
+    along the arc it meets the circle; -68.014 mm, mesh error about 0.01%). Measured: the
+    convergent drawing (cell-centred, rigid root, quadratic correction) +1.65% (+0.06% at 16
+    across); DualSPHysics' drawing with linear correction -3.68%
+    (docs/validation/csm3_operator.md)."""
+    from validate.beam_fem import beam_fem
+    from validate.beam_operator import BEAM_T, beam_response
     from validate.csm3 import case_dict
 
     dev = ctx_factory().devices[0]
+    ref = beam_fem(200, 8)["tip"]
     errs = {}
     for drawing in ("quadratic", "xml"):
         d = case_dict(drawing, BEAM_T / 8)
         d["numerics"]["precision"] = "double"
-        case = Case.model_validate(d)
-        tip, _ = euler_bernoulli(case)
-        errs[drawing] = beam_response(case, dev)["tip"] / tip - 1
+        errs[drawing] = beam_response(Case.model_validate(d), dev)["tip"] / ref - 1
     assert abs(errs["quadratic"]) < 0.02, errs
     assert abs(errs["xml"]) > 0.03, errs  # the drawing the issue names is visibly stiffer
 

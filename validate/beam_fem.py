@@ -1,0 +1,86 @@
+"""CSM3's beam in the linear regime by finite elements (scikit-fem): the reference that
+validate.beam_operator's Euler-Bernoulli figures leave out (shear, the root's own
+deformation, the arc it is fixed along).
+
+The beam of Turek & Hron's CSM tests as FEATFLOW meshes it: x from the clamp circle
+(r = 0.05 m about (0.2, 0.2)) to 0.6 m, z from 0.19 to 0.21 m, fixed along the arc where it
+meets the rigid circle; plane strain, E = 1.4e6 Pa, nu = 0.4, rho = 1000 kg/m^3, gravity
+-2 m/s^2 along z. Biquadratic (Q2) elements on a mesh whose root column follows the arc;
+`python -m validate.beam_fem` prints the static tip deflection at point A (0.6, 0.2) and the
+first frequency at two meshes, so that their agreement shows the mesh error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+import numpy as np
+import scipy.sparse.linalg as sla
+from skfem import (
+    Basis,
+    BilinearForm,
+    ElementQuad2,
+    ElementVector,
+    LinearForm,
+    MeshQuad,
+    asm,
+    condense,
+    solve,
+)
+from skfem.helpers import dot
+from skfem.models.elasticity import lame_parameters, linear_elasticity
+
+CENTRE, RADIUS, Z0, Z1, X_TIP = (0.2, 0.2), 0.05, 0.19, 0.21, 0.6
+E, NU, RHO, G = 1.4e6, 0.4, 1000.0, -2.0
+
+
+def root_x(z: np.ndarray) -> np.ndarray:
+    """Where the beam at height z meets the clamp circle."""
+    return CENTRE[0] + np.sqrt(RADIUS**2 - (z - CENTRE[1]) ** 2)
+
+
+def beam_fem(nx: int = 200, nz: int = 8, x_tip: float = X_TIP) -> dict[str, float]:
+    """Static tip deflection uz at the tip's mid-point (point A at x_tip = 0.6) [m] and first
+    bending frequency [Hz] on an nx by nz mesh of Q2 elements (nz even, so that a node lies at
+    z = 0.2); x_tip lengthens the beam as validate.beam_operator does."""
+    m = MeshQuad.init_tensor(np.linspace(0.0, 1.0, nx + 1), np.linspace(Z0, Z1, nz + 1))
+    p = m.p.copy()
+    x0 = root_x(p[1])
+    p[0] = x0 + p[0] * (x_tip - x0)  # the root column on the arc, the tip at x_tip
+    m = MeshQuad(p, m.t)
+    basis = Basis(m, ElementVector(ElementQuad2()), intorder=4)
+    k = asm(linear_elasticity(*lame_parameters(E, NU)), basis)  # 2D: plane strain
+
+    @BilinearForm
+    def mass(u, v, w):
+        return RHO * dot(u, v)
+
+    @LinearForm
+    def weight(v, w):
+        return RHO * G * v[1]
+
+    mm = asm(mass, basis)
+    f = asm(weight, basis)
+    fixed = basis.get_dofs(lambda x: x[0] <= root_x(x[1]) + 1e-9).all()
+    u = solve(*condense(k, f, D=fixed))
+    tip_node = int(np.argmin(np.hypot(m.p[0] - x_tip, m.p[1] - 0.2)))
+    uz = float(u[basis.nodal_dofs[1, tip_node]])
+    kc, mc, _, _ = condense(k, mm, D=fixed)
+    w2 = float(sla.eigsh(kc.tocsc(), k=1, M=mc.tocsc(), sigma=0.0, which="LM")[0][0])
+    return {"tip": uz, "freq": math.sqrt(w2) / (2 * math.pi), "dofs": int(k.shape[0])}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--meshes", default="100x4,200x8,400x16")
+    a = ap.parse_args()
+    for tok in a.meshes.split(","):
+        nx, nz = (int(s) for s in tok.split("x"))
+        r = beam_fem(nx, nz)
+        print(f"{nx} x {nz} Q2: tip {1e3 * r['tip']:.4f} mm, f1 {r['freq']:.5f} Hz "
+              f"({r['dofs']} dofs)")
+
+
+if __name__ == "__main__":
+    main()
