@@ -64,8 +64,9 @@ def test_linearised_operator_is_symmetric_with_rigid_modes_in_its_null_space(
     gradient of a stored energy (kernel-corrected, symmetric pair form; with the quadratic
     correction P_a G_ab - P_b G_ba), so its linearisation about the reference state is
     symmetric, and rigid translations and infinitesimal rotations cost no force: both to
-    finite-difference accuracy (measured 2e-10 and 5e-10 of the largest entry), and on this
-    plate those three are its only zero modes."""
+    finite-difference accuracy (measured 2.2e-10 and 5.0e-10 of the largest entry with the
+    linear correction, 1.7e-10 and 1.9e-10 with the quadratic one), and on this plate those
+    three are its only zero modes."""
     from validate.beam_operator import linear_operator
 
     d = _free_plate(2).model_dump()

@@ -41,17 +41,6 @@ BEAM_L = 0.6 - (0.2 + math.sqrt(0.05**2 - 0.01**2))
 BETA1 = 1.875104  # first root of cos b cosh b = -1 (clamped-free)
 
 
-def csm3_case(dp: float, coefh: float, extra: float = 0.0) -> Case:
-    """The CSM3 case at dp and coefh, in double; extra [m] lengthens the beam (and moves
-    point A with its tip)."""
-    d = json.loads((ROOT / "cases" / "turek_hron_csm3.json").read_text())
-    d["dp"], d["coefh"] = dp, coefh
-    d["numerics"]["precision"] = "double"
-    d["geometry"][1]["size"][0] += extra
-    d["probes"][0]["position"][0] += extra
-    return Case.model_validate(d)
-
-
 # Drawing, root and gradient correction: (lattice, root, correction) of each variant.
 VARIANTS = {
     "xml": ("node", "embedded", "linear"),  # DualSPHysics' CaseTurekHronCSM3, the case file
@@ -62,20 +51,31 @@ VARIANTS = {
 }
 
 
-def variant_case(dp: float, lattice: str, root: str, correction: str) -> Case:
-    """CSM3's beam drawn on the node lattice (n + 1 rows, faces on the outer rows) or
-    cell-centred (n rows, faces half a dp beyond them); its root inside the clamp circle left
-    as free body particles (embedded: the circle drawn first, the beam overwrites it) or
-    rigid (the circle drawn after the beam); linear or quadratic gradient correction."""
+def csm3_case(dp: float, coefh: float = 1.0, extra: float = 0.0, lattice: str = "node",
+              root: str = "embedded", correction: str = "linear") -> Case:
+    """The CSM3 case at dp and coefh, in double; extra [m] lengthens the beam (and moves
+    point A with its tip). The beam drawn on the node lattice (n + 1 rows, faces on the outer
+    rows) or cell-centred (n rows, faces half a dp beyond them); its root inside the clamp
+    circle left as free body particles (embedded: the circle drawn first, the beam overwrites
+    it) or rigid (the circle drawn after the beam); linear or quadratic gradient correction.
+    The defaults are the case file's."""
     d = json.loads((ROOT / "cases" / "turek_hron_csm3.json").read_text())
-    d["dp"] = dp
+    d["dp"], d["coefh"] = dp, coefh
     d["numerics"]["precision"] = "double"
+    d["geometry"][1]["size"][0] += extra
+    d["probes"][0]["position"][0] += extra
     if lattice == "cell":
-        d["lattice_origin"] = [-0.1 + dp / 2, 0.0, -0.1 + dp / 2]
+        d["lattice_origin"] = cell_centred(d["lattice_origin"], dp)
     if root == "rigid":
         d["geometry"] = d["geometry"][::-1]
     d["flexible_bodies"][0]["gradient_correction"] = correction
     return Case.model_validate(d)
+
+
+def cell_centred(node_origin: list[float], dp: float) -> list[float]:
+    """A 2D case's lattice origin moved half a dp off its node lattice in x and z, so that
+    boxes drawn on node coordinates are filled cell-centred."""
+    return [node_origin[0] + dp / 2, node_origin[1], node_origin[2] + dp / 2]
 
 
 def linear_operator(sol: StructureSolver, h: float, dp: float,
@@ -175,6 +175,12 @@ def _err(x: float, ref: float) -> str:
     return f"{100 * (x / ref - 1):+.2f}%"
 
 
+def _errors(r: dict[str, float], fem: tuple[float, float], eb: tuple[float, float]) -> str:
+    """Tip deflection and f1 errors against finite elements and Euler-Bernoulli, as cells."""
+    return (f"{_err(r['tip'], fem[0])} | {_err(r['tip'], eb[0])} | "
+            f"{_err(r['freq'], fem[1])} | {_err(r['freq'], eb[1])}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--across", default="4,8,16,32", help="particles across the beam")
@@ -207,17 +213,15 @@ def main() -> None:
              "embedded in the clamp circle), so these rows are the operator the time-domain "
              "runs in csm3.md use, without their large deflection.", "",
              "| across | dp [m] | coefh | structure particles | tip deflection [mm] | "
-             "err vs FEM | err vs EB | f1 [Hz] | err vs FEM | err vs EB | K asymmetry | "
+             "f1 [Hz] | tip err vs FEM | vs EB | f1 err vs FEM | vs EB | K asymmetry | "
              "wall [s] |", "|" + "---|" * 12]
     for ch in (float(s) for s in a.coefh.split(",")):
         for n in (int(s) for s in a.across.split(",")):
             case = csm3_case(BEAM_T / n, ch)
             r = beam_response(case, device)
-            tip, freq = euler_bernoulli(case)
             lines.append(
                 f"| {n} | {case.dp:g} | {ch:g} | {r['ns']} | {1e3 * r['tip']:.3f} | "
-                f"{_err(r['tip'], fem[0.0][0])} | {_err(r['tip'], tip)} | {r['freq']:.4f} | "
-                f"{_err(r['freq'], fem[0.0][1])} | {_err(r['freq'], freq)} | "
+                f"{r['freq']:.4f} | {_errors(r, fem[0.0], euler_bernoulli(case))} | "
                 f"{r['asym']:.1e} | {r['wall']:.1f} |")
             print(lines[-1], flush=True)
     lines += ["", "## The same beam, longer", "",
@@ -234,12 +238,10 @@ def main() -> None:
         for extra in extras:
             case = csm3_case(BEAM_T / n, 1.0, extra)
             r = beam_response(case, device)
-            tip, freq = euler_bernoulli(case, BEAM_L + extra)
+            eb = euler_bernoulli(case, BEAM_L + extra)
             lines.append(
                 f"| {n} | {BEAM_L + extra:.5f} | {(BEAM_L + extra) / BEAM_T:.1f} | {r['ns']} | "
-                f"{_err(r['tip'], fem[extra][0])} | {_err(r['tip'], tip)} | "
-                f"{_err(r['freq'], fem[extra][1])} | {_err(r['freq'], freq)} | "
-                f"{r['wall']:.1f} |")
+                f"{_errors(r, fem[extra], eb)} | {r['wall']:.1f} |")
             print(lines[-1], flush=True)
     lines += ["", "## Drawing, root and gradient correction", "",
               "What the two errors above are made of, coefh 1, CSM3's length. The drawn "
@@ -260,14 +262,11 @@ def main() -> None:
               "|" + "---|" * 11]
     for name, (lattice, root, corr) in VARIANTS.items():
         for n in (int(s) for s in a.variant_across.split(",")):
-            case = variant_case(BEAM_T / n, lattice, root, corr)
+            case = csm3_case(BEAM_T / n, lattice=lattice, root=root, correction=corr)
             r = beam_response(case, device)
-            tip, freq = euler_bernoulli(case)
             lines.append(
                 f"| {name} | {lattice} | {root} | {corr} | {n} | {r['ns']} | "
-                f"{_err(r['tip'], fem[0.0][0])} | {_err(r['tip'], tip)} | "
-                f"{_err(r['freq'], fem[0.0][1])} | {_err(r['freq'], freq)} | "
-                f"{r['wall']:.1f} |")
+                f"{_errors(r, fem[0.0], euler_bernoulli(case))} | {r['wall']:.1f} |")
             print(lines[-1], flush=True)
     OUT.mkdir(parents=True, exist_ok=True)
     (OUT / "csm3_operator.md").write_text("\n".join(lines) + "\n")

@@ -22,6 +22,7 @@ import numpy as np
 
 from schemas.case import Case
 from solver.run import Runner
+from validate.beam_operator import cell_centred
 from validate.periodic import last_period, period_at
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -49,9 +50,10 @@ def case_dict(drawing: str, dp: float) -> dict:
     """The CSM3 case of a drawing at dp; the cell-centred one keeps its lattice half a dp off
     the beam's faces at any dp."""
     d = json.loads((ROOT / "cases" / CASES[drawing]).read_text())
+    if drawing == "quadratic":  # the file's origin is its node lattice's moved by dp / 2
+        nodes = [o - d["dp"] / 2 if k != 1 else o for k, o in enumerate(d["lattice_origin"])]
+        d["lattice_origin"] = cell_centred(nodes, dp)
     d["dp"] = dp
-    if drawing == "quadratic":
-        d["lattice_origin"] = [-0.1 + dp / 2, 0.0, -0.1 + dp / 2]
     return d
 
 

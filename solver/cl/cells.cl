@@ -83,19 +83,20 @@ __kernel void cell_index(const uint n, __global const vec *pos, __global uint *c
  * contiguous blocks of cells, one work-item each: scan_sums adds up each block, scan_write
  * adds the sums before its block and scans the block from there. A single work-group with
  * barriers ran on one CPU core: 0.50 ms a step for the bench's 73,000 cells, 0.12 ms now. */
-inline void scan_block(const uint b, const uint nblocks, uint *k0, uint *k1) {
+/* The cells [k0, k1) of block b; false for a work-item past the last block. */
+inline bool scan_block(const uint b, const uint nblocks, uint *k0, uint *k1) {
   const uint total = NCELLS + 1;
   const uint chunk = (total + nblocks - 1) / nblocks;
   *k0 = min(b * chunk, total);
   *k1 = min(*k0 + chunk, total);
+  return b < nblocks;
 }
 
 __kernel void scan_sums(const uint nblocks, __global const uint *count,
                         __global uint *block_sum) {
   const uint b = get_global_id(0);
-  if (b >= nblocks) return;
   uint k0, k1;
-  scan_block(b, nblocks, &k0, &k1);
+  if (!scan_block(b, nblocks, &k0, &k1)) return;
   uint s = 0;
   for (uint k = k0; k < k1; k++) s += count[k];
   block_sum[b] = s;
@@ -105,9 +106,8 @@ __kernel void scan_write(const uint nblocks, __global const uint *count,
                          __global const uint *block_sum, __global uint *begin,
                          __global uint *counters) {
   const uint b = get_global_id(0);
-  if (b >= nblocks) return;
   uint k0, k1;
-  scan_block(b, nblocks, &k0, &k1);
+  if (!scan_block(b, nblocks, &k0, &k1)) return;
   uint acc = 0;
   for (uint k = 0; k < b; k++) acc += block_sum[k];
   for (uint k = k0; k < k1; k++) { begin[k] = acc; acc += count[k]; }
