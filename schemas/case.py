@@ -298,6 +298,28 @@ class FlexibleBody(Strict):
         "particles) and its clamp rigid (drawn after the body); see "
         "docs/validation/csm3_operator.md.",
     )
+    energy_quadrature: Literal["point", "cell"] = Field(
+        "point",
+        description="How each particle's strain energy is integrated over its cell (dp wide). "
+        "point: at the particle (the SPH sum); through a bent section that is the midpoint "
+        "rule, whose second moment I (1 - 1/n^2) of n rows makes the body too soft in bending "
+        "(+1.6% static deflection at 8 across). cell: the strain taken as varying linearly "
+        "across the cell (its gradient from the quadratic-corrected gradients), which adds "
+        "(dp^2/24) sum_k dE/dX_k : C : dE/dX_k per unit reference volume and integrates a "
+        "linearly varying strain exactly; two more pair passes per force evaluation. Needs "
+        "gradient_correction quadratic and a body drawn cell-centred (its particles' cells "
+        "tile it); see docs/validation/csm3_operator.md.",
+    )
+
+    @model_validator(mode="after")
+    def _cell_quadrature(self) -> FlexibleBody:
+        if self.energy_quadrature == "cell" and self.gradient_correction != "quadratic":
+            raise ValueError(
+                "energy_quadrature 'cell' needs gradient_correction 'quadratic' (the strain's "
+                "gradient across a cell is exact only with quadratic-corrected gradients), got "
+                f"gradient_correction '{self.gradient_correction}'"
+            )
+        return self
 
     @model_validator(mode="after")
     def _nu(self) -> FlexibleBody:

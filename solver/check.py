@@ -130,7 +130,8 @@ def report(scene: Scene, precision: str | None = None,
                    "clamp_particles": model.clamp_counts[k],
                    "particles_across": model.across[k],
                    "constitutive_model": b.constitutive_model,
-                   "gradient_correction": b.gradient_correction}
+                   "gradient_correction": b.gradient_correction,
+                   "energy_quadrature": b.energy_quadrature}
             if b.gradient_correction == "quadratic" and model.linear_fallback:
                 # particles whose neighbours cannot carry the quadratic moments (a corner)
                 row["linear_correction_particles"] = model.linear_fallback[k]

@@ -120,6 +120,10 @@ def build_spec(scene: Scene, precision: str | None = None,
         d["PAIR_GRADIENTS"] = "1" if quad else "0"
         if quad:
             feats.add("quadratic_gradients")
+        cellq = any(b.energy_quadrature == "cell" for b in case.flexible_bodies)
+        d["CELL_QUADRATURE"] = "1" if cellq else "0"
+        if cellq:
+            feats.add("cell_quadrature")
         if case.periodicity.y is not None:
             feats.add("periodic_y")
         if hg:

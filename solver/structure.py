@@ -95,6 +95,9 @@ class StructureSolver(StepLoop):
             self.b["pshift"] = self._ro(m.pshift.astype(r))
         if m.pgr is not None:
             self.b["pgr"] = self._ro(pack(m.pgr, d, r))
+        self.cellq = self.spec.defines.get("CELL_QUADRATURE") == "1"
+        if self.cellq:
+            self.b["qgrad"] = self._rw(ns * d * ms)  # Q^k of structure.cl, d per particle
         if self.moving:
             mt = build_motions(self.scene.case, self.scene.base_dir)
             smot = mt.per_particle(self.scene.particles.mk[m.ids])
@@ -126,6 +129,12 @@ class StructureSolver(StepLoop):
         if self.coupled:
             fargs.append(b["afluid"])
         self.k_force = self._k("tl_forces", *fargs, b["dtlim"])
+        qg = [b["qgrad"]] if self.cellq else []
+        if self.cellq:
+            self.k_sgrad = self._k("tl_strain_gradient", ns, b["pstart"], b["pj"], b["pgw"],
+                                   b["sflag"], b["mats"], b["fdef"], b["pl"], b["qgrad"])
+            self.k_cells = self._k("tl_cell_stress", ns, b["pstart"], b["pj"], b["pgw"],
+                                   b["pgr"], b["pl"], b["qgrad"])
         # Coupled: the structure's partial minima follow the fluid's in the shared buffer.
         off = np.uint32(RED_GROUPS if self.coupled else 0)
         self.k_dtp = self._k("dt_partial", b["counters"], b["dtlim"], b["partial"], off,
@@ -155,7 +164,7 @@ class StructureSolver(StepLoop):
                 b["pj"], b["pgw"], b["phg"], b["lcorr"], b["sflag"], b["mats"], b["fdef"],
                 b["pl"], b["acc"], b["x_pre"], b["xlo_pre"], b["v_pre"], b["state"],
                 b["counters"],
-                cl.LocalMemory(rs * self.fused_wg), *per, *pgr,
+                cl.LocalMemory(rs * self.fused_wg), *per, *pgr, *qg,
                 *([b["smotion"], b["mtab"], b["mser"]] if self.moving else []))
         self.k_out = self._k("tl_stress_output", ns, b["sflag"], b["mats"], b["fdef"],
                              b["vm"], b["detf"])
@@ -168,6 +177,9 @@ class StructureSolver(StepLoop):
 
     def forces(self) -> None:
         self._go(self.k_def)
+        if self.cellq:
+            self._go(self.k_sgrad)
+            self._go(self.k_cells)
         self._go(self.k_force)
 
     def dt_partial(self) -> None:

@@ -36,7 +36,7 @@ class StructureModel:
     pgw: np.ndarray  # (npairs, 3) grad W0_ab
     phg: np.ndarray  # (npairs,) V0^2 E_Y W0_ab / |X_ab|^2 (hourglass)
     lcorr: np.ndarray  # (ns, 3, 3) kernel correction (identity out of plane in 2D)
-    materials: np.ndarray  # (nbodies, 8) see structure.cl
+    materials: np.ndarray  # (nbodies, 9) see structure.cl (M_*)
     across: list[int]  # particles across the thinnest direction, per body
     clamp_counts: list[int]
     body_counts: list[int]
@@ -170,6 +170,9 @@ def build_structure(scene: Scene) -> StructureModel:
     w, fk = kernel_w_fk(r, h, dim, case.numerics.kernel)
     gw = fk[:, None] * xab
     mats = np.stack([material_row(b) for b in case.flexible_bodies])
+    # M_CELLQ: the cell quadrature's dp^2 / 12 (structure.cl, strain_gradient_at), 0 at point
+    cellq = [dp * dp / 12 if b.energy_quadrature == "cell" else 0.0 for b in case.flexible_bodies]
+    mats = np.concatenate([mats, np.asarray(cellq)[:, None]], axis=1)
     phg = vol0 * vol0 * mats[body[a], 2] * w / (r * r)
     # M_a = - sum_b V0 X_ab (x) grad W0_ab; L_a = M_a^-1 (in-plane block in 2D).
     m = -vol0 * np.einsum("pi,pj->pij", xab, gw)

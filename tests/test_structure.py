@@ -57,7 +57,7 @@ def test_affine_patch_gives_exact_F(ctx_factory, dim: int) -> None:
     assert np.abs(f - a).max() < 1e-5  # every particle, edges and corners included
 
 
-@pytest.mark.parametrize("correction", ["linear", "quadratic"])
+@pytest.mark.parametrize("correction", ["linear", "quadratic", "quadratic+cell"])
 def test_linearised_operator_is_symmetric_with_rigid_modes_in_its_null_space(
         ctx_factory, correction: str) -> None:
     """validate.beam_operator differentiates the force kernel itself. The TLSPH force is the
@@ -65,12 +65,15 @@ def test_linearised_operator_is_symmetric_with_rigid_modes_in_its_null_space(
     correction P_a G_ab - P_b G_ba), so its linearisation about the reference state is
     symmetric, and rigid translations and infinitesimal rotations cost no force: both to
     finite-difference accuracy (measured 2.2e-10 and 5.0e-10 of the largest entry with the
-    linear correction, 1.7e-10 and 1.9e-10 with the quadratic one), and on this plate those
-    three are its only zero modes."""
+    linear correction, 1.7e-10 and 1.9e-10 with the quadratic one, 1.6e-10 and 2.0e-10 with
+    the cell quadrature added: its energy is a function of the strain gradient, which rigid
+    motions leave at zero), and on this plate those three are its only zero modes."""
     from validate.beam_operator import linear_operator
 
     d = _free_plate(2).model_dump()
+    correction, _, quadrature = correction.partition("+")
     d["flexible_bodies"][0]["gradient_correction"] = correction
+    d["flexible_bodies"][0]["energy_quadrature"] = quadrature or "point"
     case = Case.model_validate(d)
     scene = build_scene(case)
     sol = StructureSolver(scene, ctx_factory().devices[0], "double")

@@ -24,6 +24,12 @@ def _csm3_hourglass() -> dict:
     return d
 
 
+def _csm3_quadrature(quadrature: str) -> dict:
+    d = load_case_dict("turek_hron_csm3_quadratic.json")
+    d["flexible_bodies"][0]["energy_quadrature"] = quadrature
+    return d
+
+
 def _moving_clamp() -> dict:
     """test_motion's clamp block moved faster (clamp motion at the step's middle and end), so
     that the body also bends, under gravity."""
@@ -39,8 +45,9 @@ SCENES = {
                                      "double"),
     "moving_clamp_double": (_moving_clamp, "double"),
     # pair gradients (quadratic correction): the force reads the reverse pair's G_ba too
-    "csm3_quadratic_single": (lambda: load_case_dict("turek_hron_csm3_quadratic.json"),
-                              "single"),
+    "csm3_quadratic_single": (lambda: _csm3_quadrature("point"), "single"),
+    # the cell quadrature's two more passes (dF/dX, then the effective stress)
+    "csm3_cell_quadrature_single": (lambda: _csm3_quadrature("cell"), "single"),
 }
 
 

@@ -3,13 +3,15 @@ time-domain run reaches here (`make validate`).
 
 The time-domain CSM3 runs (validate.csm3) mix three things: the discrete operator's error,
 the large-deflection response and the reading of a period. This study takes the first alone.
-It linearises the solver's own OpenCL force kernel (tl_deformation + tl_forces, double
-precision) about the reference state by coloured central differences: particles of one colour
-lie more than 8h apart (a moved particle changes forces within 4h of it), so one perturbation
-gives the columns of all of them at once. From the stiffness K and the lumped masses it solves
-the static tip deflection under the case's gravity and the first bending frequency, and
-compares them with Euler-Bernoulli for the drawn beam's nominal section (0.02 m thick, free
-length 0.35101 m: from where the beam's faces meet the circle to x = 0.6).
+It linearises the solver's own OpenCL force kernels (tl_deformation, with the cell quadrature
+tl_strain_gradient and tl_cell_stress, and tl_forces; double precision) about the reference
+state by coloured central differences: particles of one colour lie more than twice the reach
+apart (a moved particle changes forces within 4h of it, 8h with the cell quadrature), so one
+perturbation gives the columns of all of them at once. From the stiffness K and the lumped
+masses it solves the static tip deflection under the case's gravity and the first bending
+frequency, and compares them with finite elements (validate.beam_fem) and Euler-Bernoulli
+for the drawn beam's nominal section (0.02 m thick, free length 0.35101 m: from where the
+beam's faces meet the circle to x = 0.6).
 
 Writes docs/validation/csm3_operator.md.
 """
@@ -41,24 +43,27 @@ BEAM_L = 0.6 - (0.2 + math.sqrt(0.05**2 - 0.01**2))
 BETA1 = 1.875104  # first root of cos b cosh b = -1 (clamped-free)
 
 
-# Drawing, root and gradient correction: (lattice, root, correction) of each variant.
+# Drawing, root, gradient correction and energy quadrature of each variant.
 VARIANTS = {
-    "xml": ("node", "embedded", "linear"),  # DualSPHysics' CaseTurekHronCSM3, the case file
-    "rigid root": ("node", "rigid", "linear"),
-    "cell-centred, rigid root": ("cell", "rigid", "linear"),
-    "xml, quadratic": ("node", "embedded", "quadratic"),
-    "quadratic": ("cell", "rigid", "quadratic"),  # cases/turek_hron_csm3_quadratic.json
+    "xml": ("node", "embedded", "linear", "point"),  # DualSPHysics' CaseTurekHronCSM3
+    "rigid root": ("node", "rigid", "linear", "point"),
+    "cell-centred, rigid root": ("cell", "rigid", "linear", "point"),
+    "xml, quadratic": ("node", "embedded", "quadratic", "point"),
+    "quadratic": ("cell", "rigid", "quadratic", "point"),
+    # cases/turek_hron_csm3_quadratic.json
+    "quadratic, cell quadrature": ("cell", "rigid", "quadratic", "cell"),
 }
 
 
 def csm3_case(dp: float, coefh: float = 1.0, extra: float = 0.0, lattice: str = "node",
-              root: str = "embedded", correction: str = "linear") -> Case:
+              root: str = "embedded", correction: str = "linear",
+              quadrature: str = "point") -> Case:
     """The CSM3 case at dp and coefh, in double; extra [m] lengthens the beam (and moves
     point A with its tip). The beam drawn on the node lattice (n + 1 rows, faces on the outer
     rows) or cell-centred (n rows, faces half a dp beyond them); its root inside the clamp
     circle left as free body particles (embedded: the circle drawn first, the beam overwrites
-    it) or rigid (the circle drawn after the beam); linear or quadratic gradient correction.
-    The defaults are the case file's."""
+    it) or rigid (the circle drawn after the beam); linear or quadratic gradient correction;
+    point or cell energy quadrature. The defaults are the case file's."""
     d = json.loads((ROOT / "cases" / "turek_hron_csm3.json").read_text())
     d["dp"], d["coefh"] = dp, coefh
     d["numerics"]["precision"] = "double"
@@ -69,6 +74,7 @@ def csm3_case(dp: float, coefh: float = 1.0, extra: float = 0.0, lattice: str = 
     if root == "rigid":
         d["geometry"] = d["geometry"][::-1]
     d["flexible_bodies"][0]["gradient_correction"] = correction
+    d["flexible_bodies"][0]["energy_quadrature"] = quadrature
     return Case.model_validate(d)
 
 
@@ -87,7 +93,9 @@ def linear_operator(sol: StructureSolver, h: float, dp: float,
     nd = len(axes)
     x0 = m.x0.copy()
     mass = lumped_mass(sol, dp)
-    reach = 4 * h * (1 + 1e-9)  # a moved particle changes F within 2h, forces within 4h
+    # a moved particle changes F within 2h and forces within 4h; with the cell quadrature
+    # dF/dX within 4h, the effective stress within 6h and forces within 8h
+    reach = (8 if sol.cellq else 4) * h * (1 + 1e-9)
     period = math.ceil(2 * reach / dp) + 1  # so that no particle feels two of one colour
     idx = np.rint((x0[:, axes] - x0[:, axes].min(axis=0)) / dp).astype(int)
     colour = np.ravel_multi_index(tuple((idx % period).T), (period,) * nd)
@@ -257,15 +265,16 @@ def main() -> None:
               "the cell-centred one converges at second order; what is left at 8 across is "
               "about the midpoint rule's second moment of n rows, I (1 - 1/n^2): +1.6% "
               "deflection.", "",
-              "| drawing | lattice | root | correction | across | structure particles | "
-              "tip err vs FEM | vs EB | f1 err vs FEM | vs EB | wall [s] |",
-              "|" + "---|" * 11]
-    for name, (lattice, root, corr) in VARIANTS.items():
+              "| drawing | lattice | root | correction | energy quadrature | across | "
+              "structure particles | tip err vs FEM | vs EB | f1 err vs FEM | vs EB | "
+              "wall [s] |", "|" + "---|" * 12]
+    for name, (lattice, root, corr, quad) in VARIANTS.items():
         for n in (int(s) for s in a.variant_across.split(",")):
-            case = csm3_case(BEAM_T / n, lattice=lattice, root=root, correction=corr)
+            case = csm3_case(BEAM_T / n, lattice=lattice, root=root, correction=corr,
+                             quadrature=quad)
             r = beam_response(case, device)
             lines.append(
-                f"| {name} | {lattice} | {root} | {corr} | {n} | {r['ns']} | "
+                f"| {name} | {lattice} | {root} | {corr} | {quad} | {n} | {r['ns']} | "
                 f"{_errors(r, fem[0.0], euler_bernoulli(case))} | {r['wall']:.1f} |")
             print(lines[-1], flush=True)
     OUT.mkdir(parents=True, exist_ok=True)

@@ -3,7 +3,9 @@
 The case's coefh is 1 (as DualSPHysics' input); a third run at dp = 0.0025 with coefh 1.2
 shows what the wider kernel buys (the study, docs/accuracy.md, has the trade at 2.5 s). The
 convergent drawing (cases/turek_hron_csm3_quadratic.json: cell-centred beam, rigid root,
-quadratic gradient correction) runs at 0.005, 0.0025 and 0.00125.
+quadratic gradient correction, cell quadrature of the strain energy) runs at 0.005 and
+0.0025 ("cell"), and with the point quadrature at 0.005, 0.0025 and 0.00125 ("quadratic").
+`--end 10` compares the last period before 10 s, where FEATFLOW's table is taken.
 
 Writes docs/validation/csm3.md (table) and docs/validation/csm3_uy.png (uy(t) against the
 FEATFLOW history). References: ../shared/validation/turek_hron_csm3_reference_values.csv and
@@ -43,16 +45,19 @@ def reference_values() -> dict[str, dict[str, float]]:
 # The drawings compared: DualSPHysics' XML as is (node lattice, the beam's root embedded in
 # the clamp circle, linear correction) and the convergent one (cell-centred beam, the circle
 # drawn after it so that its root is rigid, quadratic correction).
-CASES = {"xml": "turek_hron_csm3.json", "quadratic": "turek_hron_csm3_quadratic.json"}
+# "cell" is the convergent one with the cell quadrature of the strain energy.
+CASES = {"xml": "turek_hron_csm3.json", "quadratic": "turek_hron_csm3_quadratic.json",
+         "cell": "turek_hron_csm3_quadratic.json"}
 
 
 def case_dict(drawing: str, dp: float) -> dict:
     """The CSM3 case of a drawing at dp; the cell-centred one keeps its lattice half a dp off
     the beam's faces at any dp."""
     d = json.loads((ROOT / "cases" / CASES[drawing]).read_text())
-    if drawing == "quadratic":  # the file's origin is its node lattice's moved by dp / 2
+    if drawing != "xml":  # the file's origin is its node lattice's moved by dp / 2
         nodes = [o - d["dp"] / 2 if k != 1 else o for k, o in enumerate(d["lattice_origin"])]
         d["lattice_origin"] = cell_centred(nodes, dp)
+        d["flexible_bodies"][0]["energy_quadrature"] = "cell" if drawing == "cell" else "point"
     d["dp"] = dp
     return d
 
@@ -64,6 +69,8 @@ def run(dp: float, coefh: float | None, end: float, precision: str,
     d = case_dict(drawing, dp)
     d["time"] = {"end": end, "output_interval": 0.1}
     tag = "" if drawing == "xml" else f"_{drawing}"
+    if end != 5.0:
+        tag += f"_t{end:g}"
     if coefh is not None:
         d["coefh"] = coefh
         tag += f"_coefh{coefh:g}"
@@ -99,9 +106,10 @@ def stored_wall(out: Path, case: Case, precision: str) -> float | None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--dps",
-                    default="0.005,0.0025,0.0025@1.2,quadratic:0.005,quadratic:0.0025,quadratic:0.00125",
-                    help="runs, each [drawing:]dp[@coefh]; drawing xml (default) or "
-                    "quadratic, coefh by default the case's")
+                    default="0.005,0.0025,0.0025@1.2,quadratic:0.005,quadratic:0.0025,"
+                    "quadratic:0.00125,cell:0.005,cell:0.0025",
+                    help="runs, each [drawing:]dp[@coefh]; drawing xml (default), quadratic "
+                    "or cell, coefh by default the case's")
     ap.add_argument("--md", default="csm3.md", help="table file under docs/validation")
     ap.add_argument("--reuse", action="store_true",
                     help="take finished runs of the same cases from results/validate")
@@ -126,9 +134,11 @@ def main() -> None:
              "Drawings: xml is DualSPHysics' CaseTurekHronCSM3 as its XML draws it "
              "(cases/turek_hron_csm3.json: node lattice, n + 1 rows for n across, the beam's "
              "root embedded in the clamp circle as free body particles, linear kernel "
-             "correction); quadratic is cases/turek_hron_csm3_quadratic.json (cell-centred "
+             "correction); cell is cases/turek_hron_csm3_quadratic.json (cell-centred "
              "beam, n rows, the circle drawn after it so that the root inside it is rigid as "
-             "FEATFLOW's cylinder is, quadratic gradient correction).", "",
+             "FEATFLOW's cylinder is, quadratic gradient correction, the strain energy "
+             "integrated over each particle's cell: energy_quadrature cell); quadratic is "
+             "the same with the point quadrature (energy_quadrature point).", "",
              "| drawing | dp | coefh | quantity | flexsph mean | FEATFLOW mean | err | "
              "flexsph amplitude | FEATFLOW amplitude | err | flexsph freq [Hz] | "
              "FEATFLOW freq | err | wall [s] | steps/s |", "|" + "---|" * 15]

@@ -23,7 +23,8 @@
 #define M_MODEL 5
 #define M_HG 6
 #define M_PWAVE 7
-#define M_STRIDE 8
+#define M_CELLQ 8 /* dp^2 / 12 with energy_quadrature cell, else 0 */
+#define M_STRIDE 9
 #define MODEL_PLANE_STRAIN 0
 #define MODEL_PLANE_STRESS 1
 #define MODEL_SVK 2
@@ -173,6 +174,103 @@ __kernel void tl_deformation(const uint ns, DEFORMATION_PARAMS) {
   if (a >= ns) return;
   deformation_at(a, x, xlo, pstart, pj, pgw, lcorr, sflag, mats, fdef, pl PSHIFT_PASS);
 }
+
+#if CELL_QUADRATURE
+/* Cell quadrature of the strain energy (energy_quadrature: cell). A particle's energy is
+ * V0 [W(E_a) + (dp^2/24) sum_k dE_a/dX_k : C : dE_a/dX_k]: W integrated over its dp-cell with E
+ * varying linearly across it (int (X - X_a)_k (X - X_a)_l dX = V0 dp^2/12 delta_kl), which
+ * removes the midpoint rule's error in a bent section's second moment. With
+ * dF_a/dX_k = V0 sum_b (F_b - F_a) G_ab,k (exact for linear F), dE/dX_k = sym(F^T dF/dX_k) and
+ * T^k = C : dE/dX_k, its variation is sum_a V0 Pt_a : dF_a with the effective stress
+ *   Pt_a = F_a S_a + c sum_k dF_a/dX_k T_a^k + c V0 sum_b sum_k (G_ba,k Q_b^k - G_ab,k Q_a^k),
+ * Q^k = F T^k, c = dp^2/12. So the force keeps its form, sum_b (Pt_a G_ab - Pt_b G_ba): two
+ * more passes write Pt / rho0^2 into pl after deformation_at's F S / rho0^2. */
+inline mat msym(mat a) { return (real)0.5 * (a + mtrans(a)); }
+
+#define GRADIENT_PARAMS                                                                        \
+  __global const uint *pstart, __global const uint *pj, __global const vec *pgw,               \
+      __global const uint *sflag, __global const real *mats, __global const mat *fdef,         \
+      __global mat *pl, __global mat *qgrad
+#define GRADIENT_PASS pstart, pj, pgw, sflag, mats, fdef, pl, qgrad
+/* dF/dX_k, T^k; adds c sum_k dF/dX_k T^k / rho0^2 to pl; stores Q^k c V0 / rho0^2. */
+inline void strain_gradient_at(const uint a, GRADIENT_PARAMS) {
+  __global const real *m = mats + (sflag[a] >> S_BODY_SHIFT) * M_STRIDE;
+  const real c = m[M_CELLQ];
+  const mat fa = fdef[a];
+  mat d0 = (mat)(0), d1 = (mat)(0);
+#if DIM == 3
+  mat d2 = (mat)(0);
+#endif
+  const uint p1 = pstart[a + 1];
+  if (c > 0) {
+    for (uint p = pstart[a]; p < p1; p++) {
+      const mat df = fdef[pj[p]] - fa;
+      const vec g = pgw[p];
+      d0 += df * g.x;
+      d1 += df * g.y;
+#if DIM == 3
+      d2 += df * g.z;
+#endif
+    }
+  }
+  const mat ft = mtrans(fa);
+  const real rho0 = m[M_RHO];
+  const real sc = c / (rho0 * rho0);
+  d0 *= (real)VOL0;
+  d1 *= (real)VOL0;
+  const mat t0 = pk2_stress(msym(mmul(ft, d0)), m), t1 = pk2_stress(msym(mmul(ft, d1)), m);
+  mat add = mmul(d0, t0) + mmul(d1, t1);
+  qgrad[DIM * a] = mmul(fa, t0) * (sc * (real)VOL0);
+  qgrad[DIM * a + 1] = mmul(fa, t1) * (sc * (real)VOL0);
+#if DIM == 3
+  d2 *= (real)VOL0;
+  const mat t2 = pk2_stress(msym(mmul(ft, d2)), m);
+  add += mmul(d2, t2);
+  qgrad[DIM * a + 2] = mmul(fa, t2) * (sc * (real)VOL0);
+#endif
+  pl[a] += add * sc;
+}
+
+__kernel void tl_strain_gradient(const uint ns, GRADIENT_PARAMS) {
+  const uint a = get_global_id(0);
+  if (a >= ns) return;
+  strain_gradient_at(a, GRADIENT_PASS);
+}
+
+#define CELL_STRESS_PARAMS                                                                     \
+  __global const uint *pstart, __global const uint *pj, __global const vec *pgw,               \
+      __global const vec *pgr, __global mat *pl, __global const mat *qgrad
+#define CELL_STRESS_PASS pstart, pj, pgw, pgr, pl, qgrad
+/* Adds c V0 sum_b sum_k (G_ba,k Q_b^k - G_ab,k Q_a^k) / rho0^2 to pl (Q is 0 at point bodies). */
+inline void cell_stress_at(const uint a, CELL_STRESS_PARAMS) {
+  mat s = (mat)(0);
+  const mat qa0 = qgrad[DIM * a], qa1 = qgrad[DIM * a + 1];
+#if DIM == 3
+  const mat qa2 = qgrad[DIM * a + 2];
+#endif
+  const uint p1 = pstart[a + 1];
+  for (uint p = pstart[a]; p < p1; p++) {
+    const uint b = pj[p];
+    const vec gr = pgr[p], g = pgw[p];
+    s += qgrad[DIM * b] * gr.x + qgrad[DIM * b + 1] * gr.y - qa0 * g.x - qa1 * g.y;
+#if DIM == 3
+    s += qgrad[DIM * b + 2] * gr.z - qa2 * g.z;
+#endif
+  }
+  pl[a] += s;
+}
+
+__kernel void tl_cell_stress(const uint ns, CELL_STRESS_PARAMS) {
+  const uint a = get_global_id(0);
+  if (a >= ns) return;
+  cell_stress_at(a, CELL_STRESS_PASS);
+}
+#define QGRAD_ARG , __global mat *qgrad
+#define QGRAD_PASS , qgrad
+#else
+#define QGRAD_ARG
+#define QGRAD_PASS
+#endif
 
 /* Internal (and hourglass) forces, gravity; returns the particle's time-step limit. */
 #define FORCES_PARAMS                                                                          \

@@ -20,6 +20,18 @@
 #define MOVE_CLAMPS(which)
 #endif
 
+#if CELL_QUADRATURE
+#define CELL_PASSES                                                                             \
+  do {                                                                                          \
+    for (uint a = lid; a < ns; a += nl) strain_gradient_at(a, GRADIENT_PASS);                   \
+    barrier(CLK_GLOBAL_MEM_FENCE);                                                              \
+    for (uint a = lid; a < ns; a += nl) cell_stress_at(a, CELL_STRESS_PASS);                    \
+    barrier(CLK_GLOBAL_MEM_FENCE);                                                              \
+  } while (0)
+#else
+#define CELL_PASSES
+#endif
+
 /* The forces pass: F and P L of every particle, then its forces (x0 is the reference
  * configuration, also read by the clamps' motion). */
 #define FORCE_PASS(dtmin)                                                                       \
@@ -27,6 +39,7 @@
     for (uint a = lid; a < ns; a += nl)                                                         \
       deformation_at(a, x, xlo, pstart, pj, pgw, lcorr, sflag, mats, fdef, pl PSHIFT_PASS);     \
     barrier(CLK_GLOBAL_MEM_FENCE);                                                              \
+    CELL_PASSES;                                                                                \
     for (uint a = lid; a < ns; a += nl) dtmin = fmin(dtmin, forces_at(a, FORCES_PASS));         \
     barrier(CLK_GLOBAL_MEM_FENCE);                                                              \
   } while (0)
@@ -41,7 +54,7 @@ __kernel void tl_steps(const uint nsteps, const uint ns, __global const vec *x0,
                        __global vec *x_pre, __global vec *xlo_pre, __global vec *v_pre,
                        __global real *state,
                        __global uint *counters,
-                       __local real *tmp PSHIFT_ARG PGR_ARG FUSED_MOTION_ARGS) {
+                       __local real *tmp PSHIFT_ARG PGR_ARG QGRAD_ARG FUSED_MOTION_ARGS) {
   const uint lid = get_local_id(0), nl = get_local_size(0);
   for (uint k = 0; k < nsteps; k++) {
     real dtmin = DT_HUGE;
