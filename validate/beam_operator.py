@@ -198,6 +198,10 @@ def main() -> None:
                     help="lengthen the beam by these [m] for the second table (coefh 1)")
     ap.add_argument("--longer-across", default="4,8,16,32")
     ap.add_argument("--variant-across", default="4,8,16,32")
+    # With the cell quadrature K couples particles 8h apart, not 4h: at 32 across (21,542
+    # particles) its factorisation for the static and eigen solves did not end in 40 min here.
+    ap.add_argument("--cell-across", default="4,8,16",
+                    help="particles across for the variants with the cell quadrature")
     a = ap.parse_args()
     device, info = select_device(a.device)
     extras = [0.0] + [float(s) for s in a.longer.split(",") if s]
@@ -264,12 +268,15 @@ def main() -> None:
               "exact bending strain the node lattice behaves as a section a row thicker, and "
               "the cell-centred one converges at second order; what is left at 8 across is "
               "about the midpoint rule's second moment of n rows, I (1 - 1/n^2): +1.6% "
-              "deflection.", "",
+              "deflection. The cell quadrature (energy_quadrature cell: each particle's "
+              "strain energy integrated over its cell, the strain varying linearly across "
+              "it) removes that term.", "",
               "| drawing | lattice | root | correction | energy quadrature | across | "
               "structure particles | tip err vs FEM | vs EB | f1 err vs FEM | vs EB | "
               "wall [s] |", "|" + "---|" * 12]
     for name, (lattice, root, corr, quad) in VARIANTS.items():
-        for n in (int(s) for s in a.variant_across.split(",")):
+        across = a.cell_across if quad == "cell" else a.variant_across
+        for n in (int(s) for s in across.split(",")):
             case = csm3_case(BEAM_T / n, lattice=lattice, root=root, correction=corr,
                              quadrature=quad)
             r = beam_response(case, device)

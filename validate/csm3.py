@@ -25,7 +25,7 @@ import numpy as np
 from schemas.case import Case
 from solver.run import Runner
 from validate.beam_operator import cell_centred
-from validate.periodic import last_period, period_at
+from validate.periodic import deep_minima, last_period, period_at, period_between
 
 ROOT = Path(__file__).resolve().parent.parent
 SHARED = ROOT.parent / "shared" / "validation"
@@ -88,14 +88,40 @@ def run(dp: float, coefh: float | None, end: float, precision: str,
     return res, wall
 
 
+def turning_points(curves: dict, hist: np.ndarray) -> list[str]:
+    """uy's lowest and highest points over the first and the last full period of each run,
+    and FEATFLOW's over the same windows: where a mean's error comes from. FEATFLOW's upper
+    turning point climbs by about 1.6 mm over its 10 s while its lower one rises 0.65 mm, so
+    the mean of a period depends on when it is taken."""
+    out = ["", "## uy's turning points, first and last full period", "",
+           "Lowest and highest uy [mm] of each run over its first and its last full period "
+           "(minimum to minimum), FEATFLOW's history over the same windows in brackets.", "",
+           "| drawing | dp | coefh | first period [s] | min | max | last period [s] | min | "
+           "max |", "|" + "---|" * 9]
+    for (drawing, dp, ch), res in curves.items():
+        t, y = res["t"], res["u"][:, 2] * 1e3
+        mins = deep_minima(t, y)
+        cells = []
+        for t0, t1 in ((mins[0], mins[1]), (mins[-2], mins[-1])):
+            s = period_between(t, y, t0, t1)
+            h = period_at(hist[:, 0], hist[:, 2] * 1e3, 0.5 * (t0 + t1))
+            cells += [f"{t0:.2f}-{t1:.2f}",
+                      f"{s['mean'] - s['amplitude']:.2f} ({h['mean'] - h['amplitude']:.2f})",
+                      f"{s['mean'] + s['amplitude']:.2f} ({h['mean'] + h['amplitude']:.2f})"]
+        out.append(f"| {drawing} | {dp} | {ch:g} | " + " | ".join(cells) + " |")
+    return out
+
+
 def stored_wall(out: Path, case: Case, precision: str) -> float | None:
     """The wall time of a finished run of this very case and precision stored at out."""
     if not out.exists():
         return None
     try:
         with h5py.File(out, "r") as f:
-            same = (Case.model_validate_json(f.attrs["case"]) == case
-                    and f.attrs["precision"] == precision)
+            # name and description do not change a run
+            stored = Case.model_validate_json(f.attrs["case"]).model_copy(
+                update={"name": case.name, "description": case.description})
+            same = stored == case and f.attrs["precision"] == precision
             timing = json.loads(f.attrs["timing"])
     except (OSError, KeyError, ValueError):
         return None
@@ -183,6 +209,7 @@ def main() -> None:
     lines += ["", f"FEATFLOW's history itself, over its period around t = {0.9 * a.end:g} s, "
               "against its table: " + "; ".join(floor) + ". A converged run to "
               f"{a.end:g} s is that far from the table."]
+    lines += turning_points(curves, hist)
     (OUT / a.md).write_text("\n".join(lines) + "\n")
     try:
         import matplotlib
