@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 from pyopencl.tools import pytest_generate_tests_for_pyopencl as pytest_generate_tests  # noqa: F401
 
@@ -16,6 +17,12 @@ VALIDATION = ROOT.parent / "shared" / "validation"
 
 def load_case_dict(name: str) -> dict:
     return json.loads((CASES / name).read_text())
+
+
+def featflow_csm3() -> np.ndarray:
+    """FEATFLOW's CSM3 history (level 4, dt 0.005 s): time [s], ux, uy of point A [m]."""
+    return np.loadtxt(VALIDATION / "turek_hron_csm3_featflow_l4_dt0p005.csv", delimiter=",",
+                      comments="#", skiprows=4)
 
 
 @pytest.fixture

@@ -20,7 +20,7 @@ from solver.run import Runner
 from solver.scene import build_scene
 from solver.structure import StructureSolver
 
-from .conftest import VALIDATION, load_case_dict
+from .conftest import featflow_csm3, load_case_dict
 
 
 def _block(dim: int, quadrature: str = "cell", correction: str = "quadratic") -> Case:
@@ -181,8 +181,7 @@ def test_csm3_cell_case_follows_featflow_over_two_periods(tmp_path) -> None:
     with h5py.File(out, "r") as f:
         g = f["probes/point_A"]
         got = _minima(g["time"][:], g["displacement"][:, 2])
-    ref = np.loadtxt(VALIDATION / "turek_hron_csm3_featflow_l4_dt0p005.csv", delimiter=",",
-                     comments="#", skiprows=4)
+    ref = featflow_csm3()
     want = _minima(ref[:, 0], ref[:, 2])
     for (ts, ys), (tr, yr) in zip(got, want, strict=True):
         assert abs(ys / yr - 1) < 0.02, (got, want)

@@ -25,7 +25,7 @@ from solver.scene import build_scene
 from solver.structure import StructureSolver
 from solver.structure_model import build_structure
 
-from .conftest import VALIDATION, load_case_dict
+from .conftest import featflow_csm3, load_case_dict
 
 
 def _free_plate(dim: int) -> Case:
@@ -136,11 +136,6 @@ def _csm3(tmp_path, end: float, hg: float = 0.0, **num) -> tuple[np.ndarray, np.
         return g["time"][:], g["displacement"][:]
 
 
-def _featflow() -> np.ndarray:
-    return np.loadtxt(VALIDATION / "turek_hron_csm3_featflow_l4_dt0p005.csv", delimiter=",",
-                      comments="#", skiprows=4)
-
-
 @pytest.fixture(scope="module")
 def csm3_runs(tmp_path_factory) -> dict[float, tuple[np.ndarray, np.ndarray]]:
     tmp = tmp_path_factory.mktemp("csm3")
@@ -149,7 +144,7 @@ def csm3_runs(tmp_path_factory) -> dict[float, tuple[np.ndarray, np.ndarray]]:
 
 def test_csm3_first_minimum_matches_featflow(csm3_runs) -> None:
     t, u = csm3_runs[0.0]
-    ref = _featflow()
+    ref = featflow_csm3()
     ts, ys = _first_minimum(t, u[:, 2])
     tr, yr = _first_minimum(ref[:, 0], ref[:, 2])
     assert abs(ys / yr - 1) < 0.05, (ys, yr)
