@@ -115,23 +115,31 @@ def test_forces_are_the_derivative_of_the_cell_energy(ctx_factory, dim: int) -> 
                                - _energy(xm, sol, case.dp, cell)) / (2 * eps)
         err = np.abs(force - num).max() / np.abs(num).max()
         assert err < 1e-6, (cell, err)
-        if cell:  # the cell term is there: without it the forces differ visibly
+        if cell:  # the cell term has content here: measured +1.4% (2D), +3.3% (3D)
             e_point = _energy(x, sol, case.dp, False)
-            assert _energy(x, sol, case.dp, True) > e_point * 1.001
+            assert _energy(x, sol, case.dp, True) > e_point * 1.005
 
 
-def test_rigid_rotation_gives_no_internal_force(ctx_factory) -> None:
-    """Objectivity: E and its gradient vanish under a rigid rotation (90 degrees here)."""
+@pytest.mark.parametrize("dim", [2, 3])
+def test_forces_of_a_bent_body_turn_with_it(ctx_factory, dim: int) -> None:
+    """Objectivity of the cell term: the energy depends on F only through E and dE/dX, so a
+    bent body turned rigidly by 90 degrees about y feels the same forces turned with it. (A
+    rigid motion of the undeformed body says nothing here: dF/dX stays zero.)"""
     dev = ctx_factory().devices[0]
-    case = _block(2)
+    case = _block(dim)
     sol = StructureSolver(build_scene(case), dev, "double", fused=False)
-    x0 = sol.model.x0
-    x = x0.copy()
-    x[:, 0], x[:, 2] = -x0[:, 2] + 0.1, x0[:, 0] - 0.2
+    g = np.asarray(case.constants.gravity)
+    x = _deformed(sol.model.x0, dim)
     sol.set_positions(x)
-    acc = sol.accelerations() - np.asarray(case.constants.gravity)
-    # the force scale of a strain of 1e-9 over the body: E dp / (rho dp^2) * 1e-9
-    assert np.abs(acc).max() < 1e6 / (1000 * case.dp) * 1e-9
+    f = sol.accelerations() - g
+    rot = np.zeros((3, 3))
+    rot[0, 2], rot[1, 1], rot[2, 0] = -1.0, 1.0, 1.0
+    sol.set_positions(x @ rot.T + np.array([0.1, 0.0, -0.2]))
+    f_rot = sol.accelerations() - g
+    err = np.abs(f_rot - f @ rot.T).max() / np.abs(f).max()
+    # measured 2.0e-14 (2D), 4.3e-14 (3D); with T^k taken from sym(dF/dX) instead of
+    # sym(F^T dF/dX) in the kernel (tried once) it was 0.11 and 0.19
+    assert err < 1e-9, err
 
 
 def test_cell_quadrature_of_csm3_beam_is_within_half_a_percent_of_finite_elements(
@@ -155,16 +163,16 @@ def test_cell_quadrature_of_csm3_beam_is_within_half_a_percent_of_finite_element
     assert abs(r["freq"] / ref["freq"] - 1) < 0.005, r
 
 
+def _minimum(t: np.ndarray, y: np.ndarray, lo: float, hi: float) -> tuple[float, float]:
+    sel = (t > lo) & (t < hi)
+    k = int(np.argmin(y[sel]))
+    return float(t[sel][k]), float(y[sel][k])
+
+
 def _minima(t: np.ndarray, y: np.ndarray) -> list[tuple[float, float]]:
     """The first two minima of y: before 1 s, and the next one 0.5 to 1.4 s later."""
-    out = []
-    for lo, hi in ((0.0, 1.0), (None, None)):
-        if lo is None:
-            lo, hi = out[0][0] + 0.5, out[0][0] + 1.4
-        sel = (t > lo) & (t < hi)
-        k = int(np.argmin(y[sel]))
-        out.append((float(t[sel][k]), float(y[sel][k])))
-    return out
+    first = _minimum(t, y, 0.0, 1.0)
+    return [first, _minimum(t, y, first[0] + 0.5, first[0] + 1.4)]
 
 
 def test_csm3_cell_case_follows_featflow_over_two_periods(tmp_path) -> None:
@@ -173,7 +181,8 @@ def test_csm3_cell_case_follows_featflow_over_two_periods(tmp_path) -> None:
     turek_hron_csm3_featflow_l4_dt0p005.csv: -129.64 mm at 0.455 s, -129.73 mm at 1.370 s).
     Measured: -131.18 mm at 0.460 s and -131.17 mm at 1.380 s (+1.2% in value, +1.1% and
     +0.7% in time; the probe samples every 0.005 s, 1.1% of the first time). The same drawing
-    with the point quadrature reaches about -140 mm (+8%, docs/validation/csm3.md)."""
+    with the point quadrature reaches -139.18 mm in its first period (+7.3%, the turning
+    points in docs/validation/csm3.md)."""
     d = load_case_dict("turek_hron_csm3_quadratic.json")
     d["time"] = {"end": 1.6, "output_interval": 0.8}
     out = tmp_path / "csm3_cell.h5"

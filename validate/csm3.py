@@ -91,8 +91,9 @@ def run(dp: float, coefh: float | None, end: float, precision: str,
 def turning_points(curves: dict, hist: np.ndarray) -> list[str]:
     """uy's lowest and highest points over the first and the last full period of each run,
     and FEATFLOW's over the same windows: where a mean's error comes from. FEATFLOW's upper
-    turning point climbs by about 1.6 mm over its 10 s while its lower one rises 0.65 mm, so
-    the mean of a period depends on when it is taken."""
+    turning point climbs from -0.07 to +1.55 mm between its first period and the one before
+    9.5 s, while its lower one rises from -129.73 to -128.95 mm, so the mean of a period
+    depends on when it is taken."""
     out = ["", "## uy's turning points, first and last full period", "",
            "Lowest and highest uy [mm] of each run over its first and its last full period "
            "(minimum to minimum), FEATFLOW's history over the same windows in brackets.", "",
@@ -105,9 +106,8 @@ def turning_points(curves: dict, hist: np.ndarray) -> list[str]:
         for t0, t1 in ((mins[0], mins[1]), (mins[-2], mins[-1])):
             s = period_between(t, y, t0, t1)
             h = period_at(hist[:, 0], hist[:, 2] * 1e3, 0.5 * (t0 + t1))
-            cells += [f"{t0:.2f}-{t1:.2f}",
-                      f"{s['mean'] - s['amplitude']:.2f} ({h['mean'] - h['amplitude']:.2f})",
-                      f"{s['mean'] + s['amplitude']:.2f} ({h['mean'] + h['amplitude']:.2f})"]
+            cells += [f"{t0:.2f}-{t1:.2f}", f"{s['min']:.2f} ({h['min']:.2f})",
+                      f"{s['max']:.2f} ({h['max']:.2f})"]
         out.append(f"| {drawing} | {dp} | {ch:g} | " + " | ".join(cells) + " |")
     return out
 

@@ -196,22 +196,24 @@ inline mat msym(mat a) { return (real)0.5 * (a + mtrans(a)); }
 inline void strain_gradient_at(const uint a, GRADIENT_PARAMS) {
   __global const real *m = mats + (sflag[a] >> S_BODY_SHIFT) * M_STRIDE;
   const real c = m[M_CELLQ];
+  if (c == 0) { /* a point-quadrature body in a scene with cell ones: no term, Q = 0 */
+    for (uint k = 0; k < DIM; k++) qgrad[DIM * a + k] = (mat)(0);
+    return;
+  }
   const mat fa = fdef[a];
   mat d0 = (mat)(0), d1 = (mat)(0);
 #if DIM == 3
   mat d2 = (mat)(0);
 #endif
   const uint p1 = pstart[a + 1];
-  if (c > 0) {
-    for (uint p = pstart[a]; p < p1; p++) {
-      const mat df = fdef[pj[p]] - fa;
-      const vec g = pgw[p];
-      d0 += df * g.x;
-      d1 += df * g.y;
+  for (uint p = pstart[a]; p < p1; p++) {
+    const mat df = fdef[pj[p]] - fa;
+    const vec g = pgw[p];
+    d0 += df * g.x;
+    d1 += df * g.y;
 #if DIM == 3
-      d2 += df * g.z;
+    d2 += df * g.z;
 #endif
-    }
   }
   const mat ft = mtrans(fa);
   const real rho0 = m[M_RHO];
