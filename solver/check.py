@@ -7,17 +7,53 @@ import math
 import numpy as np
 
 from solver.scene import Scene
+from solver.structure_model import StructureModel
 
 
-def estimate_memory(scene: Scene, double: bool) -> int:
-    """Device bytes: particle arrays (two sorted sets and work arrays) and cell tables."""
-    rs = 8 if double else 4
-    vw = 2 if scene.dim == 2 else 4
-    per_particle = 2 * (2 * vw * rs + rs + 8) + 3 * vw * rs + 4 * rs + 12
-    if scene.case.numerics.integrator == "verlet":
-        per_particle += 2 * (vw * rs + rs)
-    ncell = scene.ncells[0] * scene.ncells[1] * scene.ncells[2]
-    return int(scene.n * per_particle + 12 * ncell)
+def _nbytes(plan: dict[str, np.ndarray | int]) -> int:
+    # as the solvers allocate: a byte count of at least 16, or the array uploaded
+    return sum(max(v, 16) if isinstance(v, int) else v.nbytes for v in plan.values())
+
+
+def estimate_memory(scene: Scene, double: bool,
+                    model: StructureModel | None = None) -> dict[str, int]:
+    """Device bytes by part (fluid, structure, coupling), summed from the same buffer lists
+    the solvers allocate from. A structure's reference pairs (indices, corrected gradients,
+    hourglass weights) dominate a 3D body: 1.88 kB per particle in single precision
+    (cases/cantilever3d_svk.json), against 0.16 kB per fluid or wall particle
+    (cases/dambreak2d.json)."""
+    from solver.coupled import coupling_buffer_bytes
+    from solver.fluid import RED_GROUPS, SCAN_BLOCKS_GPU, fluid_buffers
+    from solver.motion import build_motions
+    from solver.programs import build_spec
+    from solver.structure import structure_buffers
+
+    real = np.float64 if double else np.float32
+    case = scene.case
+    out: dict[str, int] = {}
+    bodies = bool(case.flexible_bodies)
+    coupled = bodies and scene.n_fluid > 0
+    if bodies and model is None:
+        from solver.structure_model import build_structure
+
+        model = build_structure(scene)
+    defs = build_spec(scene, "double" if double else "single", solid_dt=model.solid_dt(
+        scene.h, case.numerics.cfl) if model else None).defines
+    if model is not None:
+        motions = (build_motions(case, scene.base_dir)
+                   if defs.get("HAS_CLAMP_MOTION") == "1" else None)
+        out["structure"] = _nbytes(structure_buffers(
+            model, scene, real, defs.get("CELL_QUADRATURE") == "1", motions, coupled))
+    if scene.n_fluid:
+        motions = (build_motions(case, scene.base_dir)
+                   if defs.get("HAS_FLUID_MOTION") == "1" else None)
+        # the GPU's scan blocks (the larger count; a CPU takes 64)
+        sets, rest = fluid_buffers(scene, real, (2 if coupled else 1) * RED_GROUPS,
+                                   SCAN_BLOCKS_GPU, coupled, motions)
+        out["fluid"] = sum(_nbytes(st) for st in sets) + _nbytes(rest)
+    if coupled:
+        out["coupling"] = _nbytes(coupling_buffer_bytes(scene, model, real))
+    return out
 
 
 # Positions must resolve this fraction of dp (one part in a thousand: the kernel sums and
@@ -105,6 +141,7 @@ def report(scene: Scene, precision: str | None = None,
     limit = fluid_limit(scene) if scene.n_fluid else "none"
     substeps, substeps_why = None, None
     warnings_out: list[str] = []
+    model = None
     if case.flexible_bodies:
         from solver.structure_model import build_structure
 
@@ -139,6 +176,7 @@ def report(scene: Scene, precision: str | None = None,
                 row["note"] = "free body: no clamp holds it"
             bodies.append(row)
     steps = int(math.ceil(case.time.end / dt0))
+    memory = estimate_memory(scene, prec == "double", model)
     counts = scene.particles.counts_per_mk()
     est_wall, cal_note = None, "no calibration: run `make bench` on this device"
     if device_label:
@@ -183,7 +221,8 @@ def report(scene: Scene, precision: str | None = None,
         "estimated_wall_s": est_wall,
         "estimated_wall_note": cal_note,
         "precision": prec,
-        "estimated_device_memory_bytes": estimate_memory(scene, prec == "double"),
+        "estimated_device_memory_bytes": sum(memory.values()),
+        "estimated_device_memory_by_part": memory,
         "domain": {"min": np.round(scene.dom_min, 9).tolist(),
                    "max": np.round(scene.dom_max, 9).tolist()},
         "cells": list(scene.ncells),

@@ -107,6 +107,21 @@ def subcycling_warning(scene: Scene, k: int) -> str | None:
             "'auto' or 'off' before trusting the structure's history")
 
 
+def coupling_buffer_bytes(scene: Scene, model: StructureModel, real: type) -> dict[str, int]:
+    """The buffers CoupledSolver adds to the fluid's and the structure's (bytes): the
+    structure's clock, each particle id's slot in the sorted set, and what a step keeps to
+    start again from (Verlet: the last step's fluid force; symplectic: the step-start
+    state a sub-cycled trial starts from). check's memory estimate sums it too."""
+    rs = np.dtype(real).itemsize
+    vs = rs * (2 if scene.dim == 2 else 4) * model.ns
+    b = {"sstate": 8 * rs, "slot": 4 * scene.n}
+    if scene.case.numerics.integrator == "verlet":
+        b["afluid_prev"] = vs
+    else:
+        b.update(x_save=vs, xlo_save=vs, v_save=vs)
+    return b
+
+
 class CoupledSolver(StepLoop):
     def __init__(self, scene: Scene, device: cl.Device, precision: str | None,
                  model: StructureModel) -> None:
@@ -122,14 +137,17 @@ class CoupledSolver(StepLoop):
                                  dt_groups=2 * RED_GROUPS)
         f = self.fluid
         # The structure keeps its own clock (sub_clock sets it from the fluid's each step).
-        self.sstate = cl.Buffer(eng.ctx, cl.mem_flags.READ_WRITE | cl.mem_flags.COPY_HOST_PTR,
-                                hostbuf=np.zeros(8, dtype=f.real))
+        extra = coupling_buffer_bytes(scene, model, f.real)
+        rw = cl.mem_flags.READ_WRITE
+        self.sstate = cl.Buffer(eng.ctx, rw | cl.mem_flags.COPY_HOST_PTR,
+                                hostbuf=np.zeros(extra["sstate"] // np.dtype(f.real).itemsize,
+                                                 dtype=f.real))
         self.struct = StructureSolver(scene, device, precision, model, engine=eng,
                                       state=self.sstate, counters=f.b["counters"],
                                       partial=f.b["partial"])
         s = self.struct
         self.real, self.dim = f.real, f.dim
-        self.slot = cl.Buffer(eng.ctx, cl.mem_flags.READ_WRITE, size=4 * scene.n)
+        self.slot = cl.Buffer(eng.ctx, rw, size=extra["slot"])
         ns, n = np.uint32(model.ns), np.uint32(scene.n)
         self.k_slots, self.k_sync, self.k_sync_mean = [], [], []
         for p in (0, 1):
@@ -147,14 +165,13 @@ class CoupledSolver(StepLoop):
         self.g_s = (_round_up(model.ns, f.wg),)
         self._kick_pending = False
         if f.verlet:  # the fluid force of the last step, for complete_fluid_kick
-            self.afluid_prev = cl.Buffer(eng.ctx, cl.mem_flags.READ_WRITE, s.b["afluid"].size)
+            self.afluid_prev = cl.Buffer(eng.ctx, rw, size=extra["afluid_prev"])
             self.k_kick = bound_kernel(eng.program, "complete_fluid_kick", ns, s.b["sflag"],
                                        f.b["state"], s.b["v"], s.b["afluid"],
                                        self.afluid_prev, np.uint32(1))
         else:  # the step-start state a symplectic sub-cycled step's trial starts from
-            self.x_save = cl.Buffer(eng.ctx, cl.mem_flags.READ_WRITE, s.b["x"].size)
-            self.xlo_save = cl.Buffer(eng.ctx, cl.mem_flags.READ_WRITE, s.b["xlo"].size)
-            self.v_save = cl.Buffer(eng.ctx, cl.mem_flags.READ_WRITE, s.b["v"].size)
+            self.x_save, self.xlo_save, self.v_save = (
+                cl.Buffer(eng.ctx, rw, size=extra[k]) for k in ("x_save", "xlo_save", "v_save"))
         self.l = (f.wg,)
         self._slots(after_sort_parity=0)  # the fluid constructor sorted into set 1
         self.k_max, self.subcycling_reason = subcycling_limit(scene)  # k_max 1: single-rate

@@ -51,6 +51,43 @@ class DeviceState:
     dt_floored: int
 
 
+def fluid_buffers(scene: Scene, real: type, dt_groups: int, scan_blocks: int, solid: bool,
+                  motions: MotionTable | None
+                  ) -> tuple[list[dict[str, int]], dict[str, np.ndarray | int]]:
+    """Every device buffer of the fluid: the two particle sets a sort moves between (bytes
+    each), and the rest (bytes to allocate, or an array to upload). FluidSolver allocates
+    from it and check's memory estimate sums it, so that the two cannot drift apart."""
+    n, rs = scene.n, np.dtype(real).itemsize
+    dim = scene.dim
+    vs = rs * (2 if dim == 2 else 4)
+    ncells = scene.ncells[0] * scene.ncells[1] * scene.ncells[2]
+    one = {"pos": n * vs, "vel": n * vs, "rho": n * rs, "code": n * 4, "id": n * 4}
+    if scene.case.numerics.integrator == "verlet":
+        one.update(velm1=n * vs, rhom1=n * rs)
+    b: dict[str, np.ndarray | int] = {
+        "press": n * rs, "ace": n * vs, "drho": n * rs, "dtlim": n * rs, "pos_pre": n * vs,
+        "vel_pre": n * vs, "rho_pre": n * rs, "cell": n * 4, "perm": n * 4, "pcell": n * 4,
+        "count": (ncells + 1) * 4, "begin": (ncells + 2) * 4, "state": 8 * rs,
+        "counters": 8 * 4, "partial": dt_groups * rs, "block_sum": scan_blocks * 4}
+    if solid:
+        rho0 = scene.case.constants.rho0
+        b["solid_ratio"] = np.array([rho0 / fb.density for fb in scene.case.flexible_bodies],
+                                    dtype=real)
+    force_mks = rigid_force_mks(scene.case)
+    if force_mks:
+        group = np.zeros(n, dtype=np.uint8)
+        for g, mk in enumerate(force_mks):
+            group[scene.particles.mk == mk] = g + 1
+        b["group_by_id"] = group
+        b["group_load"] = 6 * rs
+    if motions is not None:
+        b["x0_by_id"] = pack(scene.particles.pos, dim, real)
+        b["mtab"] = motions.table.astype(real)
+        b["mser"] = motions.series.astype(real)
+        b["mstate"] = MS_STRIDE * motions.table.shape[0] * rs
+    return [dict(one), dict(one)], b
+
+
 class FluidSolver(StepLoop):
     def __init__(self, scene: Scene, device: cl.Device, precision: str | None = None,
                  wg: int = WG, engine: Engine | None = None,
@@ -95,48 +132,16 @@ class FluidSolver(StepLoop):
         return cl.Buffer(self.ctx, cl.mem_flags.READ_WRITE, size=max(int(nbytes), 16))
 
     def _alloc(self) -> None:
-        n, rs = self.n, np.dtype(self.real).itemsize
-        vs = rs * self.vw
-        verlet = self.scene.case.numerics.integrator == "verlet"
-        self.sets = []
-        for _ in range(2):
-            s = {"pos": self._buf(n * vs), "vel": self._buf(n * vs), "rho": self._buf(n * rs),
-                 "code": self._buf(n * 4), "id": self._buf(n * 4)}
-            if verlet:
-                s["velm1"] = self._buf(n * vs)
-                s["rhom1"] = self._buf(n * rs)
-            self.sets.append(s)
-        b = {}
-        for name, size in (("press", n * rs), ("ace", n * vs), ("drho", n * rs),
-                           ("dtlim", n * rs), ("pos_pre", n * vs), ("vel_pre", n * vs),
-                           ("rho_pre", n * rs), ("cell", n * 4), ("perm", n * 4),
-                           ("pcell", n * 4), ("count", (self.ncells + 1) * 4),
-                           ("begin", (self.ncells + 2) * 4),
-                           ("state", 8 * rs), ("counters", 8 * 4),
-                           ("partial", self.dt_groups * rs), ("block_sum", self.scan_blocks * 4)):
-            b[name] = self._buf(size)
-        if self.solid_body is not None:
-            rho0 = self.scene.case.constants.rho0
-            ratio = np.array([rho0 / fb.density for fb in self.scene.case.flexible_bodies],
-                             dtype=self.real)
-            b["solid_ratio"] = cl.Buffer(self.ctx, cl.mem_flags.READ_ONLY
-                                         | cl.mem_flags.COPY_HOST_PTR, hostbuf=ratio)
         self.force_mks = rigid_force_mks(self.scene.case)
-        if self.force_mks:
-            group = np.zeros(n, dtype=np.uint8)
-            for g, mk in enumerate(self.force_mks):
-                group[self.scene.particles.mk == mk] = g + 1
-            b["group_by_id"] = cl.Buffer(self.ctx, cl.mem_flags.READ_ONLY
-                                         | cl.mem_flags.COPY_HOST_PTR, hostbuf=group)
-            b["group_load"] = self._buf(6 * rs)
+        sets, rest = fluid_buffers(self.scene, self.real, self.dt_groups, self.scan_blocks,
+                                   self.solid_body is not None,
+                                   self.motions if self.moving else None)
+        self.sets = [{k: self._buf(v) for k, v in st.items()} for st in sets]
+        ro = cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR
+        self.b = {k: self._buf(v) if isinstance(v, int) else cl.Buffer(self.ctx, ro, hostbuf=v)
+                  for k, v in rest.items()}
         if self.moving:
-            ro = cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR
-            b["x0_by_id"] = cl.Buffer(self.ctx, ro, hostbuf=self._vec(self.scene.particles.pos))
-            b["mtab"] = cl.Buffer(self.ctx, ro, hostbuf=self.motions.table.astype(self.real))
-            b["mser"] = cl.Buffer(self.ctx, ro, hostbuf=self.motions.series.astype(self.real))
             self.n_motions = self.motions.table.shape[0]
-            b["mstate"] = self._buf(MS_STRIDE * self.n_motions * np.dtype(self.real).itemsize)
-        self.b = b
 
     def _vec(self, a3: np.ndarray) -> np.ndarray:
         return pack(a3, self.dim, self.real)

@@ -13,7 +13,7 @@ import pyopencl as cl
 from solver.engine import Engine, StepLoop, bound_kernel, snapshot_bytes
 from solver.fluid import C_NACTIVE, RED_GROUPS, RED_WG, DeviceState, _round_up
 from solver.layout import pack, pack_mat, unpack, unpack_mat, vec_width
-from solver.motion import build_motions
+from solver.motion import MotionTable, build_motions
 from solver.programs import BuildSpec, build_spec
 from solver.scene import Scene
 from solver.structure_model import StructureModel, build_structure
@@ -29,6 +29,54 @@ FUSED_MAX_PARTICLES = 2048
 # PoCL runs a work-group as a loop on one thread: 64 work-items ran 5% faster than 512 at
 # 464 particles and the same at 1,554 and 1,746. GPUs take one work-item per particle.
 FUSED_WG_CPU = 64
+
+
+def structure_buffers(m: StructureModel, scene: Scene, real: type, cellq: bool,
+                      motions: MotionTable | None, coupled: bool) -> dict[str, np.ndarray | int]:
+    """Every device buffer of a structure: an array to upload or a byte count to allocate.
+    StructureSolver allocates from it and check's memory estimate sums it, so that the two
+    cannot drift apart. In a coupled scene the time state and the dt partials are the
+    fluid's (not listed)."""
+    d, ns = scene.dim, m.ns
+    rs = np.dtype(real).itemsize
+    vw = vec_width(d)
+    vs, ms = rs * vw, rs * (4 if d == 2 else 16)
+    sflag = (m.clamp.astype(np.uint32) | (m.body.astype(np.uint32) << 8)).astype(np.uint32)
+    b: dict[str, np.ndarray | int] = {
+        "x0": pack(m.x0, d, real), "x": pack(m.x0, d, real),
+        # the low part of each position (structure.cl, two_sum): x + xlo
+        "xlo": np.zeros((ns, vw), real), "xlo_pre": np.zeros((ns, vw), real),
+        "v": pack(scene.initial_velocity()[m.ids] * ~m.clamp[:, None], d, real),
+        "pstart": m.pstart.astype(np.uint32), "pj": m.pj.astype(np.uint32),
+        "pgw": pack(m.pgw, d, real), "phg": m.phg.astype(real),
+        # with pair gradients L is folded into G_ab and the kernels never read lcorr
+        "lcorr": pack_mat(m.lcorr, d, real) if m.pgr is None else 16,
+        "sflag": sflag, "mats": m.materials.astype(real),
+        "fdef": ns * ms, "pl": ns * ms, "acc": ns * vs, "dtlim": ns * rs,
+        "x_pre": ns * vs, "v_pre": ns * vs, "vm": ns * rs, "detf": ns * rs,
+    }
+    if not coupled:
+        b["state"] = np.zeros(8, real)
+        b["partial"] = RED_GROUPS * rs
+    if m.pshift is not None:
+        b["pshift"] = m.pshift.astype(real)
+    if m.pgr is not None:
+        b["pgr"] = pack(m.pgr, d, real)
+    if cellq:
+        b["qgrad"] = ns * d * ms  # Q^k of structure.cl, d per particle
+    if motions is not None:
+        smot = motions.per_particle(scene.particles.mk[m.ids])
+        smot[~m.clamp] = -1
+        b["smotion"] = smot.astype(np.int32)
+        b["mtab"] = motions.table.astype(real)
+        b["mser"] = motions.series.astype(real)
+    counters = np.zeros(8, dtype=np.uint32)
+    counters[C_NACTIVE] = ns
+    b["counters"] = counters
+    if coupled:
+        b["afluid"] = np.zeros((ns, vw), real)
+        b["sid"] = m.ids.astype(np.uint32)
+    return b
 
 
 class StructureSolver(StepLoop):
@@ -71,48 +119,14 @@ class StructureSolver(StepLoop):
         return cl.Buffer(self.ctx, cl.mem_flags.READ_WRITE, size=max(int(nbytes), 16))
 
     def _upload(self) -> None:
-        m, r, d = self.model, self.real, self.dim
-        ns, rs = self.ns, np.dtype(self.real).itemsize
-        vs, ms = rs * self.vw, rs * (4 if d == 2 else 16)
-        sflag = (m.clamp.astype(np.uint32) | (m.body.astype(np.uint32) << 8)).astype(np.uint32)
-        self.b = {
-            "x0": self._ro(pack(m.x0, d, r)), "x": self._ro(pack(m.x0, d, r)),
-            # the low part of each position (structure.cl, two_sum): x + xlo
-            "xlo": self._ro(np.zeros((ns, self.vw), r)),
-            "xlo_pre": self._ro(np.zeros((ns, self.vw), r)),
-            "v": self._ro(pack(self.scene.initial_velocity()[m.ids] * ~m.clamp[:, None], d, r)),
-            "pstart": self._ro(m.pstart.astype(np.uint32)), "pj": self._ro(m.pj.astype(np.uint32)),
-            "pgw": self._ro(pack(m.pgw, d, r)), "phg": self._ro(m.phg.astype(r)),
-            "lcorr": self._ro(pack_mat(m.lcorr, d, r)), "sflag": self._ro(sflag),
-            "mats": self._ro(m.materials.astype(r)),
-            "fdef": self._rw(ns * ms), "pl": self._rw(ns * ms), "acc": self._rw(ns * vs),
-            "dtlim": self._rw(ns * rs), "x_pre": self._rw(ns * vs), "v_pre": self._rw(ns * vs),
-            "state": self._ro(np.zeros(8, r)),
-            "partial": self._rw(RED_GROUPS * rs), "vm": self._rw(ns * rs),
-            "detf": self._rw(ns * rs),
-        }
-        if m.pshift is not None:
-            self.b["pshift"] = self._ro(m.pshift.astype(r))
-        if m.pgr is not None:
-            self.b["pgr"] = self._ro(pack(m.pgr, d, r))
+        m = self.model
         self.cellq = self.spec.defines.get("CELL_QUADRATURE") == "1"
-        if self.cellq:
-            self.b["qgrad"] = self._rw(ns * d * ms)  # Q^k of structure.cl, d per particle
-        if self.moving:
-            mt = build_motions(self.scene.case, self.scene.base_dir)
-            smot = mt.per_particle(self.scene.particles.mk[m.ids])
-            smot[~m.clamp] = -1
-            self.b["smotion"] = self._ro(smot.astype(np.int32))
-            self.b["mtab"] = self._ro(mt.table.astype(r))
-            self.b["mser"] = self._ro(mt.series.astype(r))
-        counters = np.zeros(8, dtype=np.uint32)
-        counters[C_NACTIVE] = ns
-        self.b["counters"] = self._ro(counters)
+        mt = build_motions(self.scene.case, self.scene.base_dir) if self.moving else None
+        plan = structure_buffers(m, self.scene, self.real, self.cellq, mt, self.coupled)
+        self.b = {k: self._rw(v) if isinstance(v, int) else self._ro(v) for k, v in plan.items()}
         self.b["ctr_main"] = self.b["counters"]  # step count and NaN flag (shared if coupled)
         if self.coupled:
             self.b["state"], self.b["ctr_main"], self.b["partial"] = self._shared
-            self.b["afluid"] = self._ro(np.zeros((ns, self.vw), r))
-            self.b["sid"] = self._ro(m.ids.astype(np.uint32))
 
     def _k(self, name: str, *args: object) -> cl.Kernel:
         return bound_kernel(self.program, name, *args)
