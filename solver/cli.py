@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import signal
 import sys
 from pathlib import Path
@@ -57,7 +58,16 @@ def _cmd_check(a: argparse.Namespace) -> int:
     case = _load(a.case)
     scene = build_scene(case, Path(a.case).parent)
     _, info = select_device(a.device)
-    print(json.dumps(report(scene, a.precision, device_label=info.label), indent=2))
+    rep = report(scene, a.precision, device_label=info.label)
+    if case.flexible_bodies:
+        from solver.run import Runner
+
+        # the structure's stable step is measured on its device operator (and an unstable
+        # cfl refused), as `run` does: this builds the solver but takes no step
+        r = Runner(case, Path(os.devnull), Path(a.case).parent, device=a.device,
+                   precision=a.precision, progress=False)
+        rep["structure_stability"] = r.stability.as_dict()  # type: ignore[union-attr]
+    print(json.dumps(rep, indent=2))
     return 0
 
 

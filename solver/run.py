@@ -30,6 +30,8 @@ from solver.probes import ProbeSet, next_multiple
 from solver.scene import Scene, build_scene
 from solver.structure import StructureSolver
 from solver.structure_model import build_structure
+from solver.structure_stability import StructureStability, refuse_unstable
+from solver.structure_stability import measure as measure_stability
 
 MAX_BATCH = 256  # steps enqueued between two reads of the device state
 
@@ -152,6 +154,11 @@ class Runner:
         else:
             self.structure = None
             self.solver = FluidSolver(self.scene, self.dev, self.precision)
+        self.stability: StructureStability | None = None
+        if case.flexible_bodies:
+            struct = self.solver.struct if isinstance(self.solver, CoupledSolver) else self.solver
+            self.stability = measure_stability(struct)
+            refuse_unstable(self.stability, case.numerics.cfl)
         self.probes = ProbeSet(case, self.structure)
         self.mk_of_id = self.scene.particles.mk
         self.fluid_of_id = self.scene.particles.fluid
@@ -166,6 +173,8 @@ class Runner:
             "dimension": self.case.dimension,
             "dp": self.case.dp, "h": self.scene.h, "c0": self.scene.c0,
             "counts_per_mk": json.dumps(self.scene.particles.counts_per_mk()),
+            **({"structure_stability": json.dumps(self.stability.as_dict())}
+               if self.stability else {}),
         }
 
     def _write_output(self, writer: ResultsWriter, t: float) -> None:

@@ -1,0 +1,111 @@
+"""The structure's stable Courant number, measured on its discrete operator
+(solver/structure_stability.py), against runs on either side of it.
+
+Reference: the symplectic (drift-kick-drift) scheme is stable for dt omega_max < 2 (e.g.
+Hairer, Lubich & Wanner, Geometric Numerical Integration, the Stormer-Verlet method on a
+harmonic oscillator). The runs below measure where the cell-quadrature CSM3 beam
+(cases/turek_hron_csm3_quadratic.json, cfl_max 0.320 measured) stops being correct.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from schemas.case import Case
+from solver.device import select_device
+from solver.errors import CaseError
+from solver.run import Runner
+from solver.scene import build_scene
+from solver.structure import StructureSolver
+from solver.structure_stability import STABLE_FRACTION, measure
+
+from .conftest import CASES, ROOT, load_case_dict
+
+T_RUN = 0.1  # s: about 2,600 steps at the limit
+
+
+def _solver(cfl: float, precision: str = "single") -> StructureSolver:
+    d = load_case_dict("turek_hron_csm3_quadratic.json")
+    d["numerics"]["cfl"] = cfl
+    scene = build_scene(Case.model_validate(d), CASES)
+    return StructureSolver(scene, select_device(None)[0], precision)
+
+
+def _tip_and_speed_at(s: StructureSolver, t_end: float) -> tuple[float, float]:
+    """(uy of the particle nearest point A, interpolated to t_end; the largest particle
+    speed there), stepping in blocks of 20 steps."""
+    tip = int(np.argmin(np.linalg.norm(s.model.x0 - [0.6, 0.0, 0.2], axis=1)))
+    t0, y0 = 0.0, 0.0
+    while True:
+        s.steps(20)
+        t = s.read_state().time
+        snap = s.snapshot()
+        y = float(snap["displacement"][tip, 2])
+        if t >= t_end or not np.isfinite(y):
+            w = (t_end - t0) / (t - t0)
+            return y0 + w * (y - y0), float(np.abs(snap["vel"]).max())
+        t0, y0 = t, y
+
+
+@pytest.fixture(scope="module")
+def cfl_max() -> float:
+    return measure(_solver(0.1)).cfl_max
+
+
+def test_cfl_max_is_the_runs_limit(cfl_max) -> None:
+    """Below the measured limit the beam moves as at cfl 0.1; above it a mode blows up.
+    Measured at 0.1 s: point A at -13.4096 mm at cfl 0.1 and -13.4099 mm at 0.95 cfl_max
+    (2e-5 apart), largest speed 0.311 m/s; at 1.1 cfl_max the state is NaN by then (at cfl
+    0.34, 1.06 cfl_max, run to 0.3 s, speeds reached 430 m/s without any NaN)."""
+    y_ref, v_ref = _tip_and_speed_at(_solver(0.1), T_RUN)
+    y_below, _ = _tip_and_speed_at(_solver(0.95 * cfl_max), T_RUN)
+    y_above, v_above = _tip_and_speed_at(_solver(1.1 * cfl_max), T_RUN)
+    assert abs(y_below / y_ref - 1) < 1e-3, (y_ref, y_below)
+    assert not v_above <= 10 * v_ref, (v_ref, v_above)  # a NaN counts as blown up
+
+
+def test_same_limit_in_both_precisions(cfl_max) -> None:
+    """The power iteration differences the device accelerations: single precision must not
+    move the limit (measured 0.3197 single, 0.3199 double)."""
+    d = measure(_solver(0.1, "double")).cfl_max
+    assert abs(cfl_max / d - 1) < 0.01, (cfl_max, d)
+
+
+def test_quadratic_and_cell_lower_the_limit(cfl_max) -> None:
+    """The XML drawing (linear correction) allows about three times the step of the quadratic
+    cell-quadrature drawing: cfl_max 0.966 against 0.320 (the kernels' own operators; no
+    closed form to compare with, the ratio is the point)."""
+    scene = build_scene(Case.model_validate(load_case_dict("turek_hron_csm3.json")), CASES)
+    lin = measure(StructureSolver(scene, select_device(None)[0], "single")).cfl_max
+    assert lin > 2.5 * cfl_max, (lin, cfl_max)
+
+
+def test_run_refuses_a_cfl_above_the_limit(cfl_max, tmp_path) -> None:
+    d = load_case_dict("turek_hron_csm3_quadratic.json")
+    d["numerics"]["cfl"] = round(1.02 * STABLE_FRACTION * cfl_max, 3)
+    with pytest.raises(CaseError, match=r"numerics\.cfl: .* above the flexible bodies' stable"):
+        Runner(Case.model_validate(d), tmp_path / "o.h5", base_dir=CASES, progress=False)
+    d["numerics"]["cfl"] = round(0.98 * STABLE_FRACTION * cfl_max, 3)
+    r = Runner(Case.model_validate(d), tmp_path / "o.h5", base_dir=CASES, progress=False)
+    assert r.stability is not None and abs(r.stability.cfl_max / cfl_max - 1) < 1e-6
+
+
+def test_check_reports_the_limit_and_refuses_above_it(cfl_max, tmp_case) -> None:
+    """`check` measures it as `run` does: reported within the case's limits, exit code 2
+    with the field named beyond them."""
+    d = load_case_dict("turek_hron_csm3_quadratic.json")
+    r = subprocess.run([sys.executable, "-m", "solver", "check",
+                        str(CASES / "turek_hron_csm3_quadratic.json")], cwd=ROOT,
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    st = json.loads(r.stdout)["structure_stability"]
+    assert abs(st["cfl_max"] / cfl_max - 1) < 1e-6 and st["cfl_allowed"] < st["cfl_max"]
+    d["numerics"]["cfl"] = 0.5
+    r = subprocess.run([sys.executable, "-m", "solver", "check", str(tmp_case(d))], cwd=ROOT,
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 2 and "numerics.cfl: 0.5 is above" in r.stderr, r.stderr
