@@ -24,6 +24,7 @@ F_LOAD = 32
 OUT_MASK_HOST = OUT_POS | OUT_RHO | OUT_NAN
 S_DT, S_T, S_TC = 0, 1, 2
 C_NACTIVE, C_STEP, C_NAN, C_OUTPOS, C_OUTRHO, C_DTMIN = 0, 1, 2, 3, 4, 5
+NAN_STATE, NAN_INVERTED = 1, 2  # the flags in counters[C_NAN] (common.cl)
 WG = 32  # work-group size of the particle kernels (measured on PoCL, see solver/bench.py)
 RED_WG = 64
 RED_GROUPS = 64
@@ -49,6 +50,7 @@ class DeviceState:
     out_position: int
     out_density: int
     dt_floored: int
+    inverted: bool = False  # a flexible body's det F <= 0 somewhere (structure.cl)
 
 
 def fluid_buffers(scene: Scene, real: type, dt_groups: int, scan_blocks: int, solid: bool,
@@ -334,8 +336,9 @@ class FluidSolver(StepLoop):
         cl.enqueue_copy(self.queue, ct, self.b["counters"], is_blocking=True)
         return DeviceState(
             time=float(st[S_T]) - float(st[S_TC]), dt=float(st[S_DT]), step=int(ct[C_STEP]),
-            n_active=int(ct[C_NACTIVE]), nan=bool(ct[C_NAN]), out_position=int(ct[C_OUTPOS]),
-            out_density=int(ct[C_OUTRHO]), dt_floored=int(ct[C_DTMIN]),
+            n_active=int(ct[C_NACTIVE]), nan=bool(ct[C_NAN] & NAN_STATE),
+            out_position=int(ct[C_OUTPOS]), out_density=int(ct[C_OUTRHO]),
+            dt_floored=int(ct[C_DTMIN]), inverted=bool(ct[C_NAN] & NAN_INVERTED),
         )
 
     def snapshot(self) -> dict[str, np.ndarray]:

@@ -364,9 +364,12 @@ class Runner:
                 if st.step > 0 and st.dt > 0:
                     dt_est = st.dt
                 excluded = st.out_position + st.out_density
-                if st.nan:
-                    stopped = (f"diverged at t={st.time:.6g} s (step {st.step}): a particle "
-                               "state became NaN or infinite; try a smaller cfl or dp")
+                if st.nan or st.inverted:
+                    why = [w for w, on in (
+                        ("a flexible body folded over (det F <= 0 at a particle)", st.inverted),
+                        ("a particle state became NaN or infinite", st.nan)) if on]
+                    stopped = (f"diverged at t={st.time:.6g} s (step {st.step}): "
+                               f"{' and '.join(why)}; try a smaller cfl or dp")
                     break
                 if n_fluid and excluded > case.numerics.max_excluded_fraction * n_fluid:
                     stopped = (f"too many particles excluded at t={st.time:.6g} s: "

@@ -11,7 +11,15 @@ import numpy as np
 import pyopencl as cl
 
 from solver.engine import Engine, StepLoop, bound_kernel, snapshot_bytes
-from solver.fluid import C_NACTIVE, RED_GROUPS, RED_WG, DeviceState, _round_up
+from solver.fluid import (
+    C_NACTIVE,
+    NAN_INVERTED,
+    NAN_STATE,
+    RED_GROUPS,
+    RED_WG,
+    DeviceState,
+    _round_up,
+)
 from solver.layout import pack, pack_mat, unpack, unpack_mat, vec_width
 from solver.motion import MotionTable, build_motions
 from solver.programs import BuildSpec, build_spec
@@ -159,7 +167,7 @@ class StructureSolver(StepLoop):
                               b["v"], b["acc"], b["x_pre"], b["xlo_pre"], b["v_pre"])
         self.k_corr = self._k("tl_corrector", ns, b["state"], b["sflag"], b["x"], b["xlo"],
                               b["v"], b["acc"], b["x_pre"], b["xlo_pre"], b["v_pre"],
-                              b["ctr_main"])
+                              b["fdef"], b["ctr_main"])
         if self.moving:
             self.k_move = {w: self._k("clamp_motion", ns, b["state"], np.uint32(w), b["smotion"],
                                       b["x0"], b["mtab"], b["mser"], b["x"], b["v"])
@@ -244,8 +252,9 @@ class StructureSolver(StepLoop):
         cl.enqueue_copy(self.queue, st, self.b["state"], is_blocking=False)
         cl.enqueue_copy(self.queue, ct, self.b["counters"], is_blocking=True)
         return DeviceState(time=float(st[S_T]) - float(st[S_TC]), dt=float(st[S_DT]),
-                           step=int(ct[C_STEP]), n_active=self.ns, nan=bool(ct[C_NAN]),
-                           out_position=0, out_density=0, dt_floored=int(ct[5]))
+                           step=int(ct[C_STEP]), n_active=self.ns,
+                           nan=bool(ct[C_NAN] & NAN_STATE), out_position=0, out_density=0,
+                           dt_floored=int(ct[5]), inverted=bool(ct[C_NAN] & NAN_INVERTED))
 
     def read_points(self, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Current position and velocity of a few structure particles (probe sampling)."""

@@ -13,12 +13,13 @@ import json
 import subprocess
 import sys
 
+import h5py
 import numpy as np
 import pytest
 
 from schemas.case import Case
 from solver.device import select_device
-from solver.errors import CaseError
+from solver.errors import CaseError, RunStopped
 from solver.run import Runner
 from solver.scene import build_scene
 from solver.structure import StructureSolver
@@ -109,3 +110,21 @@ def test_check_reports_the_limit_and_refuses_above_it(cfl_max, tmp_case) -> None
     r = subprocess.run([sys.executable, "-m", "solver", "check", str(tmp_case(d))], cwd=ROOT,
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 2 and "numerics.cfl: 0.5 is above" in r.stderr, r.stderr
+
+
+def test_a_run_past_the_limit_stops_when_the_body_folds(cfl_max, tmp_path, monkeypatch) -> None:
+    """Should a step outgrow the limit anyway (the refusal off here), the run stops when a
+    body particle's det F goes non-positive, rather than finishing on a noisy state: such a
+    state need not reach a NaN (cfl 0.34, 1.06 cfl_max, ran to 0.3 s before this check, with
+    det F down to -5.7 and speeds of 377 m/s at 0.02 s). What it wrote stays readable."""
+    import solver.run
+
+    monkeypatch.setattr(solver.run, "refuse_unstable", lambda st, cfl: None)
+    d = load_case_dict("turek_hron_csm3_quadratic.json")
+    d["numerics"]["cfl"] = round(1.06 * cfl_max, 3)
+    d["time"] = {"end": 0.05, "output_interval": 0.01}
+    out = tmp_path / "o.h5"
+    with pytest.raises(RunStopped, match=r"diverged at .*folded over \(det F <= 0"):
+        Runner(Case.model_validate(d), out, base_dir=CASES, progress=False).run()
+    with h5py.File(out, "r") as f:
+        assert f["VTKHDF/Steps"].attrs["NSteps"] >= 1

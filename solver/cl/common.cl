@@ -89,10 +89,12 @@ typedef real4 vec;
 /* counters[] (uint) */
 #define C_NACTIVE 0
 #define C_STEP 1
-#define C_NAN 2
+#define C_NAN 2 /* flags: NAN_STATE, NAN_INVERTED */
 #define C_OUTPOS 3
 #define C_OUTRHO 4
 #define C_DTMIN 5
+#define NAN_STATE 1u    /* a particle's state became NaN or infinite */
+#define NAN_INVERTED 2u /* a body particle's det F <= 0: its deformation folded over */
 #define C_LEN 8
 
 inline vec gravity_vec(void) {

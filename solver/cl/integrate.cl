@@ -11,7 +11,7 @@ inline void check_fluid(uint i, vec p, vec v, real r, __global uint *code,
         RFINITE(v.y) && RFINITE(v.z))) {
 #endif
     code[i] |= OUT_NAN;
-    atomic_or(&counters[C_NAN], 1u);
+    atomic_or(&counters[C_NAN], NAN_STATE);
   } else if (cell_of(p) == NCELLS) {
     /* flagged here so that an output after this step already leaves it out */
     code[i] |= OUT_POS;

@@ -364,21 +364,26 @@ __kernel void tl_predictor(const uint ns, __global const real *state, __global c
 
 inline void correct_at(const uint a, const real dt, __global const uint *sflag, POS_ARGS,
                        __global vec *v, __global const vec *acc, PRE_ARGS,
-                       __global const vec *v_pre, __global uint *counters) {
+                       __global const vec *v_pre, __global const mat *fdef,
+                       __global uint *counters) {
   if (sflag[a] & S_CLAMP) return;
   const vec v0 = v_pre[a];
   const vec vn = v0 + dt * acc[a];
   v[a] = vn;
   two_sum(x_pre[a], xlo_pre[a] + ((real)0.5 * dt) * (v0 + vn), &x[a], &xlo[a]);
-  if (!(all(isfinite(x[a])) && all(isfinite(vn)))) atomic_or(&counters[C_NAN], 1u);
+  if (!(all(isfinite(x[a])) && all(isfinite(vn)))) atomic_or(&counters[C_NAN], NAN_STATE);
+  /* F of the mid-step pass. An unstable step need not reach a NaN (the acceleration bound on
+     dt holds it at a noisy state), but it folds the body over: det F < 0 measured there. */
+  if (!(mdet(fdef[a]) > (real)0)) atomic_or(&counters[C_NAN], NAN_INVERTED);
 }
 
 __kernel void tl_corrector(const uint ns, __global const real *state, __global const uint *sflag,
                            POS_ARGS, __global vec *v, __global const vec *acc, PRE_ARGS,
-                           __global const vec *v_pre, __global uint *counters) {
+                           __global const vec *v_pre, __global const mat *fdef,
+                           __global uint *counters) {
   const uint a = get_global_id(0);
   if (a >= ns) return;
-  correct_at(a, state[S_DT], sflag, x, xlo, v, acc, x_pre, xlo_pre, v_pre, counters);
+  correct_at(a, state[S_DT], sflag, x, xlo, v, acc, x_pre, xlo_pre, v_pre, fdef, counters);
 }
 
 /* Output only: det F and the von Mises stress of the Cauchy stress sigma = P F^T / det F. */

@@ -70,7 +70,7 @@ __kernel void tl_steps(const uint nsteps, const uint ns, __global const vec *x0,
     real unused = DT_HUGE;
     FORCE_PASS(unused);
     for (uint a = lid; a < ns; a += nl)
-      correct_at(a, dt, sflag, x, xlo, v, acc, x_pre, xlo_pre, v_pre, counters);
+      correct_at(a, dt, sflag, x, xlo, v, acc, x_pre, xlo_pre, v_pre, fdef, counters);
     barrier(CLK_GLOBAL_MEM_FENCE);
     MOVE_CLAMPS(2);
   }
