@@ -1,8 +1,9 @@
 """Stability at the extremes (`make stability`): docs/stability.md.
 
 Each row changes one setting from a base case and runs it: the Turek-Hron CSM3 beam (n = 4
-across, Wendland, symplectic, single) for the structure rows, the 2D dam break at L/20 for the
-fluid rows, still water for the precision row. A row is stable (finished, no NaN, det F > 0
+across, Wendland, symplectic, single; the "cell drawing" rows start from
+cases/turek_hron_csm3_quadratic.json) for the structure rows, the 2D dam break at L/20 for
+the fluid rows, still water for the precision row. A row is stable (finished, no NaN, det F > 0
 everywhere) with its error stated, stopped with the solver's reason, or refused up front by
 `check` / `run` with the reason.
 
@@ -62,7 +63,10 @@ def _store(r: dict[str, Any]) -> None:
 
 
 def beam_case(**kw: Any) -> dict:
-    d = json.loads((ROOT / "cases" / "turek_hron_csm3.json").read_text())
+    """CSM3 with one setting changed; drawing "cell": cases/turek_hron_csm3_quadratic.json
+    (cell-centred, quadratic gradients, cell quadrature) instead of the XML drawing."""
+    name = "turek_hron_csm3_quadratic" if kw.get("drawing") == "cell" else "turek_hron_csm3"
+    d = json.loads((ROOT / "cases" / f"{name}.json").read_text())
     body = d["flexible_bodies"][0]
     for k in ("youngs_modulus", "poisson_ratio", "hourglass_factor", "density", "allow_thin"):
         if k in kw:
@@ -178,8 +182,12 @@ def structure_rows() -> list[dict[str, Any]]:
     row("6 across", across=6, end=2.5, featflow=True)
     for hg in (0.1, 1.0):
         row(f"hourglass={hg}", hourglass_factor=hg, end=2.5, featflow=True)
-    for cfl in (0.05, 0.2, 0.4):
+    # the stable step is measured on the operator (solver/structure_stability.py): cfl_max
+    # 0.966 for this drawing, 0.320 for the cell drawing; refused above 0.9 of it
+    for cfl in (0.05, 0.2, 0.4, 0.8, 1.0):
         row(f"cfl={cfl}", cfl=cfl, end=2.5, featflow=True)
+    for cfl in (0.1, 0.28, 0.4):
+        row(f"cell drawing, cfl={cfl}", drawing="cell", cfl=cfl, end=2.5, featflow=True)
     row("CSM3 to 20 s", end=20.0, featflow=True)
     # amplitude decay over 20 s: first against last full period
     last = rows[-1]
@@ -219,7 +227,7 @@ def fluid_rows() -> list[dict[str, Any]]:
 
     for cs in (10, 20, 40):
         row(f"c0 = {cs} sqrt(g H)", coefsound=cs)
-    for cfl in (0.05, 0.1, 0.4):
+    for cfl in (0.05, 0.1, 0.4, 1.0):
         row(f"cfl={cfl}", cfl=cfl)
     return rows
 
