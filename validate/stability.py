@@ -227,7 +227,7 @@ def fluid_rows() -> list[dict[str, Any]]:
 
     for cs in (10, 20, 40):
         row(f"c0 = {cs} sqrt(g H)", coefsound=cs)
-    for cfl in (0.05, 0.1, 0.4, 1.0):
+    for cfl in (0.05, 0.1, 0.4, 0.6, 0.8, 1.0):
         row(f"cfl={cfl}", cfl=cfl)
     return rows
 
