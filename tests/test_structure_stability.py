@@ -128,3 +128,14 @@ def test_a_run_past_the_limit_stops_when_the_body_folds(cfl_max, tmp_path, monke
         Runner(Case.model_validate(d), out, base_dir=CASES, progress=False).run()
     with h5py.File(out, "r") as f:
         assert f["VTKHDF/Steps"].attrs["NSteps"] >= 1
+
+
+@pytest.mark.parametrize("name", sorted(p.stem for p in CASES.glob("*.json")
+                                        if load_case_dict(p.name).get("flexible_bodies")))
+def test_example_cases_are_within_their_stable_step(name: str, tmp_path) -> None:
+    """Every example case with bodies passes the refusal that `run` applies (the schema test
+    validates the files; this builds each solver and measures its step limit)."""
+    r = Runner(Case.model_validate(load_case_dict(f"{name}.json")), tmp_path / "o.h5",
+               base_dir=CASES, progress=False)
+    assert r.stability is not None
+    assert r.case.numerics.cfl <= STABLE_FRACTION * r.stability.cfl_max
