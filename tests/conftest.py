@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import h5py
 import numpy as np
 import pytest
 from pyopencl.tools import pytest_generate_tests_for_pyopencl as pytest_generate_tests  # noqa: F401
@@ -23,6 +24,24 @@ def featflow_csm3() -> np.ndarray:
     """FEATFLOW's CSM3 history (level 4, dt 0.005 s): time [s], ux, uy of point A [m]."""
     return np.loadtxt(VALIDATION / "turek_hron_csm3_featflow_l4_dt0p005.csv", delimiter=",",
                       comments="#", skiprows=4)
+
+
+def point_a_trace(d: dict, out: Path) -> tuple[np.ndarray, np.ndarray]:
+    """Run a case dict and return its body_point probe point_A: time [s], displacement [m]."""
+    from schemas.case import Case
+    from solver.run import Runner
+
+    Runner(Case.model_validate(d), out, base_dir=CASES, progress=False).run()
+    with h5py.File(out, "r") as f:
+        g = f["probes/point_A"]
+        return g["time"][:], g["displacement"][:]
+
+
+def minimum_between(t: np.ndarray, y: np.ndarray, lo: float, hi: float) -> tuple[float, float]:
+    """(time, value) of the lowest sample of y with lo < t < hi."""
+    sel = (t > lo) & (t < hi)
+    k = int(np.argmin(y[sel]))
+    return float(t[sel][k]), float(y[sel][k])
 
 
 @pytest.fixture

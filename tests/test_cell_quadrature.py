@@ -9,18 +9,16 @@ beam in the linear regime (validate.beam_fem).
 
 from __future__ import annotations
 
-import h5py
 import numpy as np
 import pytest
 from pydantic import ValidationError
 
 from schemas.case import Case
 from solver.programs import build_spec
-from solver.run import Runner
 from solver.scene import build_scene
 from solver.structure import StructureSolver
 
-from .conftest import featflow_csm3, load_case_dict
+from .conftest import featflow_csm3, load_case_dict, minimum_between, point_a_trace
 
 
 def _block(dim: int, quadrature: str = "cell", correction: str = "quadratic") -> Case:
@@ -163,16 +161,10 @@ def test_cell_quadrature_of_csm3_beam_is_within_half_a_percent_of_finite_element
     assert abs(r["freq"] / ref["freq"] - 1) < 0.005, r
 
 
-def _minimum(t: np.ndarray, y: np.ndarray, lo: float, hi: float) -> tuple[float, float]:
-    sel = (t > lo) & (t < hi)
-    k = int(np.argmin(y[sel]))
-    return float(t[sel][k]), float(y[sel][k])
-
-
 def _minima(t: np.ndarray, y: np.ndarray) -> list[tuple[float, float]]:
     """The first two minima of y: before 1 s, and the next one 0.5 to 1.4 s later."""
-    first = _minimum(t, y, 0.0, 1.0)
-    return [first, _minimum(t, y, first[0] + 0.5, first[0] + 1.4)]
+    first = minimum_between(t, y, 0.0, 1.0)
+    return [first, minimum_between(t, y, first[0] + 0.5, first[0] + 1.4)]
 
 
 def test_csm3_cell_case_follows_featflow_over_two_periods(tmp_path) -> None:
@@ -185,11 +177,8 @@ def test_csm3_cell_case_follows_featflow_over_two_periods(tmp_path) -> None:
     points in docs/validation/csm3.md)."""
     d = load_case_dict("turek_hron_csm3_quadratic.json")
     d["time"] = {"end": 1.6, "output_interval": 0.8}
-    out = tmp_path / "csm3_cell.h5"
-    Runner(Case.model_validate(d), out, progress=False).run()
-    with h5py.File(out, "r") as f:
-        g = f["probes/point_A"]
-        got = _minima(g["time"][:], g["displacement"][:, 2])
+    t, u = point_a_trace(d, tmp_path / "csm3_cell.h5")
+    got = _minima(t, u[:, 2])
     ref = featflow_csm3()
     want = _minima(ref[:, 0], ref[:, 2])
     for (ts, ys), (tr, yr) in zip(got, want, strict=True):

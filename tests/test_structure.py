@@ -25,7 +25,7 @@ from solver.scene import build_scene
 from solver.structure import StructureSolver
 from solver.structure_model import build_structure
 
-from .conftest import featflow_csm3, load_case_dict
+from .conftest import featflow_csm3, load_case_dict, minimum_between, point_a_trace
 
 
 def _free_plate(dim: int) -> Case:
@@ -119,9 +119,7 @@ def test_rigid_rotation_gives_zero_stress(ctx_factory, dim: int) -> None:
 
 
 def _first_minimum(t: np.ndarray, y: np.ndarray, t_max: float = 1.0) -> tuple[float, float]:
-    sel = t < t_max
-    k = int(np.argmin(y[sel]))
-    return float(t[sel][k]), float(y[sel][k])
+    return minimum_between(t, y, -np.inf, t_max)
 
 
 def _csm3(tmp_path, end: float, hg: float = 0.0, **num) -> tuple[np.ndarray, np.ndarray]:
@@ -129,11 +127,7 @@ def _csm3(tmp_path, end: float, hg: float = 0.0, **num) -> tuple[np.ndarray, np.
     d["flexible_bodies"][0]["hourglass_factor"] = hg
     d["numerics"].update(num)
     d["time"] = {"end": end, "output_interval": 0.1}
-    out = tmp_path / f"csm3_{hg}.h5"
-    Runner(Case.model_validate(d), out, progress=False).run()
-    with h5py.File(out, "r") as f:
-        g = f["probes/point_A"]
-        return g["time"][:], g["displacement"][:]
+    return point_a_trace(d, tmp_path / f"csm3_{hg}.h5")
 
 
 @pytest.fixture(scope="module")
@@ -161,13 +155,10 @@ def test_3d_svk_periodic_matches_2d_plane_strain(csm3_runs, tmp_path) -> None:
     at CFL 0.2, not the case's 0.1, to halve its cost (42 s against 90 s alone): point A's
     first minimum is the same to 1e-5 (-123.232 against -123.231 mm, both at 0.450 s), as
     CSM3's mean and frequency are from CFL 0.1 to 0.4 (docs/stability.md)."""
-    out = tmp_path / "c3p.h5"
     d = load_case_dict("cantilever3d_svk_periodic.json")
     d["numerics"]["cfl"] = 0.2
-    Runner(Case.model_validate(d), out, progress=False).run()
-    with h5py.File(out, "r") as f:
-        g = f["probes/point_A"]
-        t3, y3 = _first_minimum(g["time"][:], g["displacement"][:, 2])
+    t, u = point_a_trace(d, tmp_path / "c3p.h5")
+    t3, y3 = _first_minimum(t, u[:, 2])
     t2, y2 = _first_minimum(*_uy(csm3_runs[0.0]))
     assert abs(y3 / y2 - 1) < 0.05, (y3, y2)
     assert abs(t3 / t2 - 1) < 0.03, (t3, t2)
@@ -176,9 +167,7 @@ def test_3d_svk_periodic_matches_2d_plane_strain(csm3_runs, tmp_path) -> None:
 def _period(t: np.ndarray, y: np.ndarray) -> float:
     """Time between the first two minima of y."""
     t1, _ = _first_minimum(t, y, 0.8)
-    sel = (t > t1 + 0.3) & (t < t1 + 1.4)
-    k = int(np.argmin(y[sel]))
-    return float(t[sel][k] - t1)
+    return minimum_between(t, y, t1 + 0.3, t1 + 1.4)[0] - t1
 
 
 def test_hourglass_control_barely_moves_the_frequency(csm3_runs) -> None:

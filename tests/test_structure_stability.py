@@ -134,8 +134,8 @@ def test_a_run_past_the_limit_stops_when_the_body_folds(cfl_max, tmp_path, monke
                                         if load_case_dict(p.name).get("flexible_bodies")))
 def test_example_cases_are_within_their_stable_step(name: str, tmp_path) -> None:
     """Every example case with bodies passes the refusal that `run` applies (the schema test
-    validates the files; this builds each solver and measures its step limit)."""
+    validates the files; this builds each solver and measures its step limit: a case over
+    it raises CaseError here)."""
     r = Runner(Case.model_validate(load_case_dict(f"{name}.json")), tmp_path / "o.h5",
                base_dir=CASES, progress=False)
     assert r.stability is not None
-    assert r.case.numerics.cfl <= STABLE_FRACTION * r.stability.cfl_max
