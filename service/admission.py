@@ -1,9 +1,13 @@
-"""What a submitted case must satisfy before it is queued: no server paths, and a particle
-and device-memory budget, checked with the solver's own `check` report."""
+"""What a submitted case must satisfy before it is queued: no server paths, a particle and
+device-memory budget, checked with the solver's own `check` report, and, for a case with
+flexible bodies, a step within their measured stable limit (as `run` would refuse it)."""
 
 from __future__ import annotations
 
+import json
 import math
+import subprocess
+import sys
 from typing import Any
 
 import numpy as np
@@ -85,7 +89,33 @@ def admit(case: Case, settings: Settings) -> dict[str, Any]:
                        f"budget is {settings.max_device_memory_bytes / 2**20:,.0f} MiB"))
     if errors:
         raise Refused("the case is over budget", errors)
+    if case.flexible_bodies:
+        rep["structure_stability"] = structure_stability(case, settings)
     return _plain(rep)
+
+
+def structure_stability(case: Case, settings: Settings) -> dict[str, Any] | None:
+    """The flexible bodies' stable step, measured by `python -m solver check -` in a child
+    process (it builds the solver on this host's default device; a crash there cannot take
+    the API down). Refused when the case's cfl is above it. None when the measurement does
+    not finish within settings.admission_timeout_s: the worker's run measures it again and
+    refuses it there, so nothing unstable runs either way."""
+    try:
+        child = subprocess.run(
+            [sys.executable, "-m", "solver", "check", "-"], input=case.model_dump_json(),
+            capture_output=True, text=True, timeout=settings.admission_timeout_s)
+    except subprocess.TimeoutExpired:
+        return None
+    if child.returncode == 2:
+        lines = child.stderr.splitlines()  # the message from its "error: " line on
+        k = next((i for i, x in enumerate(lines) if x.startswith("error: ")), None)
+        msg = ("\n".join(lines[k:])[len("error: "):] if k is not None
+               else child.stderr.strip()[-500:])
+        raise Refused("the case cannot be run", [message_field(msg)])
+    if child.returncode != 0:
+        raise RuntimeError(f"solver check exited with {child.returncode}: "
+                           f"{child.stderr.strip()[-500:]}")
+    return json.loads(child.stdout).get("structure_stability")
 
 
 def _plain(obj: Any) -> Any:

@@ -34,6 +34,10 @@ class Settings(BaseSettings):
     max_particles: int = Field(2_000_000, gt=0, description="Particle budget per job.")
     max_device_memory_bytes: int = Field(4 * 2**30, gt=0,
                                          description="Device-memory budget per job [bytes].")
+    admission_timeout_s: float = Field(
+        120.0, gt=0, description="Longest wait for a submitted case's structure stability "
+        "measurement (flexible bodies only); past it the case is admitted and its run "
+        "measures it [s].")
     heartbeat_s: float = Field(1.0, gt=0, description="Worker heartbeat period [s].")
     heartbeat_timeout_s: float = Field(15.0, gt=0,
                                        description="A running job whose worker is silent this "

@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import signal
 import sys
 from pathlib import Path
@@ -19,13 +20,25 @@ from solver.errors import CaseError, RunStopped, validation_lines
 
 
 def _load(path: str) -> Case:
-    p = Path(path)
-    if not p.is_file():
-        raise CaseError(f"case file '{path}' not found")
+    """A case from a file, or from standard input for '-' (the service's admission pipes
+    submitted cases to `check -`, so no file is written for them)."""
+    if path == "-":
+        text = sys.stdin.read()
+    else:
+        p = Path(path)
+        if not p.is_file():
+            raise CaseError(f"case file '{path}' not found")
+        text = p.read_text()
     try:
-        return Case.model_validate_json(p.read_text())
+        return Case.model_validate_json(text)
     except ValidationError as exc:
         raise CaseError(validation_lines(exc, "invalid case:")) from exc
+
+
+def _base_dir(path: str) -> Path:
+    """Where a case's relative file names point: beside the case file, or the working
+    directory for a case read from standard input."""
+    return Path.cwd() if path == "-" else Path(path).parent
 
 
 def _interrupt(signum: int, frame: object) -> None:
@@ -36,8 +49,11 @@ def _cmd_run(a: argparse.Namespace) -> int:
     from solver.run import Runner
 
     case = _load(a.case)
-    out = Path(a.output) if a.output else Path("results") / (Path(a.case).stem + ".h5")
-    runner = Runner(case, out, base_dir=Path(a.case).parent, device=a.device,
+    # a case from stdin is named by its own name, reduced to what is safe in a file name
+    stem = (re.sub(r"[^A-Za-z0-9_-]", "_", case.name) or "case") if a.case == "-" \
+        else Path(a.case).stem
+    out = Path(a.output) if a.output else Path("results") / (stem + ".h5")
+    runner = Runner(case, out, base_dir=_base_dir(a.case), device=a.device,
                     precision=a.precision, end_time=a.end_time, progress=not a.quiet,
                     checkpoint_interval=a.checkpoint_interval, resume=a.resume,
                     live_dir=Path(a.live_dir) if a.live_dir else None)
@@ -56,7 +72,8 @@ def _cmd_check(a: argparse.Namespace) -> int:
     from solver.scene import build_scene
 
     case = _load(a.case)
-    scene = build_scene(case, Path(a.case).parent)
+    base = _base_dir(a.case)
+    scene = build_scene(case, base)
     _, info = select_device(a.device)
     rep = report(scene, a.precision, device_label=info.label)
     if case.flexible_bodies:
@@ -64,7 +81,7 @@ def _cmd_check(a: argparse.Namespace) -> int:
 
         # the structure's stable step is measured on its device operator (and an unstable
         # cfl refused), as `run` does: this builds the solver but takes no step
-        r = Runner(case, Path(os.devnull), Path(a.case).parent, device=a.device,
+        r = Runner(case, Path(os.devnull), base, device=a.device,
                    precision=a.precision, progress=False)
         rep["structure_stability"] = r.stability.as_dict()  # type: ignore[union-attr]
     print(json.dumps(rep, indent=2))
@@ -106,7 +123,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m solver", description=__doc__)
     sub = ap.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("run", help="run a case")
-    r.add_argument("case")
+    r.add_argument("case", help="case JSON file, or - for standard input")
     r.add_argument("-o", "--output", help="results file (.h5); default results/<case>.h5")
     r.add_argument("--end-time", type=float, help="stop at this simulated time [s]")
     r.add_argument("--precision", choices=["single", "double"])
@@ -121,7 +138,7 @@ def main(argv: list[str] | None = None) -> int:
                    help="keep DIR/progress.json and DIR/probes/<name>.csv current as it runs")
     r.set_defaults(fn=_cmd_run)
     c = sub.add_parser("check", help="validate a case and report what it will be")
-    c.add_argument("case")
+    c.add_argument("case", help="case JSON file, or - for standard input")
     c.add_argument("--precision", choices=["single", "double"])
     c.add_argument("--device", help="device whose calibration estimates the wall time")
     c.set_defaults(fn=_cmd_check)

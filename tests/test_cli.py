@@ -10,8 +10,8 @@ import sys
 from .conftest import ROOT, load_case_dict
 
 
-def _solver(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "solver", *args], cwd=ROOT,
+def _solver(*args: str, stdin: str | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "solver", *args], cwd=ROOT, input=stdin,
                           capture_output=True, text=True, timeout=300)
 
 
@@ -44,6 +44,20 @@ def test_check_reports_counts_and_dt() -> None:
     # figure against what the solvers allocate)
     assert rep["estimated_device_memory_by_part"] == {
         "fluid": rep["estimated_device_memory_bytes"]} and rep["estimated_device_memory_bytes"] > 0
+
+
+def test_check_reads_standard_input() -> None:
+    """`check -` (the service's admission uses it) gives the same report as the file, and
+    refuses a bad case from stdin the same way."""
+    text = (ROOT / "cases" / "turek_hron_csm3.json").read_text()
+    from_file = json.loads(_solver("check", "cases/turek_hron_csm3.json").stdout)
+    r = _solver("check", "-", stdin=text)
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout) == from_file
+    bad = json.loads(text)
+    bad["numerics"]["cfl"] = 0.95  # above CSM3's measured stable limit (0.869 allowed)
+    r = _solver("check", "-", stdin=json.dumps(bad))
+    assert r.returncode == 2 and r.stderr.startswith("error: numerics.cfl: 0.95 is above")
 
 
 def test_devices_lists_at_least_one() -> None:

@@ -11,6 +11,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import h5py
 import httpx
@@ -24,6 +25,7 @@ from solver.run import Runner
 from .service_util import free_port, running, small_dambreak, solver_pids, wait_for
 
 TOKEN = "test-token-7f3a"
+ROOT = Path(__file__).resolve().parent.parent
 
 
 def _sse(client: httpx.Client, job_id: str, last_id: str | None = None,
@@ -318,3 +320,24 @@ def test_device_kind_nobody_offers_is_refused(server) -> None:
         assert r.status_code == 422
         assert r.json()["errors"][0]["field"] == "device_kind"
         assert "offered: ['cpu']" in r.json()["errors"][0]["rule"]
+
+
+def test_unstable_structure_step_is_refused_at_submission(server) -> None:
+    """A case `run` would refuse for its flexible bodies' stable step is refused up front,
+    with `check`'s figures, and never queued; a stable one's validation reports the limit.
+    CSM3 as the XML draws it: cfl_max 0.966 (solver/structure_stability.py's table)."""
+    case = json.loads((ROOT / "cases" / "turek_hron_csm3.json").read_text())
+    with server.client() as c:
+        v = c.post("/v1/cases:validate", json=case)
+        assert v.status_code == 200, v.text
+        st = v.json()["report"]["structure_stability"]
+        assert st["cfl_max"] == pytest.approx(0.966, rel=0.01)
+        before = c.get("/v1/jobs").json()["total"]
+        case["numerics"]["cfl"] = 0.95
+        for path in ("/v1/cases:validate", "/v1/jobs"):
+            r = c.post(path, json=case)
+            assert r.status_code == 422 and r.headers["content-type"] == "application/problem+json"
+            err = r.json()["errors"][0]
+            assert err["field"] == "numerics.cfl", err
+            assert "stable limit" in err["rule"] and "cfl <= 0.869" in err["rule"], err
+        assert c.get("/v1/jobs").json()["total"] == before
