@@ -3,7 +3,11 @@
 Turek-Hron CSM3 (point A's uy against FEATFLOW): a resolution sweep at 4, 6, 8 and 12
 particles across the beam in single and double precision, and at 4 and 8 across one factor
 changed at a time from the base (Wendland, coefh 1, symplectic, hourglass 0): cubic kernel,
-hourglass 0.1, coefh 1.2 (a wider kernel: h = 1.2 sqrt(2) dp). Each run goes to --csm3-end
+hourglass 0.1, coefh 1.2 (a wider kernel: h = 1.2 sqrt(2) dp). Those runs draw the beam as
+DualSPHysics' XML does (cases/turek_hron_csm3.json); the convergent drawing (cell-centred
+beam, rigid root, quadratic gradient correction: cases/turek_hron_csm3_quadratic.json) is
+swept at 4, 6 and 8 across with the cell quadrature of the strain energy ("cell", the case
+file's) and at 4 and 8 with the point quadrature ("quadratic"). Each run goes to --csm3-end
 seconds (default 2.5 s: the first two full periods) and is measured over its last full
 period; FEATFLOW's history
 (../shared/validation/turek_hron_csm3_featflow_l4_dt0p005.csv) is measured over the same
@@ -36,6 +40,7 @@ import numpy as np
 
 from schemas.case import Case
 from solver.run import Runner
+from validate.csm3 import case_dict as csm3_case_dict
 from validate.dambreak import dambreak_case, front, front_errors
 from validate.periodic import last_period
 from validate.plate_study import report as plate_report
@@ -67,6 +72,7 @@ class Csm3Run:
     freq: float
     device: str
     coefh: float = 1.0  # runs cached before coefh was a factor ran at the case's 1.0
+    drawing: str = "xml"  # validate.csm3.CASES; runs cached before this axis drew the XML
 
 
 def featflow_window(end: float) -> dict[str, float]:
@@ -89,15 +95,21 @@ def store(label: str, row: dict) -> None:
 
 
 def run_csm3(across: int, precision: str, kernel: str, integrator: str, hourglass: float,
-             end: float, fresh: bool = False, coefh: float = 1.0) -> Csm3Run:
+             end: float, fresh: bool = False, coefh: float = 1.0,
+             drawing: str = "xml") -> Csm3Run:
+    """drawing: "xml" (cases/turek_hron_csm3.json, n + 1 node rows for n across), "cell"
+    (the cell-centred beam with a rigid root, quadratic gradients and the cell quadrature:
+    cases/turek_hron_csm3_quadratic.json) or "quadratic" (the same with the point
+    quadrature), drawn at any dp by validate.csm3.case_dict."""
     label = f"csm3_n{across}_{precision}_{kernel}_{integrator}_hg{hourglass}"
     if coefh != 1.0:
         label += f"_coefh{coefh:g}"
+    if drawing != "xml":
+        label = label.replace("csm3_", f"csm3{drawing}_", 1)
     hit = cached(f"{label}_end{end:g}", fresh)
     if hit:
         return Csm3Run(**hit)
-    d = json.loads((ROOT / "cases" / "turek_hron_csm3.json").read_text())
-    d["dp"] = THICKNESS / across
+    d = csm3_case_dict(drawing, THICKNESS / across)
     d["time"] = {"end": end, "output_interval": end}
     d["numerics"].update(kernel=kernel, integrator=integrator, precision=precision)
     d["flexible_bodies"][0]["hourglass_factor"] = hourglass
@@ -113,7 +125,7 @@ def run_csm3(across: int, precision: str, kernel: str, integrator: str, hourglas
     m = last_period(t, uy)
     run = Csm3Run(label, across, precision, kernel, integrator, hourglass, wall, s.steps,
                   s.n_particles, m["mean"], m["amplitude"], m["freq"], runner.dev_info.label,
-                  coefh)
+                  coefh, drawing)
     store(f"{label}_end{end:g}", run.__dict__)
     return run
 
@@ -154,6 +166,10 @@ def main() -> None:
     ap.add_argument("--double-across", default="4,6,8",
                     help="the double-precision sweep (12 across in double: about 15 min more)")
     ap.add_argument("--factors-at", default="4,8")
+    ap.add_argument("--cell-across", default="4,6,8",
+                    help="the convergent drawing with the cell quadrature, particles across")
+    ap.add_argument("--quadratic-across", default="4,8",
+                    help="the convergent drawing with the point quadrature, particles across")
     ap.add_argument("--dambreak", default="20,30,40")
     ap.add_argument("--plate", default="5,10,20",
                     help="hydrostatic plate with water, particles across (20: 38 min to "
@@ -193,6 +209,11 @@ def main() -> None:
             runs.append(run_csm3(n, "single", kernel, "symplectic", hg, a.csm3_end, a.fresh,
                                  ch))
             print(runs[-1], flush=True)
+    for drawing, spec in (("cell", a.cell_across), ("quadratic", a.quadratic_across)):
+        for n in (int(x) for x in spec.split(",") if x):
+            runs.append(run_csm3(n, "single", "wendland", "symplectic", 0.0, a.csm3_end,
+                                 a.fresh, drawing=drawing))
+            print(runs[-1], flush=True)
     dam = []
     fracs = [int(x) for x in a.dambreak.split(",") if x]
     for prec in ("single", "double"):
@@ -225,12 +246,19 @@ def write_report(runs: list[Csm3Run], dam: list[dict], ff: dict[str, float],
              f"window, against FEATFLOW level 4 measured over the same window (mean "
              f"{ff['mean']:.3f} mm, amplitude {ff['amplitude']:.3f} mm, frequency "
              f"{ff['freq']:.4f} Hz).{yardstick(dev)}", "",
-             "| run | across | precision | kernel | coefh | integrator | hourglass | "
+             "Drawings: xml is DualSPHysics' CaseTurekHronCSM3 as its XML draws it (node "
+             "lattice, n + 1 rows for n across, linear kernel correction, the point sum); "
+             "cell is cases/turek_hron_csm3_quadratic.json (cell-centred beam, n rows, rigid "
+             "root, quadratic gradient correction, the strain energy integrated over each "
+             "particle's cell); quadratic is the same with the point sum "
+             "(docs/validation/csm3.md has both to 5 s).", "",
+             "| run | drawing | across | precision | kernel | coefh | integrator | hourglass | "
              "particles | steps | wall [s] | mean err | amplitude err | frequency err |",
-             "|" + "---|" * 13]
+             "|" + "---|" * 14]
     for r in runs:
         lines.append(
-            f"| {r.label} | {r.across} | {r.precision} | {r.kernel} | {r.coefh:g} | "
+            f"| {r.label} | {r.drawing} | {r.across} | {r.precision} | {r.kernel} | "
+            f"{r.coefh:g} | "
             f"{r.integrator} | "
             f"{r.hourglass} | {r.particles} | {r.steps} | {r.wall:.1f} | "
             f"{_pct(r.mean, ff['mean']):+.2f}% | {_pct(r.amplitude, ff['amplitude']):+.2f}% | "
@@ -241,9 +269,12 @@ def write_report(runs: list[Csm3Run], dam: list[dict], ff: dict[str, float],
               "Slope of log|error| against log(dp) over the resolution sweep: against "
               "FEATFLOW (which includes FEATFLOW's own and the window's error), and against "
               "the finest flexsph run (self-convergence, finest run excluded).", "",
-              "| precision | quantity | order vs FEATFLOW | order vs finest |", "|---|---|---|---|"]
-    for prec in ("single", "double"):
-        rs = sorted((r for r in base if r.precision == prec), key=lambda r: r.across)
+              "| drawing | precision | quantity | order vs FEATFLOW | order vs finest |",
+              "|---|---|---|---|---|"]
+    for drawing, prec in (("xml", "single"), ("xml", "double"), ("cell", "single"),
+                          ("quadratic", "single")):
+        rs = sorted((r for r in base if r.precision == prec and r.drawing == drawing),
+                    key=lambda r: r.across)
         if len(rs) < 3:
             continue
         hs = [THICKNESS / r.across for r in rs]
@@ -253,7 +284,7 @@ def write_report(runs: list[Csm3Run], dam: list[dict], ff: dict[str, float],
             vs_fin = [getattr(r, q) - fin for r in rs[:-1]]
             o1 = order(vs_ff, hs) if all(vs_ff) else math.nan
             o2 = order(vs_fin, hs[:-1]) if all(vs_fin) and len(vs_fin) >= 2 else math.nan
-            lines.append(f"| {prec} | {q} | {o1:.2f} | {o2:.2f} |")
+            lines.append(f"| {drawing} | {prec} | {q} | {o1:.2f} | {o2:.2f} |")
     if dam:
         lines += ["", "## Dam break: surge front against Koshizuka & Oka (1996)", "",
                   "Front = max x of the fluid + dp/2, over the experiment's points up to "
@@ -295,9 +326,9 @@ def guide(runs: list[Csm3Run], dam: list[dict], ff: dict[str, float]) -> list[st
 
     for n in sorted({r.across for r in runs}):
         s = find(across=n, precision="single", kernel="wendland", integrator="symplectic",
-                 hourglass=0.0, coefh=1.0)
+                 hourglass=0.0, coefh=1.0, drawing="xml")
         d = find(across=n, precision="double", kernel="wendland", integrator="symplectic",
-                 hourglass=0.0, coefh=1.0)
+                 hourglass=0.0, coefh=1.0, drawing="xml")
         if s and d:
             out.append(f"- Double precision at {n} across: worst error {err(d):.2f}% against "
                        f"{err(s):.2f}% in single, for {d.wall / s.wall:.2f}x the wall time.")
@@ -306,11 +337,21 @@ def guide(runs: list[Csm3Run], dam: list[dict], ff: dict[str, float]) -> list[st
                         ("hourglass 0.1", {"hourglass": 0.1}),
                         ("coefh 1.2 (h = 1.70 dp)", {"coefh": 1.2})):
             base = {"across": n, "precision": "single", "kernel": "wendland",
-                    "integrator": "symplectic", "hourglass": 0.0, "coefh": 1.0}
+                    "integrator": "symplectic", "hourglass": 0.0, "coefh": 1.0,
+                    "drawing": "xml"}
             v = find(**{**base, **kw})
             if s and v:
                 out.append(f"- {lab.capitalize()} at {n} across: worst error {err(v):.2f}% "
                            f"(base {err(s):.2f}%), wall time x{v.wall / s.wall:.2f}.")
+        for drawing, what in (("cell", "the cell drawing (quadratic gradients, cell "
+                               "quadrature)"), ("quadratic", "the cell-centred drawing with "
+                                                "quadratic gradients and the point sum")):
+            v = find(across=n, precision="single", kernel="wendland", hourglass=0.0,
+                     coefh=1.0, drawing=drawing)
+            if s and v:
+                out.append(f"- {what[0].upper() + what[1:]} at {n} across: worst error "
+                           f"{err(v):.2f}% (xml drawing {err(s):.2f}%), wall time "
+                           f"x{v.wall / s.wall:.2f}.")
     pareto = sorted(runs, key=lambda r: r.wall)
     front, best = [], math.inf
     for r in pareto:
@@ -359,6 +400,8 @@ def plot(runs: list[Csm3Run], ff: dict[str, float]) -> None:
             col = "C3"
         if r.coefh != 1.0:
             col = "C4"
+        if r.drawing != "xml":
+            col, mark = ("C5", "^") if r.drawing == "cell" else ("C6", "D")
         ax.scatter(r.wall, e, marker=mark, color=col)
         ax.annotate(str(r.across), (r.wall, e), textcoords="offset points", xytext=(4, 2),
                     fontsize=7)
@@ -372,7 +415,10 @@ def plot(runs: list[Csm3Run], ff: dict[str, float]) -> None:
     ax.legend(handles=[Line2D([], [], color=c, marker="o", ls="", label=lab) for c, lab in
                        (("C0", "single"), ("C1", "double"), ("C3", "hourglass 0.1"),
                         ("C4", "coefh 1.2"))] +
-              [Line2D([], [], color="k", marker="s", ls="", label="cubic kernel")],
+              [Line2D([], [], color="k", marker="s", ls="", label="cubic kernel"),
+               Line2D([], [], color="C5", marker="^", ls="", label="cell drawing"),
+               Line2D([], [], color="C6", marker="D", ls="",
+                      label="cell-centred, point sum")],
               fontsize=8)
     fig.tight_layout()
     fig.savefig(DOCS / "accuracy_pareto.png", dpi=120)
