@@ -311,6 +311,22 @@ class FlexibleBody(Strict):
         "tile it); see docs/validation/csm3_operator.md.",
     )
 
+    clamp_neighbours: Literal["holding", "complete"] = Field(
+        "holding",
+        description="Which clamp particles join the body's reference sums. holding (as "
+        "DualSPHysics): those within 2h of the body, the ones that hold it; each one's own "
+        "sums then reach only the part of its clamp near the body, so its kernel correction "
+        "is one-sided. complete: also their clamp neighbours (clamp particles within 4h of "
+        "the body), so that the holding particles' sums are whole; a few more particles, "
+        "none of them nearer the body. It matters with gradient_correction quadratic in 3D, "
+        "where the one-sided quadratic fit is ill-conditioned (gradients up to 58 times the "
+        "body's typical one on cases/cantilever3d_svk_periodic_quadratic.json) and sets the "
+        "stable step: cfl_max 0.070 holding, 0.278 complete. On 2D CSM3 (cell drawing) both "
+        "converge at first order to the same first minimum of point A (-129.0 and -128.8 mm "
+        "extrapolated), complete with about 1.5 times holding's error at each dp "
+        "(solver/structure_stability.py).",
+    )
+
     @model_validator(mode="after")
     def _cell_quadrature(self) -> FlexibleBody:
         if self.energy_quadrature == "cell" and self.gradient_correction != "quadratic":

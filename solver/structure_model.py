@@ -119,14 +119,15 @@ def build_structure(scene: Scene) -> StructureModel:
             warnings.warn(msg, stacklevel=2)
         tree = cKDTree(ps.pos[bidx][:, axes])
         cidx_all = []
+        # complete: the holding particles' own clamp neighbours join too (within 4h)
+        reach = 4 * h if b.clamp_neighbours == "complete" else 2 * h
         for c in b.clamp_mks:
             cand = np.flatnonzero(ps.mk == c)
-            d, _ = tree.query(ps.pos[cand][:, axes], distance_upper_bound=2 * h)
-            near = cand[np.isfinite(d)]
-            if len(near) == 0:
+            d, _ = tree.query(ps.pos[cand][:, axes], distance_upper_bound=reach)
+            if not np.any(d < 2 * h):
                 raise CaseError(f"{where}.clamp_mks: clamp mk {c} has no particle within 2h "
                                 f"= {2 * h:.4g} m of the body")
-            cidx_all.append(near)
+            cidx_all.append(cand[np.isfinite(d)])
         cidx = np.unique(np.concatenate(cidx_all)) if cidx_all else np.zeros(0, dtype=int)
         ids_l += [bidx, cidx]
         body_l += [np.full(len(bidx) + len(cidx), k)]

@@ -10,7 +10,13 @@ iteration, double precision, dp 0.005) and against runs at 0.3 s:
 - cell-centred CSM3 with quadratic gradients: 0.367 (runs at cfl 0.33: correct; at 0.40:
   |v| up to 13 m/s against 0.48, no NaN);
 - the same with energy_quadrature cell: 0.320 (0.31: correct; 0.34: |v| 430 m/s, no NaN);
-- the periodic 3D beam, quadratic + cell: 0.070 (cfl 0.2 stops with NaN at step 183).
+- the periodic 3D beam, quadratic + cell: 0.070 (cfl 0.2 stops with NaN at step 183). Its
+  highest mode is one particle, the first free one of the top row beside the clamp
+  cylinder, moving along x (0.277 with the point quadrature: the same mode). It is set by
+  the holding clamp particles above the beam, whose sums reach only the clamp within 2h of
+  the body: the one-sided quadratic fit gives them gradients up to 58 times the body's
+  median (5.5 times in 2D). With clamp_neighbours complete (their own clamp neighbours in
+  the sums too) the limit is 0.278.
 Beyond the limit the run need not produce a NaN: the acceleration bound sqrt(h / |a|) caps
 the blow-up at a noisy state, so a run can finish on garbage. Hence the refusal up front.
 """

@@ -25,7 +25,7 @@ from solver.scene import build_scene
 from solver.structure import StructureSolver
 from solver.structure_stability import STABLE_FRACTION, measure
 
-from .conftest import CASES, ROOT, load_case_dict
+from .conftest import CASES, ROOT, load_case_dict, minimum_between, point_a_trace
 
 T_RUN = 0.1  # s: about 2,600 steps at the limit
 
@@ -139,3 +139,48 @@ def test_example_cases_are_within_their_stable_step(name: str, tmp_path) -> None
     r = Runner(Case.model_validate(load_case_dict(f"{name}.json")), tmp_path / "o.h5",
                base_dir=CASES, progress=False)
     assert r.stability is not None
+
+
+def _periodic_quadratic(clamp_neighbours: str) -> StructureSolver:
+    d = load_case_dict("cantilever3d_svk_periodic_quadratic.json")
+    d["flexible_bodies"][0]["clamp_neighbours"] = clamp_neighbours
+    scene = build_scene(Case.model_validate(d), CASES)
+    return StructureSolver(scene, select_device(None)[0], "double")
+
+
+def test_complete_clamp_neighbours_lift_the_3d_quadratic_limit() -> None:
+    """The periodic 3D beam with quadratic gradients and the cell quadrature is limited by
+    its holding clamp particles: their sums reach only the clamp within 2h of the body, and
+    the one-sided quadratic fit amplifies their gradients (up to 58 times the body's median
+    here). Its highest mode is the first free particle of the top row beside the clamp
+    cylinder, moving along x. With the holding particles' own clamp neighbours in the sums
+    (clamp_neighbours complete) the limit is that of the point quadrature. Measured (double):
+    cfl_max 0.0700 holding, 0.278 complete (0.277 with the point quadrature)."""
+    held, whole = _periodic_quadratic("holding"), _periodic_quadratic("complete")
+    lo, hi = measure(held).cfl_max, measure(whole).cfl_max
+    assert 0.065 < lo < 0.075 and hi > 3.5 * lo, (lo, hi)
+    # what complete adds: clamp particles only, every one of them at least 2h from the body
+    # (so none holds it), and the holding ones unchanged
+    mh, mw = held.model, whole.model
+    ids_h, ids_w = set(mh.ids[mh.clamp].tolist()), set(mw.ids[mw.clamp].tolist())
+    assert ids_h < ids_w and set(mh.ids[~mh.clamp].tolist()) == set(mw.ids[~mw.clamp].tolist())
+    extra = mw.x0[np.isin(mw.ids, sorted(ids_w - ids_h))]
+    body = mw.x0[~mw.clamp]
+    h = held.scene.h
+    nearest = np.min(np.linalg.norm(extra[:, None, [0, 2]] - body[None, :, [0, 2]], axis=2), 1)
+    assert nearest.min() >= 2 * h * (1 - 1e-9), nearest.min() / h
+
+
+def test_complete_clamp_neighbours_follow_featflow_in_2d(tmp_path) -> None:
+    """The 2D cell drawing with complete clamp neighbours, first minimum of point A against
+    FEATFLOW's history (-129.64 mm at 0.455 s, ../shared/validation/
+    turek_hron_csm3_featflow_l4_dt0p005.csv) within the issue's 5% and 3%. Measured
+    -132.86 mm at 0.465 s (+2.5%; holding: -131.18 mm, +1.2%). Both converge at first order
+    to the same value: -131.02 / -130.03 mm complete, -129.99 / -129.37 holding at dp
+    0.0025 / 0.00125, extrapolated -129.0 and -128.8."""
+    d = load_case_dict("turek_hron_csm3_quadratic.json")
+    d["flexible_bodies"][0]["clamp_neighbours"] = "complete"
+    d["time"] = {"end": 0.7, "output_interval": 0.7}
+    t, u = point_a_trace(d, tmp_path / "csm3_complete.h5")
+    ts, ys = minimum_between(t, u[:, 2] * 1e3, 0.3, 0.7)
+    assert abs(ys / -129.64 - 1) < 0.05 and abs(ts / 0.455 - 1) < 0.03, (ts, ys)
