@@ -132,7 +132,9 @@ def structure_substeps(scene: Scene, dt_fluid: float, dt_struct: float) -> tuple
 
 
 def report(scene: Scene, precision: str | None = None,
-           device_label: str | None = None) -> dict[str, object]:
+           device_label: str | None = None,
+           model: StructureModel | None = None) -> dict[str, object]:
+    """model: the scene's structure, when the caller has built it already (check's Runner)."""
     case = scene.case
     prec = precision or case.numerics.precision
     precision_guard(scene, prec)
@@ -141,11 +143,11 @@ def report(scene: Scene, precision: str | None = None,
     limit = fluid_limit(scene) if scene.n_fluid else "none"
     substeps, substeps_why = None, None
     warnings_out: list[str] = []
-    model = None
     if case.flexible_bodies:
-        from solver.structure_model import build_structure
+        if model is None:
+            from solver.structure_model import build_structure
 
-        model = build_structure(scene)
+            model = build_structure(scene)
         dts = model.solid_dt(scene.h, case.numerics.cfl)
         substeps, substeps_why = structure_substeps(scene, dt0, dts)
         if scene.n_fluid == 0:
@@ -168,7 +170,8 @@ def report(scene: Scene, precision: str | None = None,
                    "particles_across": model.across[k],
                    "constitutive_model": b.constitutive_model,
                    "gradient_correction": b.gradient_correction,
-                   "energy_quadrature": b.energy_quadrature}
+                   "energy_quadrature": b.energy_quadrature,
+                   "clamp_neighbours": b.clamp_neighbours}
             if b.gradient_correction == "quadratic" and model.linear_fallback:
                 # particles whose neighbours cannot carry the quadratic moments (a corner)
                 row["linear_correction_particles"] = model.linear_fallback[k]

@@ -73,17 +73,19 @@ def _cmd_check(a: argparse.Namespace) -> int:
 
     case = _load(a.case)
     base = _base_dir(a.case)
-    scene = build_scene(case, base)
-    _, info = select_device(a.device)
-    rep = report(scene, a.precision, device_label=info.label)
     if case.flexible_bodies:
         from solver.run import Runner
 
         # the structure's stable step is measured on its device operator (and an unstable
-        # cfl refused), as `run` does: this builds the solver but takes no step
+        # cfl refused), as `run` does: this builds the solver but takes no step; the report
+        # reuses its scene and structure
         r = Runner(case, Path(os.devnull), base, device=a.device,
                    precision=a.precision, progress=False)
+        rep = report(r.scene, a.precision, device_label=r.dev_info.label, model=r.structure)
         rep["structure_stability"] = r.stability.as_dict()  # type: ignore[union-attr]
+    else:
+        _, info = select_device(a.device)
+        rep = report(build_scene(case, base), a.precision, device_label=info.label)
     print(json.dumps(rep, indent=2))
     return 0
 

@@ -343,13 +343,14 @@ def guide(runs: list[Csm3Run], dam: list[dict], ff: dict[str, float]) -> list[st
             if s and v:
                 out.append(f"- {lab.capitalize()} at {n} across: worst error {err(v):.2f}% "
                            f"(base {err(s):.2f}%), wall time x{v.wall / s.wall:.2f}.")
-        for drawing, what in (("cell", "the cell drawing (quadratic gradients, cell "
-                               "quadrature)"), ("quadratic", "the cell-centred drawing with "
-                                                "quadratic gradients and the point sum")):
+        for drawing, what in (
+                ("cell", "The cell drawing (quadratic gradients, cell quadrature)"),
+                ("quadratic", "The cell-centred drawing with quadratic gradients and the "
+                              "point sum")):
             v = find(across=n, precision="single", kernel="wendland", hourglass=0.0,
                      coefh=1.0, drawing=drawing)
             if s and v:
-                out.append(f"- {what[0].upper() + what[1:]} at {n} across: worst error "
+                out.append(f"- {what} at {n} across: worst error "
                            f"{err(v):.2f}% (xml drawing {err(s):.2f}%), wall time "
                            f"x{v.wall / s.wall:.2f}.")
     pareto = sorted(runs, key=lambda r: r.wall)
