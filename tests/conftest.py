@@ -4,6 +4,8 @@ does (`ctx_factory` is parametrised by pyopencl.tools)."""
 from __future__ import annotations
 
 import json
+import os
+import sys
 from pathlib import Path
 
 import h5py
@@ -13,17 +15,24 @@ from pyopencl.tools import pytest_generate_tests_for_pyopencl as pytest_generate
 
 ROOT = Path(__file__).resolve().parent.parent
 CASES = ROOT / "cases"
-VALIDATION = ROOT.parent / "shared" / "validation"
+# The folder a session's checkout has beside it (the project's shared/): a user's clone does
+# not, so nothing the tests run may read from it. Python opens under it fail (audit hook,
+# tests/test_standalone.py for the files that are not opened from this process).
+OUTSIDE = os.path.join(os.path.dirname(ROOT), "shared") + os.sep
+
+
+def _refuse_outside(event: str, args: tuple) -> None:
+    if event == "open" and isinstance(args[0], (str, os.PathLike)):
+        p = os.path.abspath(os.fspath(args[0]))
+        if p.startswith(OUTSIDE):
+            raise PermissionError(f"{p}: tests may read nothing outside the checkout")
+
+
+sys.addaudithook(_refuse_outside)
 
 
 def load_case_dict(name: str) -> dict:
     return json.loads((CASES / name).read_text())
-
-
-def featflow_csm3() -> np.ndarray:
-    """FEATFLOW's CSM3 history (level 4, dt 0.005 s): time [s], ux, uy of point A [m]."""
-    return np.loadtxt(VALIDATION / "turek_hron_csm3_featflow_l4_dt0p005.csv", delimiter=",",
-                      comments="#", skiprows=4)
 
 
 def point_a_trace(d: dict, out: Path) -> tuple[np.ndarray, np.ndarray]:

@@ -18,6 +18,14 @@ import httpx
 
 from .conftest import ROOT, load_case_dict
 
+# Margins for a slow, loaded machine (CI's 2 cores, or a load average of 9 on them): a
+# worker that misses beats for this long is taken as lost, so it must be far above any stall
+# a busy machine gives a heartbeat thread (5 s was not: a cancelled job was re-queued).
+HEARTBEAT_TIMEOUT_S = 30.0
+# How long a job may take to reach a state before the test calls it a fault. The jobs here run
+# in seconds on an idle machine; the margin only delays a failure, never causes one.
+WAIT_S = 600.0
+
 
 def free_port() -> int:
     with socket.socket() as s:
@@ -32,7 +40,7 @@ class Server:
         self.url = f"http://127.0.0.1:{self.port}"
         self.env = {**os.environ, "FLEXSPH_DATA_DIR": str(data_dir),
                     "FLEXSPH_PORT": str(self.port), "FLEXSPH_HEARTBEAT_S": "0.3",
-                    "FLEXSPH_HEARTBEAT_TIMEOUT_S": "5", **env}
+                    "FLEXSPH_HEARTBEAT_TIMEOUT_S": str(HEARTBEAT_TIMEOUT_S), **env}
         self.env["PYTHONPATH"] = str(ROOT)
         self.proc: subprocess.Popen | None = None
         self.token = env.get("FLEXSPH_TOKEN")
@@ -42,14 +50,14 @@ class Server:
         return {"Authorization": f"Bearer {self.token}"} if self.token else {}
 
     def client(self) -> httpx.Client:
-        return httpx.Client(base_url=self.url, headers=self.headers, timeout=60)
+        return httpx.Client(base_url=self.url, headers=self.headers, timeout=WAIT_S)
 
     def start(self) -> Server:
         log = (self.data_dir.parent / f"service-{self.port}.log").open("ab")
         self.proc = subprocess.Popen([sys.executable, "-m", "service"], env=self.env,
                                      cwd=ROOT, stdout=log, stderr=log)
         t0 = time.time()
-        while time.time() - t0 < 60:
+        while time.time() - t0 < WAIT_S:
             if self.proc.poll() is not None:
                 raise RuntimeError(f"service exited with {self.proc.returncode}")
             try:
@@ -64,7 +72,7 @@ class Server:
         assert self.proc is not None
         self.proc.send_signal(signal.SIGTERM)
         try:
-            return self.proc.wait(timeout=60)
+            return self.proc.wait(timeout=WAIT_S)
         except subprocess.TimeoutExpired:
             self.proc.kill()
             return self.proc.wait()
@@ -91,7 +99,7 @@ def small_dambreak(end: float = 0.3, dp: float = 0.012, precision: str = "single
     return d
 
 
-def wait_for(client: httpx.Client, job_id: str, states: set[str], timeout: float = 120,
+def wait_for(client: httpx.Client, job_id: str, states: set[str], timeout: float = WAIT_S,
              cond=None) -> dict:
     t0 = time.time()
     while time.time() - t0 < timeout:

@@ -17,8 +17,9 @@ from schemas.case import Case
 from solver.programs import build_spec
 from solver.scene import build_scene
 from solver.structure import StructureSolver
+from validate.reference import featflow_csm3
 
-from .conftest import featflow_csm3, load_case_dict, minimum_between, point_a_trace
+from .conftest import load_case_dict, minimum_between, point_a_trace
 
 
 def _block(dim: int, quadrature: str = "cell", correction: str = "quadratic") -> Case:
@@ -172,7 +173,7 @@ def _minima(t: np.ndarray, y: np.ndarray) -> list[tuple[float, float]]:
 
 def test_csm3_cell_case_follows_featflow_over_two_periods(tmp_path) -> None:
     """cases/turek_hron_csm3_quadratic.json (4 rows across, cell quadrature) to 1.6 s: point
-    A's first two minima against FEATFLOW's history (../shared/validation/
+    A's first two minima against FEATFLOW's history (validate/reference/
     turek_hron_csm3_featflow_l4_dt0p005.csv: -129.64 mm at 0.455 s, -129.73 mm at 1.370 s).
     Measured: -131.18 mm at 0.460 s and -131.17 mm at 1.380 s (+1.2% in value, +1.1% and
     +0.7% in time; the probe samples every 0.005 s, 1.1% of the first time). The same drawing

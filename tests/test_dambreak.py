@@ -1,6 +1,6 @@
 """Dam break against Koshizuka & Oka (1996), mass conservation, single vs double precision.
 
-Reference data: ../shared/validation/koshizuka_oka_1996_front_exp.csv (T = t sqrt(2g/L),
+Reference data: validate/reference/koshizuka_oka_1996_front_exp.csv (T = t sqrt(2g/L),
 Z = front / L). The CI-sized case is cases/dambreak2d.json at dp = L/40.
 """
 

@@ -1,9 +1,8 @@
 """Importing DualSPHysics GenCase XML (python -m solver import-dsph).
 
-The two XML cases are the slides' CaseTurekHronCSM3 and CaseDambreak2D_FSI
-(../shared/reference/flexible-fsi-slides.txt), reconstructed in tests/data/. Reference counts
-from the slides: 699 particles (CSM3) and 27,946 (dam break), as DualSPHysics' GenCase draws
-them.
+The two XML cases are CaseTurekHronCSM3 and CaseDambreak2D_FSI of the flexible-FSI slides
+(which list the six seed cases), reconstructed in tests/data/. Reference counts from the
+slides: 699 particles (CSM3) and 27,946 (dam break), as DualSPHysics' GenCase draws them.
 """
 
 from __future__ import annotations
@@ -21,8 +20,9 @@ from solver.dsph_import import ImportFailure, import_dsph
 from solver.errors import CaseError
 from solver.geometry import generate
 from solver.run import Runner
+from validate.reference import gate_lift
 
-from .conftest import CASES, VALIDATION, load_case_dict
+from .conftest import CASES, load_case_dict
 
 DATA = Path(__file__).parent / "data"
 CSM3_XML = DATA / "CaseTurekHronCSM3_Def.xml"
@@ -87,8 +87,7 @@ def test_dambreak_counts_and_mapping() -> None:
     gate = case.motions[0]
     assert (gate.kind, gate.mk, gate.start, gate.end, gate.columns) == (
         "translation_series", 0, 0.0, 0.12, ["z"])
-    ref = np.loadtxt(VALIDATION / "dsph_liao2015_gate_lift.csv", delimiter=",", comments="#",
-                     skiprows=5)
+    ref = gate_lift()
     assert np.allclose(gate.times, ref[:, 0], rtol=0, atol=0)
     assert np.allclose(np.ravel(gate.values), ref[:, 1] - ref[0, 1], rtol=0, atol=1e-15)
 

@@ -22,14 +22,14 @@ from schemas.case import Case
 from solver.probe_export import read_probes
 from solver.run import Runner
 
-from .service_util import free_port, running, small_dambreak, solver_pids, wait_for
+from .service_util import WAIT_S, free_port, running, small_dambreak, solver_pids, wait_for
 
 TOKEN = "test-token-7f3a"
 ROOT = Path(__file__).resolve().parent.parent
 
 
 def _sse(client: httpx.Client, job_id: str, last_id: str | None = None,
-         timeout: float = 120) -> list[tuple[str, str, dict]]:
+         timeout: float = WAIT_S) -> list[tuple[str, str, dict]]:
     """Follow the event stream to its end: [(id, event, data)]."""
     headers = {"Last-Event-ID": last_id} if last_id else {}
     out: list[tuple[str, str, dict]] = []
@@ -163,7 +163,7 @@ def test_two_jobs_at_once_and_cancel(server) -> None:
         assert solver_pids(a) and solver_pids(b)
         r = c.post(f"/v1/jobs/{a}:cancel")
         assert r.status_code == 202
-        ja = wait_for(c, a, {"cancelled"}, timeout=60)
+        ja = wait_for(c, a, {"cancelled"})
         assert ja["error"] == "cancelled by request"
         assert solver_pids(a) == []  # the child is gone
         res = c.get(f"/v1/jobs/{a}/result")
@@ -174,7 +174,7 @@ def test_two_jobs_at_once_and_cancel(server) -> None:
         s0 = c.get(f"/v1/jobs/{b}").json()["progress"]["steps"]
         wait_for(c, b, {"running"}, cond=lambda j: j["progress"]["steps"] > s0)
         assert c.post(f"/v1/jobs/{b}:cancel").status_code == 202
-        wait_for(c, b, {"cancelled"}, timeout=60)
+        wait_for(c, b, {"cancelled"})
         assert c.post(f"/v1/jobs/{b}:cancel").status_code == 409
 
 
@@ -201,7 +201,7 @@ def test_killed_worker_job_resumes_from_checkpoint(tmp_path) -> None:
         assert j["progress"]["fraction"] < 0.9, "the run ended before it could be killed"
         pid = int(j["worker"].rpartition(":")[2])
         os.kill(pid, signal.SIGKILL)
-        done = wait_for(c, job_id, {"succeeded", "failed"}, timeout=180)
+        done = wait_for(c, job_id, {"succeeded", "failed"})
         assert done["state"] == "succeeded", done
         assert done["attempts"] == 2 and done["worker"] != j["worker"]
         result = s.data_dir / "jobs" / job_id / "result.h5"
@@ -224,7 +224,7 @@ def test_restart_loses_no_job(tmp_path) -> None:
         assert s.stop() in (0, -signal.SIGTERM)
     with running(data, FLEXSPH_WORKERS="1") as s, s.client() as c:
         for job_id in ids:
-            assert wait_for(c, job_id, {"succeeded"}, timeout=120)["state"] == "succeeded"
+            assert wait_for(c, job_id, {"succeeded"})["state"] == "succeeded"
 
 
 @pytest.fixture
@@ -282,7 +282,7 @@ def test_exposure_without_token_is_refused() -> None:
     env = {**os.environ, "FLEXSPH_HOST": "0.0.0.0", "FLEXSPH_PORT": str(free_port())}
     env.pop("FLEXSPH_TOKEN", None)
     r = subprocess.run([sys.executable, "-m", "service"], env=env, capture_output=True,
-                       text=True, timeout=60)
+                       text=True, timeout=WAIT_S)
     assert r.returncode != 0 and "without a token" in r.stderr
 
 

@@ -3,7 +3,7 @@ hourglass control, refusals and what a scene compiles.
 
 References: an affine map x = A X + c has F = A exactly with the kernel-corrected gradient
 (linear consistency, Randles & Libersky 1996); a rigid rotation has zero Green-Lagrange strain
-and so zero stress; CSM3 history from FEATFLOW (../shared/validation/
+and so zero stress; CSM3 history from FEATFLOW (validate/reference/
 turek_hron_csm3_featflow_l4_dt0p005.csv, level 4, dt = 0.005 s).
 """
 
@@ -24,8 +24,9 @@ from solver.run import Runner
 from solver.scene import build_scene
 from solver.structure import StructureSolver
 from solver.structure_model import build_structure
+from validate.reference import featflow_csm3
 
-from .conftest import featflow_csm3, load_case_dict, minimum_between, point_a_trace
+from .conftest import load_case_dict, minimum_between, point_a_trace
 
 
 def _free_plate(dim: int) -> Case:

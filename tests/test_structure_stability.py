@@ -173,7 +173,7 @@ def test_complete_clamp_neighbours_lift_the_3d_quadratic_limit() -> None:
 
 def test_complete_clamp_neighbours_follow_featflow_in_2d(tmp_path) -> None:
     """The 2D cell drawing with complete clamp neighbours, first minimum of point A against
-    FEATFLOW's history (-129.64 mm at 0.455 s, ../shared/validation/
+    FEATFLOW's history (-129.64 mm at 0.455 s, validate/reference/
     turek_hron_csm3_featflow_l4_dt0p005.csv) within the issue's 5% and 3%. Measured
     -132.86 mm at 0.465 s (+2.5%; holding: -131.18 mm, +1.2%). Both converge at first order
     to the same value: -131.02 / -130.03 mm complete, -129.99 / -129.37 holding at dp

@@ -16,7 +16,7 @@ This reads the CSM3 runs of `make validate` (results/validate, run if missing), 
 f1, f2 and mode 2's amplitude from the spectrum of uy (Hann window, zero-padded, peaks
 refined by a parabola through the log magnitudes), fits s2 to the upper turning points
 with delta fixed from the spectrum, and writes docs/validation/csm3_beat.md. FEATFLOW's
-history (../shared/validation/turek_hron_csm3_featflow_l4_dt0p005.csv) is measured the
+history (validate/reference/turek_hron_csm3_featflow_l4_dt0p005.csv) is measured the
 same way.
 """
 
@@ -27,8 +27,9 @@ from pathlib import Path
 
 import numpy as np
 
-from validate.csm3 import OUT, ROOT, SHARED, reference_values, run
+from validate.csm3 import OUT, ROOT, run
 from validate.periodic import deep_minima, period_between
+from validate.reference import featflow_csm3, featflow_csm3_values
 
 DT = 0.005  # resampling step [s]: the probes' and FEATFLOW's interval
 
@@ -162,9 +163,8 @@ def main() -> None:
     a = ap.parse_args()
     work = ROOT / "results" / "validate"
     work.mkdir(parents=True, exist_ok=True)
-    table = reference_values()["uy_A_mm"]["mean"]
-    hist = np.loadtxt(SHARED / "turek_hron_csm3_featflow_l4_dt0p005.csv", delimiter=",",
-                      comments="#", skiprows=4)
+    table = featflow_csm3_values()["uy_A_mm"]["mean"]
+    hist = featflow_csm3()
     text, featflow = row("FEATFLOW level 4, dt 0.005 (history)", hist[:, 0],
                          hist[:, 2] * 1e3, table)
     rows, stats = [text], {}

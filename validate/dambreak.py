@@ -1,7 +1,7 @@
 """The 2D dam break against Koshizuka & Oka (1996): the case at a chosen resolution and the
 surge front from a results file. Shared by tests/test_dambreak.py and `make study`.
 
-Reference data: ../shared/validation/koshizuka_oka_1996_front_exp.csv (T = t sqrt(2g/L),
+Reference data: validate/reference/koshizuka_oka_1996_front_exp.csv (T = t sqrt(2g/L),
 Z = front / L).
 """
 
@@ -15,9 +15,9 @@ import h5py
 import numpy as np
 
 from schemas.case import Case
+from validate.reference import koshizuka_oka_front
 
 ROOT = Path(__file__).resolve().parent.parent
-EXP = ROOT.parent / "shared" / "validation" / "koshizuka_oka_1996_front_exp.csv"
 L, G = 0.146, 9.81
 
 
@@ -53,8 +53,8 @@ def front(path: Path) -> tuple[np.ndarray, np.ndarray, list[int]]:
 
 
 def experiment() -> tuple[np.ndarray, np.ndarray]:
-    d = np.loadtxt(EXP, delimiter=",", comments="#", skiprows=4)
-    return d[:, 0], d[:, 1]
+    """Koshizuka & Oka's front: T, Z."""
+    return koshizuka_oka_front()
 
 
 def front_errors(t: np.ndarray, z: np.ndarray, t_max: float) -> np.ndarray:

@@ -3,7 +3,7 @@
 Runs cases/dambreak2d.json (validate.dambreak.dambreak_case) at dp = L/20 and L/40 to
 T = t sqrt(2g/L) = 2.5 with the viscosity and sound speed varied, and writes
 docs/validation/dambreak_front.md: the front's largest error against Koshizuka & Oka (1996)
-from T = 0.38 to 2.5 (../shared/validation/koshizuka_oka_1996_front_exp.csv), and Z(2.5).
+from T = 0.38 to 2.5 (validate/reference/koshizuka_oka_1996_front_exp.csv), and Z(2.5).
 The artificial viscosity's equivalent kinematic viscosity is Monaghan's 2D estimate,
 nu = alpha h c0 / 8 (Monaghan 2005, Rep. Prog. Phys. 68:1703, for a kernel of support 2h),
 so pairs at equal alpha c0 have the same nu and differ only in compressibility. Water's

@@ -34,10 +34,10 @@ from solver.errors import CaseError, RunStopped, validation_lines
 from solver.run import Runner
 from validate.dambreak import dambreak_case, front, front_errors
 from validate.periodic import deep_minima, last_period, period_between
+from validate.reference import featflow_csm3
 from validate.yardstick import yardstick
 
 ROOT = Path(__file__).resolve().parent.parent
-SHARED = ROOT.parent / "shared" / "validation"
 WORK = ROOT / "results" / "stability"
 L_FREE, T_BEAM, CLAMP_X = 0.351, 0.02, 0.249
 
@@ -133,8 +133,7 @@ def _structure_metrics(res: dict[str, Any], E: float, nu: float, rho: float,
     delta, f1 = linear_beam(E, nu, rho)
     m["linear_mean_mm"], m["linear_freq"] = -delta * 1e3, f1
     if featflow:
-        hist = np.loadtxt(SHARED / "turek_hron_csm3_featflow_l4_dt0p005.csv", delimiter=",",
-                          comments="#", skiprows=4)
+        hist = featflow_csm3()
         sel = hist[:, 0] <= t[-1] + 1e-9
         ff = last_period(hist[sel, 0], hist[sel, 2] * 1e3)
         m["ref"] = ("FEATFLOW", ff["mean"], ff["freq"])

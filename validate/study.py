@@ -10,12 +10,12 @@ swept at 4, 6 and 8 across with the cell quadrature of the strain energy ("cell"
 file's) and at 4 and 8 with the point quadrature ("quadratic"). Each run goes to --csm3-end
 seconds (default 2.5 s: the first two full periods) and is measured over its last full
 period; FEATFLOW's history
-(../shared/validation/turek_hron_csm3_featflow_l4_dt0p005.csv) is measured over the same
+(validate/reference/turek_hron_csm3_featflow_l4_dt0p005.csv) is measured over the same
 window, so the comparison is like for like. Observed order of convergence from the
 resolution sweep (errors against the finest run and against FEATFLOW).
 
 Dam break (cases/dambreak2d.json): the surge front against Koshizuka & Oka (1996,
-../shared/validation/koshizuka_oka_1996_front_exp.csv) up to T = 2.5 at L/20, L/30, L/40,
+validate/reference/koshizuka_oka_1996_front_exp.csv) up to T = 2.5 at L/20, L/30, L/40,
 single and double: mean and largest relative error over the measured points.
 
 Hydrostatic plate (validate/plate_study.py): mid-span deflection against the analytic value
@@ -45,10 +45,10 @@ from validate.dambreak import dambreak_case, front, front_errors
 from validate.periodic import last_period
 from validate.plate_study import report as plate_report
 from validate.plate_study import run_plate
+from validate.reference import featflow_csm3
 from validate.yardstick import yardstick
 
 ROOT = Path(__file__).resolve().parent.parent
-SHARED = ROOT.parent / "shared" / "validation"
 DOCS = ROOT / "docs"
 WORK = ROOT / "results" / "study"
 # rows of an earlier study that a shorter one may carry over (--plate-carried), as measured
@@ -76,8 +76,7 @@ class Csm3Run:
 
 
 def featflow_window(end: float) -> dict[str, float]:
-    hist = np.loadtxt(SHARED / "turek_hron_csm3_featflow_l4_dt0p005.csv", delimiter=",",
-                      comments="#", skiprows=4)
+    hist = featflow_csm3()
     sel = hist[:, 0] <= end + 1e-9
     return last_period(hist[sel, 0], hist[sel, 2] * 1e3)
 

@@ -1,0 +1,59 @@
+"""The published reference data flexsph is judged against, one loader per data set.
+
+The files sit beside this module, each headed by the source it was copied from (see
+README.md here); nothing outside the checkout is read. Case inputs that are also references
+(DualSPHysics' gate and roll series) live with the cases, in cases/data/.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+CASE_DATA = HERE.parent.parent / "cases" / "data"
+
+
+def _table(path: Path) -> np.ndarray:
+    """A CSV whose comment lines start with '#' and whose first other line names columns."""
+    return np.loadtxt(path, delimiter=",", comments="#", skiprows=1 + _comment_lines(path))
+
+
+def _comment_lines(path: Path) -> int:
+    n = 0
+    with path.open() as f:
+        for line in f:
+            if not line.startswith("#"):
+                break
+            n += 1
+    return n
+
+
+def featflow_csm3() -> np.ndarray:
+    """FEATFLOW's CSM3 history (level 4, dt 0.005 s): time [s], ux, uy of point A [m]."""
+    return _table(HERE / "turek_hron_csm3_featflow_l4_dt0p005.csv")
+
+
+def featflow_csm3_values() -> dict[str, dict[str, float]]:
+    """FEATFLOW's CSM3 table (taken at 10 s), by quantity (ux_A_mm, uy_A_mm): mean,
+    amplitude [mm] and frequency [Hz]."""
+    rows = {}
+    path = HERE / "turek_hron_csm3_reference_values.csv"
+    for line in path.read_text().splitlines():
+        if line.startswith("#") or line.startswith("case"):
+            continue
+        c = line.split(",")
+        rows[c[4]] = {"mean": float(c[5]), "amplitude": float(c[6]), "freq": float(c[7])}
+    return rows
+
+
+def koshizuka_oka_front() -> tuple[np.ndarray, np.ndarray]:
+    """Koshizuka & Oka (1996)'s dam-break front: T = t sqrt(2g/L), Z = front / L."""
+    d = _table(HERE / "koshizuka_oka_1996_front_exp.csv")
+    return d[:, 0], d[:, 1]
+
+
+def gate_lift() -> np.ndarray:
+    """DualSPHysics' gate lift for the Liao et al. (2015) dam break: time [s], z [m]."""
+    return _table(CASE_DATA / "dsph_liao2015_gate_lift.csv")
