@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 CASE ?= cases/dambreak2d.json
 OUT ?= results/$(basename $(notdir $(CASE))).h5
 
-.PHONY: run test lint bench schema validate validate-fsi validate-subcycling study stability serve bench-service clean
+.PHONY: run test lint format bench schema validate validate-fsi validate-subcycling study stability serve bench-service clean
 
 $(VENV)/.installed: pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -19,12 +19,16 @@ run: $(VENV)/.installed
 # Two test files at a time: a lone test leaves a core idle half the time (compiles, Python,
 # small scenes), and each PoCL process already uses every core, so more only oversubscribe
 # (2 cores: 613 s two at a time; one at a time 776 s, with the 3D beam test at its old 90 s).
-test: $(VENV)/.installed
-	$(VENV)/bin/ruff check .
+test: lint
 	$(PY) -m pytest -q -n 2 --dist loadfile
 
 lint: $(VENV)/.installed
 	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+
+format: $(VENV)/.installed
+	$(VENV)/bin/ruff format .
+	$(VENV)/bin/ruff check --fix .
 
 schema: $(VENV)/.installed
 	$(PY) -m schemas.export

@@ -89,7 +89,8 @@ class Health(BaseModel):
     queue: Literal["sqlite", "redis"]
     jobs: dict[str, int] = Field(default_factory=dict, description="Job counts per state.")
     worker_slots: dict[str, int] = Field(
-        default_factory=dict, description="Job slots of live workers, per device kind.")
+        default_factory=dict, description="Job slots of live workers, per device kind."
+    )
 
 
 class CheckReport(BaseModel):

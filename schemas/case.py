@@ -138,7 +138,8 @@ class InitialVelocity(Strict):
 
 class Periodicity(Strict):
     y: float | None = Field(
-        None, gt=0,
+        None,
+        gt=0,
         description="Period along y [m] (3D structure-only scenes): a flexible body's particles "
         "near one end of the period join the sums of those near the other as if shifted by it, "
         "so the body is infinitely wide (plane strain in effect). At least 4h, and equal to "
@@ -261,6 +262,7 @@ class TimeControl(Strict):
 # Above this Poisson ratio plane strain and SVK bodies lock volumetrically (make stability).
 NU_MAX_VOLUMETRIC = 0.495
 
+
 class FlexibleBody(Strict):
     """A Total Lagrangian SPH body (DualSPHysics' flexstrucbody)."""
 
@@ -343,8 +345,7 @@ class FlexibleBody(Strict):
         top_ok = nu < 0.5 or (nu == 0.5 and self.constitutive_model == "plane_stress")
         if not (nu > -1 and top_ok):
             raise ValueError(
-                "poisson_ratio must lie in (-1, 0.5) (plane_stress also admits 0.5), "
-                f"got {nu}"
+                f"poisson_ratio must lie in (-1, 0.5) (plane_stress also admits 0.5), got {nu}"
             )
         if nu > NU_MAX_VOLUMETRIC and self.constitutive_model != "plane_stress":
             raise ValueError(
@@ -465,9 +466,10 @@ class BodyPointProbe(Strict):
     kind: Literal["body_point"] = "body_point"
     name: str = Field(..., pattern=r"^[A-Za-z0-9_-]{1,64}$", description="Name [A-Za-z0-9_-].")
     position: Vec3 = Field(
-        ..., description="Reference position [m]; the probe follows the material point "
+        ...,
+        description="Reference position [m]; the probe follows the material point "
         "there: the nearest body particle, carried to the point by its deformation gradient "
-        "(x = x_p + F_p (X - X_p)), so a point between particles is followed too."
+        "(x = x_p + F_p (X - X_p)), so a point between particles is followed too.",
     )
     body_mk: int | None = Field(
         None, description="Restrict the search to this flexible body's mk; default: any body."
@@ -479,8 +481,9 @@ class BodyForceProbe(Strict):
     kind: Literal["body_force"] = "body_force"
     name: str = Field(..., pattern=r"^[A-Za-z0-9_-]{1,64}$", description="Name [A-Za-z0-9_-].")
     mk: int = Field(
-        ..., description="The flexible body, or the boundary mk (a wall, a gate, a moving "
-        "paddle), whose fluid load is summed [-]."
+        ...,
+        description="The flexible body, or the boundary mk (a wall, a gate, a moving "
+        "paddle), whose fluid load is summed [-].",
     )
     moment_point: Vec3 = Field(
         (0.0, 0.0, 0.0), description="Point about which the moment is taken [m]."
@@ -559,15 +562,21 @@ class Case(Strict):
         period = self.periodicity.y
         if period is not None:
             if self.dimension != 3:
-                raise ValueError("periodicity.y: needs dimension 3 (2D scenes are the x-z "
-                                 "plane; use plane_strain for an infinitely wide body)")
+                raise ValueError(
+                    "periodicity.y: needs dimension 3 (2D scenes are the x-z "
+                    "plane; use plane_strain for an infinitely wide body)"
+                )
             if "fluid" in roles.values():
-                raise ValueError("periodicity.y: periodic fluid is not supported; only "
-                                 "structure-only scenes may be periodic")
+                raise ValueError(
+                    "periodicity.y: periodic fluid is not supported; only "
+                    "structure-only scenes may be periodic"
+                )
             if period < 4 * self.h:
-                raise ValueError(f"periodicity.y: the period {period:g} m is below 4h = "
-                                 f"{4 * self.h:.4g} m (a particle would meet two images of "
-                                 "one neighbour)")
+                raise ValueError(
+                    f"periodicity.y: the period {period:g} m is below 4h = "
+                    f"{4 * self.h:.4g} m (a particle would meet two images of "
+                    "one neighbour)"
+                )
         seen: set[int] = set()
         for k, b in enumerate(self.flexible_bodies):
             where = f"flexible_bodies[{k}] (mk {b.mk})"
@@ -589,15 +598,14 @@ class Case(Strict):
                 if c not in roles:
                     raise ValueError(f"{where}.clamp_mks: no geometry entry draws mk {c}")
                 if c == b.mk or roles[c] != "boundary":
-                    raise ValueError(
-                        f"{where}.clamp_mks: mk {c} must be another boundary mk"
-                    )
+                    raise ValueError(f"{where}.clamp_mks: mk {c} must be another boundary mk")
         for k, iv in enumerate(self.initial_velocities):
             if iv.mk not in roles:
                 raise ValueError(f"initial_velocities[{k}].mk: no geometry entry draws mk {iv.mk}")
             if roles[iv.mk] != "fluid" and iv.mk not in seen:
-                raise ValueError(f"initial_velocities[{k}].mk: mk {iv.mk} is neither fluid nor a "
-                                 "flexible body")
+                raise ValueError(
+                    f"initial_velocities[{k}].mk: mk {iv.mk} is neither fluid nor a flexible body"
+                )
         moving: set[int] = set()
         for k, mo in enumerate(self.motions):
             if mo.mk in moving:
@@ -606,19 +614,26 @@ class Case(Strict):
             if roles.get(mo.mk) != "boundary":
                 raise ValueError(f"motions[{k}].mk: mk {mo.mk} is not a drawn boundary mk")
             if mo.mk in seen:
-                raise ValueError(f"motions[{k}].mk: mk {mo.mk} is a flexible body; move its "
-                                 "clamp instead")
-            if self.dimension == 2 and hasattr(mo, "axis") and (
-                    mo.axis[0] != 0 or mo.axis[2] != 0 or mo.axis[1] == 0):
+                raise ValueError(
+                    f"motions[{k}].mk: mk {mo.mk} is a flexible body; move its clamp instead"
+                )
+            if (
+                self.dimension == 2
+                and hasattr(mo, "axis")
+                and (mo.axis[0] != 0 or mo.axis[2] != 0 or mo.axis[1] == 0)
+            ):
                 raise ValueError(f"motions[{k}].axis: in 2D the axis must be along y")
             if mo.kind in ("translation_series", "rotation_series"):
                 inline = mo.times is not None or mo.values is not None
                 if inline == (mo.file is not None):
                     raise ValueError(f"motions[{k}]: give either times and values, or file")
-                if inline and (mo.times is None or mo.values is None
-                               or len(mo.times) != len(mo.values) or len(mo.times) < 2):
-                    raise ValueError(f"motions[{k}]: times and values need the same length "
-                                     ">= 2")
+                if inline and (
+                    mo.times is None
+                    or mo.values is None
+                    or len(mo.times) != len(mo.values)
+                    or len(mo.times) < 2
+                ):
+                    raise ValueError(f"motions[{k}]: times and values need the same length >= 2")
                 if inline and any(d <= 0 for d in np.diff(mo.times)):
                     raise ValueError(f"motions[{k}].times: must increase strictly")
         for i, p in enumerate(self.probes):

@@ -14,8 +14,13 @@ def main() -> None:
     logging.basicConfig(level=logging.INFO, format="%(asctime)s service %(message)s")
     settings = Settings()
     settings.check_exposure()
-    uvicorn.run(create_app(settings), host=settings.host, port=settings.port,
-                log_level="warning", timeout_graceful_shutdown=30)
+    uvicorn.run(
+        create_app(settings),
+        host=settings.host,
+        port=settings.port,
+        log_level="warning",
+        timeout_graceful_shutdown=30,
+    )
 
 
 if __name__ == "__main__":

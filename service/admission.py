@@ -68,9 +68,16 @@ def admit(case: Case, settings: Settings) -> dict[str, Any]:
         raise Refused("the case names server paths", bad)
     bound = particle_upper_bound(case)
     if bound > 4 * settings.max_particles:
-        raise Refused("the case is over the particle budget", [(
-            "dp", f"the geometry holds up to {bound:,} particles at dp={case.dp}; this "
-            f"service runs at most {settings.max_particles:,} per job")])
+        raise Refused(
+            "the case is over the particle budget",
+            [
+                (
+                    "dp",
+                    f"the geometry holds up to {bound:,} particles at dp={case.dp}; this "
+                    f"service runs at most {settings.max_particles:,} per job",
+                )
+            ],
+        )
     from solver.check import report
     from solver.scene import build_scene
 
@@ -81,12 +88,18 @@ def admit(case: Case, settings: Settings) -> dict[str, Any]:
     n = int(rep["particles"])  # type: ignore[arg-type]
     errors = []
     if n > settings.max_particles:
-        errors.append(("dp", f"{n:,} particles; this service runs at most "
-                       f"{settings.max_particles:,} per job"))
+        errors.append(
+            ("dp", f"{n:,} particles; this service runs at most {settings.max_particles:,} per job")
+        )
     mem = int(rep["estimated_device_memory_bytes"])  # type: ignore[arg-type]
     if mem > settings.max_device_memory_bytes:
-        errors.append(("dp", f"needs about {mem / 2**20:,.0f} MiB of device memory; the "
-                       f"budget is {settings.max_device_memory_bytes / 2**20:,.0f} MiB"))
+        errors.append(
+            (
+                "dp",
+                f"needs about {mem / 2**20:,.0f} MiB of device memory; the "
+                f"budget is {settings.max_device_memory_bytes / 2**20:,.0f} MiB",
+            )
+        )
     if errors:
         raise Refused("the case is over budget", errors)
     if case.flexible_bodies:
@@ -102,19 +115,25 @@ def structure_stability(case: Case, settings: Settings) -> dict[str, Any] | None
     refuses it there, so nothing unstable runs either way."""
     try:
         child = subprocess.run(
-            [sys.executable, "-m", "solver", "check", "-"], input=case.model_dump_json(),
-            capture_output=True, text=True, timeout=settings.admission_timeout_s)
+            [sys.executable, "-m", "solver", "check", "-"],
+            input=case.model_dump_json(),
+            capture_output=True,
+            text=True,
+            timeout=settings.admission_timeout_s,
+        )
     except subprocess.TimeoutExpired:
         return None
     if child.returncode == 2:
         lines = child.stderr.splitlines()  # the message from its "error: " line on
         k = next((i for i, x in enumerate(lines) if x.startswith("error: ")), None)
-        msg = ("\n".join(lines[k:])[len("error: "):] if k is not None
-               else child.stderr.strip()[-500:])
+        msg = (
+            "\n".join(lines[k:])[len("error: ") :] if k is not None else child.stderr.strip()[-500:]
+        )
         raise Refused("the case cannot be run", [message_field(msg)])
     if child.returncode != 0:
-        raise RuntimeError(f"solver check exited with {child.returncode}: "
-                           f"{child.stderr.strip()[-500:]}")
+        raise RuntimeError(
+            f"solver check exited with {child.returncode}: {child.stderr.strip()[-500:]}"
+        )
     return json.loads(child.stdout).get("structure_stability")
 
 

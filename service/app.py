@@ -55,21 +55,33 @@ EVENT_POLL_S = 0.25
 
 # ----------------------------------------------------------------------------- errors
 class ApiError(HTTPException):
-    def __init__(self, status: int, title: str, detail: str | None = None,
-                 errors: list[tuple[str, str]] | None = None,
-                 headers: dict[str, str] | None = None) -> None:
+    def __init__(
+        self,
+        status: int,
+        title: str,
+        detail: str | None = None,
+        errors: list[tuple[str, str]] | None = None,
+        headers: dict[str, str] | None = None,
+    ) -> None:
         super().__init__(status_code=status, detail=detail, headers=headers)
         self.title = title
         self.errors = errors or []
 
 
-def problem(status: int, title: str, detail: str | None = None,
-            errors: list[tuple[str, str]] | None = None,
-            headers: dict[str, str] | None = None) -> JSONResponse:
-    body = Problem(title=title, status=status, detail=detail,
-                   errors=[{"field": f, "rule": r} for f, r in errors or []])  # type: ignore[misc]
-    return JSONResponse(body.model_dump(), status_code=status, media_type=PROBLEM,
-                        headers=headers)
+def problem(
+    status: int,
+    title: str,
+    detail: str | None = None,
+    errors: list[tuple[str, str]] | None = None,
+    headers: dict[str, str] | None = None,
+) -> JSONResponse:
+    body = Problem(
+        title=title,
+        status=status,
+        detail=detail,
+        errors=[{"field": f, "rule": r} for f, r in errors or []],
+    )  # type: ignore[misc]
+    return JSONResponse(body.model_dump(), status_code=status, media_type=PROBLEM, headers=headers)
 
 
 class BodyLimit:
@@ -94,8 +106,9 @@ class BodyLimit:
             if msg["type"] == "http.request":
                 seen += len(msg.get("body", b""))
                 if seen > self.limit:
-                    raise ApiError(413, "request body too large",
-                                   f"the limit is {self.limit} bytes")
+                    raise ApiError(
+                        413, "request body too large", f"the limit is {self.limit} bytes"
+                    )
             return msg
 
         await self.app(scope, limited, send)
@@ -127,10 +140,14 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                 await run_in_threadpool(sup.stop)
             monitor.stop()
 
-    app = FastAPI(title="flexsph", version=solver.__version__, lifespan=lifespan,
-                  description="SPH runs of free-surface flows with flexible structures, "
-                  "queued, watched and served. Errors are application/problem+json.",
-                  responses={401: {"model": Problem}, 422: {"model": Problem}})
+    app = FastAPI(
+        title="flexsph",
+        version=solver.__version__,
+        lifespan=lifespan,
+        description="SPH runs of free-surface flows with flexible structures, "
+        "queued, watched and served. Errors are application/problem+json.",
+        responses={401: {"model": Problem}, 422: {"model": Problem}},
+    )
     app.add_middleware(BodyLimit, limit=settings.max_body_bytes)
 
     @app.exception_handler(HTTPException)
@@ -151,10 +168,15 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     def auth(cred: Annotated[HTTPAuthorizationCredentials | None, Depends(BEARER)]) -> None:
         if not settings.token:
             return
-        if cred is None or not secrets.compare_digest(cred.credentials.encode(),
-                                                      settings.token.encode()):
-            raise ApiError(401, "unauthorized", "a valid bearer token is required",
-                           headers={"WWW-Authenticate": "Bearer"})
+        if cred is None or not secrets.compare_digest(
+            cred.credentials.encode(), settings.token.encode()
+        ):
+            raise ApiError(
+                401,
+                "unauthorized",
+                "a valid bearer token is required",
+                headers={"WWW-Authenticate": "Bearer"},
+            )
 
     v1 = APIRouter(prefix="/v1", dependencies=[Depends(auth)])
 
@@ -168,56 +190,98 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         base = f"/v1/jobs/{j.id}"
         wall = j.finished - j.started if j.finished and j.started else None
         return Job(
-            id=j.id, name=j.name, state=j.state, attempts=j.attempts,
-            device_kind=j.device_kind, worker=j.worker, particles=j.particles,
+            id=j.id,
+            name=j.name,
+            state=j.state,
+            attempts=j.attempts,
+            device_kind=j.device_kind,
+            worker=j.worker,
+            particles=j.particles,
             error=j.error,
-            progress=Progress(sim_time=j.sim_time, end_time=j.end_time,
-                              fraction=min(max(j.fraction, 0.0), 1.0), steps=j.steps,
-                              steps_per_s=j.steps_per_s, eta_s=j.eta_s),
-            timings=Timings(created=j.created, started=j.started, finished=j.finished,
-                            wall_s=wall),
-            links={"self": base, "events": f"{base}/events", "result": f"{base}/result",
-                   "probes": f"{base}/probes", "cancel": f"{base}:cancel"})
+            progress=Progress(
+                sim_time=j.sim_time,
+                end_time=j.end_time,
+                fraction=min(max(j.fraction, 0.0), 1.0),
+                steps=j.steps,
+                steps_per_s=j.steps_per_s,
+                eta_s=j.eta_s,
+            ),
+            timings=Timings(created=j.created, started=j.started, finished=j.finished, wall_s=wall),
+            links={
+                "self": base,
+                "events": f"{base}/events",
+                "result": f"{base}/result",
+                "probes": f"{base}/probes",
+                "cancel": f"{base}:cancel",
+            },
+        )
 
     # ------------------------------------------------------------------- jobs
-    @v1.post("/jobs", status_code=202, response_model=Job,
-             summary="Submit a case; it is validated, budgeted and queued")
-    async def submit(case: Case, response: Response,
-                     device_kind: DeviceKind = "any") -> Job:
+    @v1.post(
+        "/jobs",
+        status_code=202,
+        response_model=Job,
+        summary="Submit a case; it is validated, budgeted and queued",
+    )
+    async def submit(case: Case, response: Response, device_kind: DeviceKind = "any") -> Job:
         rep = await run_in_threadpool(admit, case, settings)
         if device_kind != "any":
             kinds = await run_in_threadpool(store.live_slots, settings.heartbeat_timeout_s)
             if device_kind not in kinds:
-                raise ApiError(422, "no such device", None, [(
-                    "device_kind", f"no live worker offers a '{device_kind}' device "
-                    f"(offered: {sorted(kinds) or 'none'})")])
+                raise ApiError(
+                    422,
+                    "no such device",
+                    None,
+                    [
+                        (
+                            "device_kind",
+                            f"no live worker offers a '{device_kind}' device "
+                            f"(offered: {sorted(kinds) or 'none'})",
+                        )
+                    ],
+                )
         job_id = new_job_id()
-        job = await run_in_threadpool(store.create, job_id, case.name,
-                                      case.model_dump_json(), case.time.end,
-                                      int(rep["particles"]), device_kind)
+        job = await run_in_threadpool(
+            store.create,
+            job_id,
+            case.name,
+            case.model_dump_json(),
+            case.time.end,
+            int(rep["particles"]),
+            device_kind,
+        )
         await run_in_threadpool(queue.enqueue, job_id)
         response.headers["Location"] = f"/v1/jobs/{job_id}"
         return to_api(job)
 
     @v1.get("/jobs", response_model=JobList, summary="List jobs, oldest first")
-    async def list_jobs(request: Request, state: JobState | None = None,
-                        limit: Annotated[int, Query(ge=1, le=200)] = 50,
-                        offset: Annotated[int, Query(ge=0, le=10**9)] = 0) -> JobList:
+    async def list_jobs(
+        request: Request,
+        state: JobState | None = None,
+        limit: Annotated[int, Query(ge=1, le=200)] = 50,
+        offset: Annotated[int, Query(ge=0, le=10**9)] = 0,
+    ) -> JobList:
         rows, total = await run_in_threadpool(store.list, state, limit, offset)
         nxt = None
         if offset + len(rows) < total:
-            q = f"limit={limit}&offset={offset + limit}" + (f"&state={state.value}"
-                                                           if state else "")
+            q = f"limit={limit}&offset={offset + limit}" + (
+                f"&state={state.value}" if state else ""
+            )
             nxt = f"/v1/jobs?{q}"
-        return JobList(items=[to_api(r) for r in rows], total=total, limit=limit,
-                       offset=offset, next=nxt)
+        return JobList(
+            items=[to_api(r) for r in rows], total=total, limit=limit, offset=offset, next=nxt
+        )
 
     @v1.get("/jobs/{job_id}", response_model=Job, summary="A job: state, progress, timings")
     async def get_job(job_id: str) -> Job:
         return to_api(await run_in_threadpool(job_or_404, job_id))
 
-    @v1.post("/jobs/{job_id}:cancel", response_model=Job, status_code=202,
-             summary="Cancel a queued or running job")
+    @v1.post(
+        "/jobs/{job_id}:cancel",
+        response_model=Job,
+        status_code=202,
+        summary="Cancel a queued or running job",
+    )
     async def cancel(job_id: str) -> Job:
         job = await run_in_threadpool(job_or_404, job_id)
         if job.state in TERMINAL:
@@ -233,9 +297,12 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             raise ApiError(409, "job has not ended", "cancel it first")
         return Response(status_code=204)
 
-    @v1.get("/jobs/{job_id}/events", summary="Server-Sent Events: state and progress",
-            response_class=Response,
-            responses={200: {"content": {"text/event-stream": {}}}})
+    @v1.get(
+        "/jobs/{job_id}/events",
+        summary="Server-Sent Events: state and progress",
+        response_class=Response,
+        responses={200: {"content": {"text/event-stream": {}}}},
+    )
     async def events(job_id: str, request: Request) -> Response:
         from sse_starlette.sse import EventSourceResponse
 
@@ -265,19 +332,25 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
         return EventSourceResponse(stream(), ping=10)
 
-    @v1.get("/jobs/{job_id}/result", summary="The results file (HDF5, VTKHDF layout); "
-            "HTTP Range supported", response_class=FileResponse,
-            responses={200: {"content": {"application/x-hdf5": {}}}})
+    @v1.get(
+        "/jobs/{job_id}/result",
+        summary="The results file (HDF5, VTKHDF layout); HTTP Range supported",
+        response_class=FileResponse,
+        responses={200: {"content": {"application/x-hdf5": {}}}},
+    )
     async def result(job_id: str) -> FileResponse:
         job = await run_in_threadpool(job_or_404, job_id)
         if job.state not in TERMINAL:
-            raise ApiError(409, "job has not ended", "the results file is served once the "
-                           "job has ended; probes are served while it runs")
+            raise ApiError(
+                409,
+                "job has not ended",
+                "the results file is served once the "
+                "job has ended; probes are served while it runs",
+            )
         path = store.job_dir(job.id) / "result.h5"
         if not path.is_file():
             raise ApiError(404, "no results", f"the job {job.state.value} before writing any")
-        return FileResponse(path, media_type="application/x-hdf5",
-                            filename=f"{job.name}.h5")
+        return FileResponse(path, media_type="application/x-hdf5", filename=f"{job.name}.h5")
 
     def probe_files(job: JobRow) -> dict[str, Path]:
         d = store.job_dir(job.id) / "live" / "probes"
@@ -289,16 +362,27 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         out = []
         for name, p in probe_files(job).items():
             header, rows = await run_in_threadpool(_read_csv, p)
-            out.append({"name": name, "columns": header, "rows": len(rows),
-                        "links": {"json": f"/v1/jobs/{job.id}/probes/{name}?format=json",
-                                  "csv": f"/v1/jobs/{job.id}/probes/{name}?format=csv"}})
+            out.append(
+                {
+                    "name": name,
+                    "columns": header,
+                    "rows": len(rows),
+                    "links": {
+                        "json": f"/v1/jobs/{job.id}/probes/{name}?format=json",
+                        "csv": f"/v1/jobs/{job.id}/probes/{name}?format=csv",
+                    },
+                }
+            )
         return {"job": job.id, "state": job.state.value, "probes": out}
 
-    @v1.get("/jobs/{job_id}/probes/{name}", summary="One probe's time series, as far as "
-            "written", responses={200: {"content": {"text/csv": {}}}})
-    async def probe(job_id: str, name: str,
-                    format: Annotated[str, Query(pattern="^(json|csv)$")] = "json"
-                    ) -> Response:
+    @v1.get(
+        "/jobs/{job_id}/probes/{name}",
+        summary="One probe's time series, as far as written",
+        responses={200: {"content": {"text/csv": {}}}},
+    )
+    async def probe(
+        job_id: str, name: str, format: Annotated[str, Query(pattern="^(json|csv)$")] = "json"
+    ) -> Response:
         job = await run_in_threadpool(job_or_404, job_id)
         files = probe_files(job)
         if name not in files:
@@ -311,12 +395,22 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                 np.savetxt(buf, rows, delimiter=",", fmt="%.17g")
             return Response(buf.getvalue(), media_type="text/csv")
         cols = {h: [_finite(x) for x in rows[:, k]] for k, h in enumerate(header)}
-        return JSONResponse({"name": name, "job": job.id, "state": job.state.value,
-                             "rows": len(rows), "columns": cols})
+        return JSONResponse(
+            {
+                "name": name,
+                "job": job.id,
+                "state": job.state.value,
+                "rows": len(rows),
+                "columns": cols,
+            }
+        )
 
     # ------------------------------------------------------------------- cases, devices
-    @v1.post("/cases:validate", response_model=CheckReport,
-             summary="The solver's check report, without running")
+    @v1.post(
+        "/cases:validate",
+        response_model=CheckReport,
+        summary="The solver's check report, without running",
+    )
     async def validate(case: Case) -> CheckReport:
         rep = await run_in_threadpool(admit, case, settings)
         rate = await run_in_threadpool(_host_rate, store)
@@ -330,10 +424,17 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                 if not devices_cache:
                     from solver.device import list_devices
 
-                    devices_cache.extend(Device(
-                        index=d.index, label=d.label, kind=d.kind,
-                        compute_units=d.compute_units, global_mem_bytes=d.global_mem,
-                        fp64=d.fp64) for d in list_devices())
+                    devices_cache.extend(
+                        Device(
+                            index=d.index,
+                            label=d.label,
+                            kind=d.kind,
+                            compute_units=d.compute_units,
+                            global_mem_bytes=d.global_mem,
+                            fp64=d.fp64,
+                        )
+                        for d in list_devices()
+                    )
                 return list(devices_cache)
 
         return await run_in_threadpool(load)
@@ -344,8 +445,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     async def healthz() -> Health:
         counts = await run_in_threadpool(store.counts)
         slots = await run_in_threadpool(store.live_slots, settings.heartbeat_timeout_s)
-        return Health(version=solver.__version__, queue=settings.queue, jobs=counts,
-                      worker_slots=slots)
+        return Health(
+            version=solver.__version__, queue=settings.queue, jobs=counts, worker_slots=slots
+        )
 
     app.state.store = store
     app.state.settings = settings
@@ -364,14 +466,19 @@ def _read_csv(path: Path) -> tuple[list[str], np.ndarray]:
     body = [ln for ln in lines[1:-1] if ln.strip()]  # the last piece is partial or empty
     if not body:
         return header, np.zeros((0, len(header)))
-    rows = np.array([[float(v) for v in ln.split(",")] for ln in body
-                     if ln.count(",") == len(header) - 1], dtype=float)
+    rows = np.array(
+        [[float(v) for v in ln.split(",")] for ln in body if ln.count(",") == len(header) - 1],
+        dtype=float,
+    )
     return header, rows.reshape(-1, len(header))
 
 
 def _host_rate(store: JobStore) -> float | None:
     """Particle-steps per second of this service's finished jobs (median), if any."""
     rows, _ = store.list(JobState.succeeded, 50, 0)
-    rates = [r.particles * r.steps / (r.finished - r.started) for r in rows
-             if r.finished and r.started and r.finished > r.started and r.steps]
+    rates = [
+        r.particles * r.steps / (r.finished - r.started)
+        for r in rows
+        if r.finished and r.started and r.finished > r.started and r.steps
+    ]
     return float(np.median(rates)) if rates else None

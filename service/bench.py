@@ -53,8 +53,7 @@ def _poll(url: str, ids: list[str], seconds: float, lat: list[float]) -> None:
 
 def _phase(url: str, ids: list[str], clients: int, seconds: float) -> dict[str, float]:
     lats: list[list[float]] = [[] for _ in range(clients)]
-    th = [threading.Thread(target=_poll, args=(url, ids, seconds, lats[i]))
-          for i in range(clients)]
+    th = [threading.Thread(target=_poll, args=(url, ids, seconds, lats[i])) for i in range(clients)]
     t0 = time.perf_counter()
     for t in th:
         t.start()
@@ -62,9 +61,12 @@ def _phase(url: str, ids: list[str], clients: int, seconds: float) -> dict[str, 
         t.join()
     wall = time.perf_counter() - t0
     all_l = np.concatenate([np.asarray(x) for x in lats])
-    return {"requests": int(all_l.size), "rps": all_l.size / wall,
-            "p50_ms": 1e3 * float(np.percentile(all_l, 50)),
-            "p99_ms": 1e3 * float(np.percentile(all_l, 99))}
+    return {
+        "requests": int(all_l.size),
+        "rps": all_l.size / wall,
+        "p50_ms": 1e3 * float(np.percentile(all_l, 50)),
+        "p99_ms": 1e3 * float(np.percentile(all_l, 99)),
+    }
 
 
 def main() -> None:
@@ -76,10 +78,20 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         port = _port()
         url = f"http://127.0.0.1:{port}"
-        env = {**os.environ, "FLEXSPH_DATA_DIR": tmp, "FLEXSPH_PORT": str(port),
-               "FLEXSPH_WORKERS": str(a.workers), "PYTHONPATH": str(ROOT)}
-        proc = subprocess.Popen([sys.executable, "-m", "service"], env=env, cwd=ROOT,
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        env = {
+            **os.environ,
+            "FLEXSPH_DATA_DIR": tmp,
+            "FLEXSPH_PORT": str(port),
+            "FLEXSPH_WORKERS": str(a.workers),
+            "PYTHONPATH": str(ROOT),
+        }
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "service"],
+            env=env,
+            cwd=ROOT,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
         try:
             for _ in range(300):
                 try:
@@ -92,29 +104,33 @@ def main() -> None:
                 while c.get(f"/v1/jobs/{probe}").json()["state"] != "succeeded":
                     time.sleep(0.2)
                 idle = _phase(url, [probe], a.clients, a.seconds / 2)
-                ids = [c.post("/v1/jobs", json=_case(5.0)).json()["id"]
-                       for _ in range(a.clients)]
+                ids = [c.post("/v1/jobs", json=_case(5.0)).json()["id"] for _ in range(a.clients)]
                 t0 = time.time()
-                while sum(c.get(f"/v1/jobs/{i}").json()["state"] == "running"
-                          for i in ids) < a.workers and time.time() - t0 < 60:
+                while (
+                    sum(c.get(f"/v1/jobs/{i}").json()["state"] == "running" for i in ids)
+                    < a.workers
+                    and time.time() - t0 < 60
+                ):
                     time.sleep(0.2)
                 load0 = os.getloadavg()[0]
                 busy = _phase(url, ids, a.clients, a.seconds)
-                running = sum(c.get(f"/v1/jobs/{i}").json()["state"] == "running"
-                              for i in ids)
+                running = sum(c.get(f"/v1/jobs/{i}").json()["state"] == "running" for i in ids)
                 for i in ids:
                     c.post(f"/v1/jobs/{i}:cancel")
         finally:
             proc.send_signal(signal.SIGTERM)
             proc.wait(timeout=120)
-    print(f"GET /v1/jobs/{{id}}, {a.clients} clients, {os.cpu_count()} cores, "
-          f"{a.workers} solver job(s) at nice 10 while busy (load {load0:.1f}, "
-          f"{running} running at the end)")
+    print(
+        f"GET /v1/jobs/{{id}}, {a.clients} clients, {os.cpu_count()} cores, "
+        f"{a.workers} solver job(s) at nice 10 while busy (load {load0:.1f}, "
+        f"{running} running at the end)"
+    )
     print("| phase | requests | req/s | p50 ms | p99 ms |")
     print("|---|---|---|---|---|")
     for name, r in (("idle", idle), ("busy", busy)):
-        print(f"| {name} | {r['requests']} | {r['rps']:.0f} | {r['p50_ms']:.1f} | "
-              f"{r['p99_ms']:.1f} |")
+        print(
+            f"| {name} | {r['requests']} | {r['rps']:.0f} | {r['p50_ms']:.1f} | {r['p99_ms']:.1f} |"
+        )
 
 
 if __name__ == "__main__":

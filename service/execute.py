@@ -65,20 +65,35 @@ class DeviceSlots:
 
 
 class JobExecutor:
-    def __init__(self, settings: Settings, store: JobStore, slots: DeviceSlots,
-                 worker_id: str) -> None:
+    def __init__(
+        self, settings: Settings, store: JobStore, slots: DeviceSlots, worker_id: str
+    ) -> None:
         self.settings = settings
         self.store = store
         self.slots = slots
         self.worker_id = worker_id
         self.stopping = threading.Event()
 
-    def solver_command(self, job_dir: Path, device: int, end_time: float,
-                       resume: bool) -> list[str]:
+    def solver_command(
+        self, job_dir: Path, device: int, end_time: float, resume: bool
+    ) -> list[str]:
         ck = end_time / self.settings.checkpoints_per_run
-        cmd = [sys.executable, "-m", "solver", "run", str(job_dir / "case.json"),
-               "-o", str(job_dir / "result.h5"), "-q", "--device", str(device),
-               "--live-dir", str(job_dir / "live"), "--checkpoint-interval", f"{ck:.17g}"]
+        cmd = [
+            sys.executable,
+            "-m",
+            "solver",
+            "run",
+            str(job_dir / "case.json"),
+            "-o",
+            str(job_dir / "result.h5"),
+            "-q",
+            "--device",
+            str(device),
+            "--live-dir",
+            str(job_dir / "live"),
+            "--checkpoint-interval",
+            f"{ck:.17g}",
+        ]
         return cmd + (["--resume"] if resume else [])
 
     def run(self, job_id: str) -> str:
@@ -99,12 +114,19 @@ class JobExecutor:
     def _run_claimed(self, job_id: str, device: int, end_time: float) -> str:
         d = self.store.job_dir(job_id)
         resume = (d / "result.ckpt.npz").is_file() and any(
-            (d / f).is_file() for f in ("result.h5", "result.ckpt.h5"))
+            (d / f).is_file() for f in ("result.h5", "result.ckpt.h5")
+        )
         cmd = self.solver_command(d, device, end_time, resume)
         log = (d / "solver.log").open("ab")
         env = dict(os.environ, PYTHONUNBUFFERED="1")
-        child = subprocess.Popen(cmd, stdout=log, stderr=log, cwd=d, env=env,
-                                 preexec_fn=lambda: _child_setup(self.settings.solver_nice))
+        child = subprocess.Popen(
+            cmd,
+            stdout=log,
+            stderr=log,
+            cwd=d,
+            env=env,
+            preexec_fn=lambda: _child_setup(self.settings.solver_nice),
+        )
         log.close()
         last_event = 0.0
         cancelled = lost = False
@@ -118,8 +140,20 @@ class JobExecutor:
             held = self.store.beat(job_id, self.worker_id, prog)
             now = time.monotonic()
             if prog and now - last_event >= 1.0:
-                self.store.progress_event(job_id, {k: prog.get(k) for k in (
-                    "sim_time", "end_time", "fraction", "steps", "steps_per_s", "eta_s")})
+                self.store.progress_event(
+                    job_id,
+                    {
+                        k: prog.get(k)
+                        for k in (
+                            "sim_time",
+                            "end_time",
+                            "fraction",
+                            "steps",
+                            "steps_per_s",
+                            "eta_s",
+                        )
+                    },
+                )
                 last_event = now
             if not held:
                 lost = True  # re-queued elsewhere after a missed heartbeat: stop ours
@@ -137,14 +171,18 @@ class JobExecutor:
             self.store.finish(job_id, self.worker_id, JobState.cancelled, "cancelled by request")
             return "cancelled"
         if self.stopping.is_set() and rc != 0:
-            self.store.release(job_id, self.worker_id, "worker shut down; resumes from its "
-                               "latest checkpoint")
+            self.store.release(
+                job_id, self.worker_id, "worker shut down; resumes from its latest checkpoint"
+            )
             return "released"
         if rc == 0:
             self.store.finish(job_id, self.worker_id, JobState.succeeded, None)
             return "succeeded"
-        reason = (prog or {}).get("stopped") or _last_error(d / "solver.log") \
+        reason = (
+            (prog or {}).get("stopped")
+            or _last_error(d / "solver.log")
             or f"solver exited with code {rc}"
+        )
         self.store.finish(job_id, self.worker_id, JobState.failed, reason)
         return "failed"
 

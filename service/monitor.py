@@ -61,8 +61,9 @@ class Monitor:
         return dead
 
     def sweep(self) -> list[str]:
-        ids = self.store.requeue_stale(self.settings.heartbeat_timeout_s,
-                                       self.settings.max_attempts, self.dead_local_workers())
+        ids = self.store.requeue_stale(
+            self.settings.heartbeat_timeout_s, self.settings.max_attempts, self.dead_local_workers()
+        )
         for job_id in ids:
             log.warning("job %s re-queued: its worker was lost", job_id)
             self.queue.enqueue(job_id)
@@ -85,8 +86,7 @@ class WorkerSupervisor:
         self.halt = threading.Event()
         self.proc: subprocess.Popen | None = None
         self.lock = threading.Lock()
-        self.thread = threading.Thread(target=self._loop, name="flexsph-worker-sup",
-                                       daemon=True)
+        self.thread = threading.Thread(target=self._loop, name="flexsph-worker-sup", daemon=True)
 
     def env(self) -> dict[str, str]:
         env = dict(os.environ)
@@ -108,8 +108,9 @@ class WorkerSupervisor:
             except OSError:
                 pass
 
-        return subprocess.Popen([sys.executable, "-m", "service.worker"], env=self.env(),
-                                preexec_fn=setup)
+        return subprocess.Popen(
+            [sys.executable, "-m", "service.worker"], env=self.env(), preexec_fn=setup
+        )
 
     def _loop(self) -> None:
         backoff = 0.5

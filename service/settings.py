@@ -26,34 +26,43 @@ class Settings(BaseSettings):
     queue: Literal["sqlite", "redis"] = Field("sqlite", description="huey storage.")
     redis_url: str = Field("redis://127.0.0.1:6379/0", description="Redis for queue=redis.")
     workers: int | None = Field(
-        None, ge=0, le=256,
+        None,
+        ge=0,
+        le=256,
         description="Concurrent jobs per worker host; default one per OpenCL device.",
     )
     embedded_worker: bool = Field(True, description="`python -m service` starts a worker.")
     max_body_bytes: int = Field(8 * 2**20, gt=0, description="Largest request body [bytes].")
     max_particles: int = Field(2_000_000, gt=0, description="Particle budget per job.")
-    max_device_memory_bytes: int = Field(4 * 2**30, gt=0,
-                                         description="Device-memory budget per job [bytes].")
+    max_device_memory_bytes: int = Field(
+        4 * 2**30, gt=0, description="Device-memory budget per job [bytes]."
+    )
     admission_timeout_s: float = Field(
-        120.0, gt=0, description="Longest wait for a submitted case's structure stability "
+        120.0,
+        gt=0,
+        description="Longest wait for a submitted case's structure stability "
         "measurement (flexible bodies only); past it the case is admitted and its run "
-        "measures it [s].")
+        "measures it [s].",
+    )
     heartbeat_s: float = Field(1.0, gt=0, description="Worker heartbeat period [s].")
-    heartbeat_timeout_s: float = Field(15.0, gt=0,
-                                       description="A running job whose worker is silent this "
-                                       "long is re-queued [s].")
+    heartbeat_timeout_s: float = Field(
+        15.0, gt=0, description="A running job whose worker is silent this long is re-queued [s]."
+    )
     max_attempts: int = Field(3, ge=1, description="Starts per job before it fails.")
     checkpoints_per_run: int = Field(
-        20, ge=1, description="Checkpoints over a run's simulated time (resume points).")
+        20, ge=1, description="Checkpoints over a run's simulated time (resume points)."
+    )
     solver_nice: int = Field(10, ge=0, le=19, description="Niceness of solver children.")
 
     @classmethod
-    def settings_customise_sources(cls, settings_cls: type[BaseSettings],
-                                   init_settings: PydanticBaseSettingsSource,
-                                   env_settings: PydanticBaseSettingsSource,
-                                   dotenv_settings: PydanticBaseSettingsSource,
-                                   file_secret_settings: PydanticBaseSettingsSource,
-                                   ) -> tuple[PydanticBaseSettingsSource, ...]:
+    def settings_customise_sources(
+        cls,
+        settings_cls: type[BaseSettings],
+        init_settings: PydanticBaseSettingsSource,
+        env_settings: PydanticBaseSettingsSource,
+        dotenv_settings: PydanticBaseSettingsSource,
+        file_secret_settings: PydanticBaseSettingsSource,
+    ) -> tuple[PydanticBaseSettingsSource, ...]:
         import os
 
         sources: list[PydanticBaseSettingsSource] = [init_settings, env_settings]
@@ -71,5 +80,7 @@ class Settings(BaseSettings):
         except ValueError:
             loop = self.host == "localhost"
         if not loop:
-            raise SystemExit(f"flexsph service: refusing to bind {self.host} without a token; "
-                             "set FLEXSPH_TOKEN or bind 127.0.0.1")
+            raise SystemExit(
+                f"flexsph service: refusing to bind {self.host} without a token; "
+                "set FLEXSPH_TOKEN or bind 127.0.0.1"
+            )

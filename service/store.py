@@ -130,33 +130,50 @@ class JobStore:
     # ----------------------------------------------------------------- events
     @staticmethod
     def _event(db: sqlite3.Connection, job_id: str, typ: str, data: dict[str, Any]) -> None:
-        db.execute("INSERT INTO events(job_id, type, data, created) VALUES (?, ?, ?, ?)",
-                   (job_id, typ, json.dumps(data), time.time()))
+        db.execute(
+            "INSERT INTO events(job_id, type, data, created) VALUES (?, ?, ?, ?)",
+            (job_id, typ, json.dumps(data), time.time()),
+        )
 
     def events_after(self, job_id: str, seq: int, limit: int = 500) -> list[tuple[int, str, str]]:
         with self._db() as db:
-            rows = db.execute("SELECT seq, type, data FROM events WHERE job_id=? AND seq>? "
-                              "ORDER BY seq LIMIT ?", (job_id, seq, limit)).fetchall()
+            rows = db.execute(
+                "SELECT seq, type, data FROM events WHERE job_id=? AND seq>? ORDER BY seq LIMIT ?",
+                (job_id, seq, limit),
+            ).fetchall()
         return [(r["seq"], r["type"], r["data"]) for r in rows]
 
     def _state_event(self, db: sqlite3.Connection, job_id: str) -> None:
         r = db.execute("SELECT state, error, attempts FROM jobs WHERE id=?", (job_id,)).fetchone()
         if r is not None:
-            self._event(db, job_id, "state", {"state": r["state"], "error": r["error"],
-                                              "attempts": r["attempts"]})
+            self._event(
+                db,
+                job_id,
+                "state",
+                {"state": r["state"], "error": r["error"], "attempts": r["attempts"]},
+            )
 
     # ----------------------------------------------------------------- jobs
-    def create(self, job_id: str, name: str, case_json: str, end_time: float,
-               particles: int, device_kind: str) -> JobRow:
+    def create(
+        self,
+        job_id: str,
+        name: str,
+        case_json: str,
+        end_time: float,
+        particles: int,
+        device_kind: str,
+    ) -> JobRow:
         d = self.job_dir(job_id)
         d.mkdir(parents=True)
         tmp = d / "case.json.tmp"
         tmp.write_text(case_json)
         tmp.replace(d / "case.json")
         with self._db() as db:
-            db.execute("INSERT INTO jobs(id, name, state, device_kind, particles, end_time, "
-                       "created) VALUES (?, ?, 'queued', ?, ?, ?, ?)",
-                       (job_id, name, device_kind, particles, end_time, time.time()))
+            db.execute(
+                "INSERT INTO jobs(id, name, state, device_kind, particles, end_time, "
+                "created) VALUES (?, ?, 'queued', ?, ?, ?, ?)",
+                (job_id, name, device_kind, particles, end_time, time.time()),
+            )
             self._state_event(db, job_id)
         job = self.get(job_id)
         assert job is not None
@@ -171,8 +188,10 @@ class JobStore:
         where, args = ("WHERE state=?", [state.value]) if state else ("", [])
         with self._db() as db:
             total = db.execute(f"SELECT COUNT(*) FROM jobs {where}", args).fetchone()[0]
-            rows = db.execute(f"SELECT * FROM jobs {where} ORDER BY created, id LIMIT ? "
-                              "OFFSET ?", [*args, limit, offset]).fetchall()
+            rows = db.execute(
+                f"SELECT * FROM jobs {where} ORDER BY created, id LIMIT ? OFFSET ?",
+                [*args, limit, offset],
+            ).fetchall()
         return [JobRow.of(r) for r in rows], int(total)
 
     def counts(self) -> dict[str, int]:
@@ -182,8 +201,9 @@ class JobStore:
 
     def ids_in_state(self, state: JobState) -> list[str]:
         with self._db() as db:
-            rows = db.execute("SELECT id FROM jobs WHERE state=? ORDER BY created",
-                              (state.value,)).fetchall()
+            rows = db.execute(
+                "SELECT id FROM jobs WHERE state=? ORDER BY created", (state.value,)
+            ).fetchall()
         return [r["id"] for r in rows]
 
     def claim(self, job_id: str, worker: str) -> bool:
@@ -193,7 +213,9 @@ class JobStore:
             cur = db.execute(
                 "UPDATE jobs SET state='running', worker=?, heartbeat=?, attempts=attempts+1, "
                 "started=COALESCE(started, ?), error=NULL WHERE id=? AND state='queued' "
-                "AND cancel_requested=0", (worker, now, now, job_id))
+                "AND cancel_requested=0",
+                (worker, now, now, job_id),
+            )
             if cur.rowcount == 1:
                 self._state_event(db, job_id)
             return cur.rowcount == 1
@@ -207,11 +229,22 @@ class JobStore:
                 cur = db.execute(
                     "UPDATE jobs SET heartbeat=?, sim_time=?, fraction=?, steps=?, "
                     "steps_per_s=?, eta_s=? WHERE id=? AND state='running' AND worker=?",
-                    (now, progress["sim_time"], progress["fraction"], progress["steps"],
-                     progress["steps_per_s"], progress["eta_s"], job_id, worker))
+                    (
+                        now,
+                        progress["sim_time"],
+                        progress["fraction"],
+                        progress["steps"],
+                        progress["steps_per_s"],
+                        progress["eta_s"],
+                        job_id,
+                        worker,
+                    ),
+                )
             else:
-                cur = db.execute("UPDATE jobs SET heartbeat=? WHERE id=? AND state='running' "
-                                 "AND worker=?", (now, job_id, worker))
+                cur = db.execute(
+                    "UPDATE jobs SET heartbeat=? WHERE id=? AND state='running' AND worker=?",
+                    (now, job_id, worker),
+                )
             return cur.rowcount == 1
 
     def progress_event(self, job_id: str, progress: dict[str, Any]) -> None:
@@ -227,9 +260,11 @@ class JobStore:
         assert state in TERMINAL
         now = time.time()
         with self._db() as db:
-            cur = db.execute("UPDATE jobs SET state=?, error=?, finished=?, eta_s=NULL "
-                             "WHERE id=? AND state='running' AND worker=?",
-                             (state.value, error, now, job_id, worker))
+            cur = db.execute(
+                "UPDATE jobs SET state=?, error=?, finished=?, eta_s=NULL "
+                "WHERE id=? AND state='running' AND worker=?",
+                (state.value, error, now, job_id, worker),
+            )
             if cur.rowcount == 1:
                 if state == JobState.succeeded:
                     db.execute("UPDATE jobs SET fraction=1 WHERE id=?", (job_id,))
@@ -239,8 +274,11 @@ class JobStore:
     def release(self, job_id: str, worker: str, reason: str) -> bool:
         """running -> queued by its own worker (shutting down): another start resumes it."""
         with self._db() as db:
-            cur = db.execute("UPDATE jobs SET state='queued', worker=NULL, error=? WHERE id=? "
-                             "AND state='running' AND worker=?", (reason, job_id, worker))
+            cur = db.execute(
+                "UPDATE jobs SET state='queued', worker=NULL, error=? WHERE id=? "
+                "AND state='running' AND worker=?",
+                (reason, job_id, worker),
+            )
             if cur.rowcount == 1:
                 self._state_event(db, job_id)
             return cur.rowcount == 1
@@ -249,24 +287,31 @@ class JobStore:
         """A queued job is cancelled at once; a running one when its worker has stopped it."""
         now = time.time()
         with self._db() as db:
-            cur = db.execute("UPDATE jobs SET state='cancelled', finished=?, cancel_requested=1 "
-                             "WHERE id=? AND state='queued'", (now, job_id))
+            cur = db.execute(
+                "UPDATE jobs SET state='cancelled', finished=?, cancel_requested=1 "
+                "WHERE id=? AND state='queued'",
+                (now, job_id),
+            )
             if cur.rowcount == 1:
                 self._state_event(db, job_id)
             else:
-                db.execute("UPDATE jobs SET cancel_requested=1 WHERE id=? AND state='running'",
-                           (job_id,))
+                db.execute(
+                    "UPDATE jobs SET cancel_requested=1 WHERE id=? AND state='running'", (job_id,)
+                )
         return self.get(job_id)
 
-    def requeue_stale(self, timeout_s: float, max_attempts: int,
-                      dead_workers: Collection[str] = ()) -> list[str]:
+    def requeue_stale(
+        self, timeout_s: float, max_attempts: int, dead_workers: Collection[str] = ()
+    ) -> list[str]:
         """Running jobs whose worker went silent (or is known dead): back to the queue, or
         failed after max_attempts starts. Returns the ids to enqueue again."""
         now = time.time()
         out = []
         with self._db() as db:
-            rows = db.execute("SELECT id, worker, heartbeat, attempts, cancel_requested "
-                              "FROM jobs WHERE state='running'").fetchall()
+            rows = db.execute(
+                "SELECT id, worker, heartbeat, attempts, cancel_requested "
+                "FROM jobs WHERE state='running'"
+            ).fetchall()
             for r in rows:
                 stale = r["heartbeat"] is None or now - r["heartbeat"] > timeout_s
                 if not (stale or r["worker"] in dead_workers):
@@ -281,7 +326,8 @@ class JobStore:
                 cur = db.execute(
                     "UPDATE jobs SET state=?, worker=NULL, error=?, finished=? WHERE id=? AND "
                     "state='running' AND worker IS ?",
-                    (new, err, now if new != "queued" else None, r["id"], r["worker"]))
+                    (new, err, now if new != "queued" else None, r["id"], r["worker"]),
+                )
                 if cur.rowcount == 1:
                     self._state_event(db, r["id"])
                     if new == "queued":
@@ -290,8 +336,10 @@ class JobStore:
 
     def delete(self, job_id: str) -> bool:
         with self._db() as db:
-            cur = db.execute("DELETE FROM jobs WHERE id=? AND state IN ('succeeded', 'failed', "
-                             "'cancelled')", (job_id,))
+            cur = db.execute(
+                "DELETE FROM jobs WHERE id=? AND state IN ('succeeded', 'failed', 'cancelled')",
+                (job_id,),
+            )
             if cur.rowcount != 1:
                 return False
             db.execute("DELETE FROM events WHERE job_id=?", (job_id,))
@@ -301,10 +349,12 @@ class JobStore:
     # ----------------------------------------------------------------- workers
     def worker_seen(self, worker: str, kinds: list[str], slots: int) -> None:
         with self._db() as db:
-            db.execute("INSERT INTO workers(id, kinds, slots, seen) VALUES (?, ?, ?, ?) "
-                       "ON CONFLICT(id) DO UPDATE SET kinds=excluded.kinds, "
-                       "slots=excluded.slots, seen=excluded.seen",
-                       (worker, ",".join(kinds), slots, time.time()))
+            db.execute(
+                "INSERT INTO workers(id, kinds, slots, seen) VALUES (?, ?, ?, ?) "
+                "ON CONFLICT(id) DO UPDATE SET kinds=excluded.kinds, "
+                "slots=excluded.slots, seen=excluded.seen",
+                (worker, ",".join(kinds), slots, time.time()),
+            )
 
     def worker_gone(self, worker: str) -> None:
         with self._db() as db:
@@ -313,8 +363,10 @@ class JobStore:
     def live_slots(self, within_s: float) -> dict[str, int]:
         """Slots of the workers seen within the last within_s seconds, per device kind."""
         with self._db() as db:
-            rows = db.execute("SELECT kinds, slots FROM workers WHERE seen>? AND slots>0",
-                              (time.time() - within_s,)).fetchall()
+            rows = db.execute(
+                "SELECT kinds, slots FROM workers WHERE seen>? AND slots>0",
+                (time.time() - within_s,),
+            ).fetchall()
         out: dict[str, int] = {}
         for r in rows:
             for k in r["kinds"].split(","):

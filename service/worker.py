@@ -53,8 +53,14 @@ def main() -> int:
         signal.sigwait({signal.SIGINT, signal.SIGTERM})
         store.worker_gone(worker_id)
         return 0
-    consumer = q.huey.create_consumer(workers=n, worker_type="thread", periodic=False,
-                                      initial_delay=0.1, max_delay=0.5, backoff=1.1)
+    consumer = q.huey.create_consumer(
+        workers=n,
+        worker_type="thread",
+        periodic=False,
+        initial_delay=0.1,
+        max_delay=0.5,
+        backoff=1.1,
+    )
 
     def on_term(signum: int, frame: object) -> None:
         # stop our solver children cleanly; their jobs go back to the queue and resume

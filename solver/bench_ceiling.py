@@ -33,8 +33,21 @@ from solver.device_layout import C_LEN, C_NACTIVE
 ROOT = Path(__file__).resolve().parent.parent
 C_SOURCE = ROOT / "bench" / "interaction_ceiling.c"
 # arithmetic only: xorps/andps also appear for zeroing and sign flips, which says nothing
-FP_OPS = ("add", "sub", "mul", "div", "sqrt", "max", "min", "fmadd", "fmsub", "fnmadd",
-          "fnmsub", "rcp", "rsqrt")
+FP_OPS = (
+    "add",
+    "sub",
+    "mul",
+    "div",
+    "sqrt",
+    "max",
+    "min",
+    "fmadd",
+    "fmsub",
+    "fnmadd",
+    "fnmsub",
+    "rcp",
+    "rsqrt",
+)
 
 
 def _dump(fs, work: Path) -> tuple[int, dict[str, np.ndarray]]:  # noqa: ANN001
@@ -45,10 +58,15 @@ def _dump(fs, work: Path) -> tuple[int, dict[str, np.ndarray]]:  # noqa: ANN001
     counters = np.empty(C_LEN, np.uint32)
     cl.enqueue_copy(q, counters, b["counters"], is_blocking=True)
     n, r = int(counters[C_NACTIVE]), fs.real
-    arrays = {"pos": (z["pos"], (fs.n, fs.vw), r), "vel": (z["vel"], (fs.n, fs.vw), r),
-              "rho": (z["rho"], (fs.n,), r), "press": (b["press"], (fs.n,), r),
-              "code": (z["code"], (fs.n,), np.uint32), "pcell": (b["pcell"], (fs.n,), np.uint32),
-              "begin": (b["begin"], (fs.ncells + 2,), np.uint32)}
+    arrays = {
+        "pos": (z["pos"], (fs.n, fs.vw), r),
+        "vel": (z["vel"], (fs.n, fs.vw), r),
+        "rho": (z["rho"], (fs.n,), r),
+        "press": (b["press"], (fs.n,), r),
+        "code": (z["code"], (fs.n,), np.uint32),
+        "pcell": (b["pcell"], (fs.n,), np.uint32),
+        "begin": (b["begin"], (fs.ncells + 2,), np.uint32),
+    }
     out = {}
     for name, (buf, shape, dt) in arrays.items():
         a = np.empty(shape, dt)
@@ -69,8 +87,9 @@ def _read(fs, name: str, shape: tuple[int, ...]) -> np.ndarray:  # noqa: ANN001
 def _disassembly(so: Path) -> dict[str, object]:
     if not shutil.which("objdump"):
         return {"found": False}
-    text = subprocess.run(["objdump", "-d", "--no-show-raw-insn", str(so)],
-                          capture_output=True, text=True, check=True).stdout
+    text = subprocess.run(
+        ["objdump", "-d", "--no-show-raw-insn", str(so)], capture_output=True, text=True, check=True
+    ).stdout
     ops: Counter[str] = Counter()
     calls: Counter[str] = Counter()
     for line in text.splitlines():
@@ -85,10 +104,16 @@ def _disassembly(so: Path) -> dict[str, object]:
     packed = sum(v for k, v in fp.items() if k.endswith(("ps", "pd")))
     scalar = sum(v for k, v in fp.items() if k.endswith(("ss", "sd")))
     wide = sum(1 for line in text.splitlines() if "%ymm" in line or "%zmm" in line)
-    return {"found": True, "binary": so.name,
-            "instructions": sum(ops.values()), "fp_packed": packed, "fp_scalar": scalar,
-            "ymm_or_zmm_lines": wide, "calls": calls.most_common(6),
-            "top": ops.most_common(12)}
+    return {
+        "found": True,
+        "binary": so.name,
+        "instructions": sum(ops.values()),
+        "fp_packed": packed,
+        "fp_scalar": scalar,
+        "ymm_or_zmm_lines": wide,
+        "calls": calls.most_common(6),
+        "top": ops.most_common(12),
+    }
 
 
 def main() -> None:
@@ -158,63 +183,85 @@ def _measure(a: argparse.Namespace, work: Path) -> None:
         if lanes not in so_of and new:
             so_of[lanes] = max(new)
             seen |= new
-        builds[lanes] = (t, out, _disassembly(so_of[lanes]) if lanes in so_of
-                         else {"found": False})
+        builds[lanes] = (t, out, _disassembly(so_of[lanes]) if lanes in so_of else {"found": False})
     best = builds[chosen][0]
 
     exe = work / "interaction_ceiling"
     cc = shutil.which("gcc") or shutil.which("cc")
-    row: dict[str, object] = {"particles": n, "device": info.label, "lanes": chosen,
-                              "opencl_pass_ms": round(best * 1e3, 3),
-                              "opencl_one_by_one_ms": round(builds[1][0] * 1e3, 3),
-                              "opencl_lanes8_ms": round(builds[8][0] * 1e3, 3)}
+    row: dict[str, object] = {
+        "particles": n,
+        "device": info.label,
+        "lanes": chosen,
+        "opencl_pass_ms": round(best * 1e3, 3),
+        "opencl_one_by_one_ms": round(builds[1][0] * 1e3, 3),
+        "opencl_lanes8_ms": round(builds[8][0] * 1e3, 3),
+    }
     if cc is None:
         row["c_pass_ms"] = None
         row["note"] = "no C compiler: ceiling not measured"
     else:
         flags = ["-O3", "-march=native", "-fopenmp"] + fs.spec.options()
-        built = subprocess.run([cc, *flags, str(C_SOURCE), "-o", str(exe), "-lm"],
-                               capture_output=True, text=True)
+        built = subprocess.run(
+            [cc, *flags, str(C_SOURCE), "-o", str(exe), "-lm"], capture_output=True, text=True
+        )
         if built.returncode != 0:
-            raise SystemExit(f"bench_ceiling: {cc} could not build {C_SOURCE.name} "
-                             f"(needs OpenMP):\n{built.stderr[-2000:]}")
+            raise SystemExit(
+                f"bench_ceiling: {cc} could not build {C_SOURCE.name} "
+                f"(needs OpenMP):\n{built.stderr[-2000:]}"
+            )
         env = dict(os.environ, OMP_NUM_THREADS=str(os.cpu_count() or 1))
-        res = json.loads(subprocess.run([str(exe), str(work), "40"], capture_output=True,
-                                        text=True, check=True, env=env).stdout)
+        res = json.loads(
+            subprocess.run(
+                [str(exe), str(work), "40"], capture_output=True, text=True, check=True, env=env
+            ).stdout
+        )
         ace_c = np.fromfile(work / "c_ace.bin", fs.real).reshape(n, fs.vw)
         drho_c = np.fromfile(work / "c_drho.bin", fs.real)
         diffs = {}
         for lanes, (_, out, _) in builds.items():
-            diffs[lanes] = max(float(np.abs(ace_c - out["ace"]).max() / np.abs(ace_c).max()),
-                               float(np.abs(drho_c - out["drho"]).max()
-                                     / np.abs(drho_c).max()))
-        row.update(c_pass_ms=round(res["best_ms"], 3), c_threads=res["threads"],
-                   c_flags=" ".join(flags[:3]),
-                   fraction_of_ceiling=round(res["best_ms"] / (best * 1e3), 3),
-                   fraction_one_by_one=round(res["best_ms"] / (builds[1][0] * 1e3), 3),
-                   max_diff_rel_one_by_one=diffs[1], max_diff_rel_lanes8=diffs[8],
-                   ns_per_particle_opencl=round(best * 1e9 / n, 1),
-                   ns_per_particle_c=round(res["best_ms"] * 1e6 / n, 1))
+            diffs[lanes] = max(
+                float(np.abs(ace_c - out["ace"]).max() / np.abs(ace_c).max()),
+                float(np.abs(drho_c - out["drho"]).max() / np.abs(drho_c).max()),
+            )
+        row.update(
+            c_pass_ms=round(res["best_ms"], 3),
+            c_threads=res["threads"],
+            c_flags=" ".join(flags[:3]),
+            fraction_of_ceiling=round(res["best_ms"] / (best * 1e3), 3),
+            fraction_one_by_one=round(res["best_ms"] / (builds[1][0] * 1e3), 3),
+            max_diff_rel_one_by_one=diffs[1],
+            max_diff_rel_lanes8=diffs[8],
+            ns_per_particle_opencl=round(best * 1e9 / n, 1),
+            ns_per_particle_c=round(res["best_ms"] * 1e6 / n, 1),
+        )
     row["pocl_one_by_one"] = builds[1][2]
     row["pocl_lanes8"] = builds[8][2]
     print(json.dumps(row), flush=True)
-    print(f"\ninteraction pass, {n} particles, {info.label} (the solver uses "
-          f"{'8 lanes' if chosen == 8 else 'one by one'}):")
+    print(
+        f"\ninteraction pass, {n} particles, {info.label} (the solver uses "
+        f"{'8 lanes' if chosen == 8 else 'one by one'}):"
+    )
     for lanes, label in ((1, "neighbours one by one"), (8, "8 neighbours as SIMD lanes")):
         t = builds[lanes][0] * 1e3
         line = f"  OpenCL, {label:<27}{t:>8.3f} ms"
         if row.get("c_pass_ms") is not None:
-            line += (f"  {row['c_pass_ms'] / t:.2f} of the C loop; results agree with it to "
-                     f"{diffs[lanes]:.1e}")
+            line += (
+                f"  {row['c_pass_ms'] / t:.2f} of the C loop; results agree with it to "
+                f"{diffs[lanes]:.1e}"
+            )
         print(line)
         d = builds[lanes][2]
         if d.get("found"):
-            print(f"    PoCL binary: {d['instructions']} instructions, floating point packed "
-                  f"{d['fp_packed']} / scalar {d['fp_scalar']}, lines on ymm/zmm "
-                  f"{d['ymm_or_zmm_lines']}; calls {d['calls']}")
+            print(
+                f"    PoCL binary: {d['instructions']} instructions, floating point packed "
+                f"{d['fp_packed']} / scalar {d['fp_scalar']}, lines on ymm/zmm "
+                f"{d['ymm_or_zmm_lines']}; calls {d['calls']}"
+            )
     if row.get("c_pass_ms") is not None:
-        print(f"  plain C loop {'':<27}{row['c_pass_ms']:>8.3f} ms  ({row['c_threads']} "
-              f"threads, {row['c_flags']}, neighbours one by one)")
+        print(
+            f"  plain C loop {'':<27}{row['c_pass_ms']:>8.3f} ms  ({row['c_threads']} "
+            f"threads, {row['c_flags']}, neighbours one by one)"
+        )
 
 
 if __name__ == "__main__":

@@ -36,13 +36,19 @@ def load() -> dict[str, dict]:
         return {}
 
 
-def record(device: str, precision: str, integrator: str, particle_steps_per_s: float,
-           particles: int) -> None:
+def record(
+    device: str, precision: str, integrator: str, particle_steps_per_s: float, particles: int
+) -> None:
     data = load()
     key = _key(device, precision, integrator)
     pts = [q for q in _points(data.get(key)) if q["particles"] != particles]
-    pts.append({"particles": particles, "particle_steps_per_s": particle_steps_per_s,
-                "measured": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())})
+    pts.append(
+        {
+            "particles": particles,
+            "particle_steps_per_s": particle_steps_per_s,
+            "measured": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+        }
+    )
     data[key] = {"points": sorted(pts, key=lambda q: q["particles"])}
     p = path()
     p.parent.mkdir(parents=True, exist_ok=True)
@@ -59,8 +65,9 @@ def _points(row: dict | None) -> list[dict]:
     return [row]  # a single measurement (files written before the size sweep)
 
 
-def rate(device: str, precision: str, integrator: str,
-         particles: int | None = None) -> float | None:
+def rate(
+    device: str, precision: str, integrator: str, particles: int | None = None
+) -> float | None:
     """Particle-steps/s at this many particles (the largest measured scene when None)."""
     pts = _points(load().get(_key(device, precision, integrator)))
     if not pts:

@@ -15,8 +15,9 @@ def _nbytes(plan: dict[str, np.ndarray | int]) -> int:
     return sum(max(v, 16) if isinstance(v, int) else v.nbytes for v in plan.values())
 
 
-def estimate_memory(scene: Scene, double: bool,
-                    model: StructureModel | None = None) -> dict[str, int]:
+def estimate_memory(
+    scene: Scene, double: bool, model: StructureModel | None = None
+) -> dict[str, int]:
     """Device bytes by part (fluid, structure, coupling), summed from the same buffer lists
     the solvers allocate from. A structure's reference pairs (indices, corrected gradients,
     hourglass weights) dominate a 3D body: 1.88 kB per particle in single precision
@@ -37,19 +38,28 @@ def estimate_memory(scene: Scene, double: bool,
         from solver.structure_model import build_structure
 
         model = build_structure(scene)
-    defs = build_spec(scene, "double" if double else "single", solid_dt=model.solid_dt(
-        scene.h, case.numerics.cfl) if model else None).defines
+    defs = build_spec(
+        scene,
+        "double" if double else "single",
+        solid_dt=model.solid_dt(scene.h, case.numerics.cfl) if model else None,
+    ).defines
     if model is not None:
-        motions = (build_motions(case, scene.base_dir)
-                   if defs.get("HAS_CLAMP_MOTION") == "1" else None)
-        out["structure"] = _nbytes(structure_buffers(
-            model, scene, real, defs.get("CELL_QUADRATURE") == "1", motions, coupled))
+        motions = (
+            build_motions(case, scene.base_dir) if defs.get("HAS_CLAMP_MOTION") == "1" else None
+        )
+        out["structure"] = _nbytes(
+            structure_buffers(
+                model, scene, real, defs.get("CELL_QUADRATURE") == "1", motions, coupled
+            )
+        )
     if scene.n_fluid:
-        motions = (build_motions(case, scene.base_dir)
-                   if defs.get("HAS_FLUID_MOTION") == "1" else None)
+        motions = (
+            build_motions(case, scene.base_dir) if defs.get("HAS_FLUID_MOTION") == "1" else None
+        )
         # the GPU's scan blocks (the larger count; a CPU takes 64)
-        sets, rest = fluid_buffers(scene, real, (2 if coupled else 1) * RED_GROUPS,
-                                   SCAN_BLOCKS_GPU, coupled, motions)
+        sets, rest = fluid_buffers(
+            scene, real, (2 if coupled else 1) * RED_GROUPS, SCAN_BLOCKS_GPU, coupled, motions
+        )
         out["fluid"] = sum(_nbytes(st) for st in sets) + _nbytes(rest)
     if coupled:
         out["coupling"] = _nbytes(coupling_buffer_bytes(scene, model, real))
@@ -78,7 +88,8 @@ def _far_from_origin(scene: Scene, precision: str) -> None:
             f"numerics.precision: single precision resolves positions only to {ulp:.2g} m "
             f"at {reach:.4g} m from the origin, more than {POSITION_RESOLUTION:g} dp "
             f"({POSITION_RESOLUTION * dp:.2g} m); use precision 'double', or move the "
-            f"geometry to within about {safe:.3g} m of the origin")
+            f"geometry to within about {safe:.3g} m of the origin"
+        )
 
 
 # Single precision and stiff bodies: float32 rounding in F gives accelerations of about
@@ -104,7 +115,8 @@ def _too_stiff(scene: Scene, precision: str) -> None:
                 f"numerics.precision: flexible_bodies[{k}] (mk {b.mk}) is too stiff for single "
                 f"precision at this dp: rounding in its deformation gradient makes "
                 f"accelerations of about {ratio * g:.2g} m/s^2 against |g| = {g:.3g} m/s^2 "
-                f"(ratio {ratio:.2f} > {STIFF_SINGLE_RATIO}); use precision 'double'")
+                f"(ratio {ratio:.2f} > {STIFF_SINGLE_RATIO}); use precision 'double'"
+            )
 
 
 def precision_guard(scene: Scene, precision: str) -> None:
@@ -134,11 +146,13 @@ def fluid_cfl_warning(scene: Scene) -> str | None:
     cfl = scene.case.numerics.cfl
     if scene.n_fluid == 0 or cfl <= FLUID_CFL_QUIET:
         return None
-    return (f"numerics.cfl: {cfl:g} is above {FLUID_CFL_QUIET}, the largest fluid Courant "
-            "number measured free of step noise: on the 2D dam break (docs/stability.md) cfl "
-            "0.05 to 0.6 keep max |rho/rho0 - 1| at 0.42% with the same front, cfl 0.8 and "
-            "1.0 run on with 6.66% and 7.39%; compare with cfl <= 0.6 before trusting "
-            "pressures and loads")
+    return (
+        f"numerics.cfl: {cfl:g} is above {FLUID_CFL_QUIET}, the largest fluid Courant "
+        "number measured free of step noise: on the 2D dam break (docs/stability.md) cfl "
+        "0.05 to 0.6 keep max |rho/rho0 - 1| at 0.42% with the same front, cfl 0.8 and "
+        "1.0 run on with 6.66% and 7.39%; compare with cfl <= 0.6 before trusting "
+        "pressures and loads"
+    )
 
 
 def structure_substeps(scene: Scene, dt_fluid: float, dt_struct: float) -> tuple[int, str]:
@@ -150,9 +164,12 @@ def structure_substeps(scene: Scene, dt_fluid: float, dt_struct: float) -> tuple
     return substeps_for(dt_fluid, dt_struct, k_max), why
 
 
-def report(scene: Scene, precision: str | None = None,
-           device_label: str | None = None,
-           model: StructureModel | None = None) -> dict[str, object]:
+def report(
+    scene: Scene,
+    precision: str | None = None,
+    device_label: str | None = None,
+    model: StructureModel | None = None,
+) -> dict[str, object]:
     """model: the scene's structure, when the caller has built it already (check's Runner)."""
     case = scene.case
     prec = precision or case.numerics.precision
@@ -184,13 +201,16 @@ def report(scene: Scene, precision: str | None = None,
         if msg:
             warnings_out.append(msg)
         for k, b in enumerate(case.flexible_bodies):
-            row = {"mk": b.mk, "particles": model.body_counts[k],
-                   "clamp_particles": model.clamp_counts[k],
-                   "particles_across": model.across[k],
-                   "constitutive_model": b.constitutive_model,
-                   "gradient_correction": b.gradient_correction,
-                   "energy_quadrature": b.energy_quadrature,
-                   "clamp_neighbours": b.clamp_neighbours}
+            row = {
+                "mk": b.mk,
+                "particles": model.body_counts[k],
+                "clamp_particles": model.clamp_counts[k],
+                "particles_across": model.across[k],
+                "constitutive_model": b.constitutive_model,
+                "gradient_correction": b.gradient_correction,
+                "energy_quadrature": b.energy_quadrature,
+                "clamp_neighbours": b.clamp_neighbours,
+            }
             if b.gradient_correction == "quadratic" and model.linear_fallback:
                 # particles whose neighbours cannot carry the quadratic moments (a corner)
                 row["linear_correction_particles"] = model.linear_fallback[k]
@@ -209,18 +229,22 @@ def report(scene: Scene, precision: str | None = None,
         r = calibration.rate(device_label, prec, key, scene.n)
         if r and structure_only:
             est_wall = steps * scene.n / r
-            cal_note = (f"from {r / 1e6:.2f} M particle-steps/s at {scene.n} particles, "
-                        f"interpolated from `make bench`'s CSM3 runs on {device_label}; "
-                        "probes and output add to it")
+            cal_note = (
+                f"from {r / 1e6:.2f} M particle-steps/s at {scene.n} particles, "
+                f"interpolated from `make bench`'s CSM3 runs on {device_label}; "
+                "probes and output add to it"
+            )
         elif r:
             est_wall = steps * scene.n / r
-            cal_note = (f"a lower bound, from {r / 1e6:.2f} M particle-steps/s at {scene.n} "
-                        f"particles, interpolated from `make bench`'s dam breaks on "
-                        f"{device_label}; the bench times a dam break's first steps, where "
-                        "wall particles without fluid neighbours cost little: once the water "
-                        "covers the walls a step costs up to 1.5x more (the default dam break "
-                        "runs at 0.65x that rate on average), and structure sub-steps, probes "
-                        "and output add to it")
+            cal_note = (
+                f"a lower bound, from {r / 1e6:.2f} M particle-steps/s at {scene.n} "
+                f"particles, interpolated from `make bench`'s dam breaks on "
+                f"{device_label}; the bench times a dam break's first steps, where "
+                "wall particles without fluid neighbours cost little: once the water "
+                "covers the walls a step costs up to 1.5x more (the default dam break "
+                "runs at 0.65x that rate on average), and structure sub-steps, probes "
+                "and output add to it"
+            )
     roles = {g.mk: g.role for g in case.geometry}
     return {
         "name": case.name,
@@ -245,8 +269,10 @@ def report(scene: Scene, precision: str | None = None,
         "precision": prec,
         "estimated_device_memory_bytes": sum(memory.values()),
         "estimated_device_memory_by_part": memory,
-        "domain": {"min": np.round(scene.dom_min, 9).tolist(),
-                   "max": np.round(scene.dom_max, 9).tolist()},
+        "domain": {
+            "min": np.round(scene.dom_min, 9).tolist(),
+            "max": np.round(scene.dom_max, 9).tolist(),
+        },
         "cells": list(scene.ncells),
         "warnings": warnings_out,
     }

@@ -50,17 +50,31 @@ def _cmd_run(a: argparse.Namespace) -> int:
 
     case = _load(a.case)
     # a case from stdin is named by its own name, reduced to what is safe in a file name
-    stem = (re.sub(r"[^A-Za-z0-9_-]", "_", case.name) or "case") if a.case == "-" \
+    stem = (
+        (re.sub(r"[^A-Za-z0-9_-]", "_", case.name) or "case")
+        if a.case == "-"
         else Path(a.case).stem
+    )
     out = Path(a.output) if a.output else Path("results") / (stem + ".h5")
-    runner = Runner(case, out, base_dir=_base_dir(a.case), device=a.device,
-                    precision=a.precision, end_time=a.end_time, progress=not a.quiet,
-                    checkpoint_interval=a.checkpoint_interval, resume=a.resume,
-                    live_dir=Path(a.live_dir) if a.live_dir else None)
+    runner = Runner(
+        case,
+        out,
+        base_dir=_base_dir(a.case),
+        device=a.device,
+        precision=a.precision,
+        end_time=a.end_time,
+        progress=not a.quiet,
+        checkpoint_interval=a.checkpoint_interval,
+        resume=a.resume,
+        live_dir=Path(a.live_dir) if a.live_dir else None,
+    )
     # SIGTERM (a cancel, docker stop) ends the run as Ctrl-C does: what was written is kept.
     signal.signal(signal.SIGTERM, _interrupt)
-    print(f"flexsph: {case.name}: {runner.scene.n} particles on {runner.dev_info.label} "
-          f"({runner.precision}) -> {out}", file=sys.stderr)
+    print(
+        f"flexsph: {case.name}: {runner.scene.n} particles on {runner.dev_info.label} "
+        f"({runner.precision}) -> {out}",
+        file=sys.stderr,
+    )
     s = runner.run()
     print(json.dumps(s.as_dict()))
     return 0
@@ -79,8 +93,9 @@ def _cmd_check(a: argparse.Namespace) -> int:
         # the structure's stable step is measured on its device operator (and an unstable
         # cfl refused), as `run` does: this builds the solver but takes no step; the report
         # reuses its scene and structure
-        r = Runner(case, Path(os.devnull), base, device=a.device,
-                   precision=a.precision, progress=False)
+        r = Runner(
+            case, Path(os.devnull), base, device=a.device, precision=a.precision, progress=False
+        )
         rep = report(r.scene, a.precision, device_label=r.dev_info.label, model=r.structure)
         rep["structure_stability"] = r.stability.as_dict()  # type: ignore[union-attr]
     else:
@@ -94,8 +109,10 @@ def _cmd_devices(a: argparse.Namespace) -> int:
     from solver.device import list_devices
 
     for d in list_devices():
-        print(f"{d.index}: {d.label} [{d.kind}, {d.compute_units} CU, "
-              f"{d.global_mem / 2**30:.1f} GiB, fp64={'yes' if d.fp64 else 'no'}, {d.version}]")
+        print(
+            f"{d.index}: {d.label} [{d.kind}, {d.compute_units} CU, "
+            f"{d.global_mem / 2**30:.1f} GiB, fp64={'yes' if d.fp64 else 'no'}, {d.version}]"
+        )
     return 0
 
 
@@ -116,8 +133,11 @@ def _cmd_import_dsph(a: argparse.Namespace) -> int:
     for line in res.notes:
         print(line, file=sys.stderr)
     counts = sum(1 for n in res.notes if ": not carried:" in n)
-    print(f"flexsph: wrote {out} ({len(res.case['geometry'])} geometry entries; "
-          f"{counts} item(s) not carried, listed above)", file=sys.stderr)
+    print(
+        f"flexsph: wrote {out} ({len(res.case['geometry'])} geometry entries; "
+        f"{counts} item(s) not carried, listed above)",
+        file=sys.stderr,
+    )
     return 0
 
 
@@ -131,13 +151,21 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--precision", choices=["single", "double"])
     r.add_argument("--device", help="device index or name (see 'devices')")
     r.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
-    r.add_argument("--checkpoint-interval", type=float, metavar="S",
-                   help="write the full state every S simulated seconds (OUT.ckpt.npz, "
-                        "with a copy of the results in OUT.ckpt.h5)")
-    r.add_argument("--resume", action="store_true",
-                   help="continue from OUT.ckpt.npz, appending to OUT")
-    r.add_argument("--live-dir", metavar="DIR",
-                   help="keep DIR/progress.json and DIR/probes/<name>.csv current as it runs")
+    r.add_argument(
+        "--checkpoint-interval",
+        type=float,
+        metavar="S",
+        help="write the full state every S simulated seconds (OUT.ckpt.npz, "
+        "with a copy of the results in OUT.ckpt.h5)",
+    )
+    r.add_argument(
+        "--resume", action="store_true", help="continue from OUT.ckpt.npz, appending to OUT"
+    )
+    r.add_argument(
+        "--live-dir",
+        metavar="DIR",
+        help="keep DIR/progress.json and DIR/probes/<name>.csv current as it runs",
+    )
     r.set_defaults(fn=_cmd_run)
     c = sub.add_parser("check", help="validate a case and report what it will be")
     c.add_argument("case", help="case JSON file, or - for standard input")

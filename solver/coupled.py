@@ -54,8 +54,11 @@ def _light_bodies(scene: Scene) -> list[tuple[int, float]]:
     """(mk, rho0 / density) of the bodies in the density range where sub-cycling at
     RISKY_SUBSTEPS or more rattled a structure."""
     rho_f = scene.case.constants.rho0
-    return [(b.mk, rho_f / b.density) for b in scene.case.flexible_bodies
-            if rho_f / b.density >= RISKY_DENSITY_RATIO]
+    return [
+        (b.mk, rho_f / b.density)
+        for b in scene.case.flexible_bodies
+        if rho_f / b.density >= RISKY_DENSITY_RATIO
+    ]
 
 
 def _bodies_text(light: list[tuple[int, float]]) -> str:
@@ -77,17 +80,23 @@ def subcycling_limit(scene: Scene) -> tuple[int, str]:
     if num.structure_subcycling == "on":
         return MAX_SUBSTEPS, f"structure_subcycling on: up to {MAX_SUBSTEPS} sub-steps"
     if num.integrator == "verlet":
-        return 1, ("single-rate: structure_subcycling auto does not sub-cycle a Verlet fluid "
-                   "(measured to feed a flap's particle-scale modes; 'on' forces it)")
+        return 1, (
+            "single-rate: structure_subcycling auto does not sub-cycle a Verlet fluid "
+            "(measured to feed a flap's particle-scale modes; 'on' forces it)"
+        )
     light = _light_bodies(scene)
     if light:
         kmax = RISKY_SUBSTEPS - 1
-        return kmax, (f"structure_subcycling auto: at most {kmax} sub-steps, for the bodies "
-                      f"less than {1 / RISKY_DENSITY_RATIO:g} times as dense as the fluid "
-                      f"{_bodies_text(light)} ('on' allows more, with a warning)")
-    return MAX_SUBSTEPS, (f"structure_subcycling auto: up to {MAX_SUBSTEPS} sub-steps (every "
-                          f"body at least {1 / RISKY_DENSITY_RATIO:g} times as dense as the "
-                          "fluid)")
+        return kmax, (
+            f"structure_subcycling auto: at most {kmax} sub-steps, for the bodies "
+            f"less than {1 / RISKY_DENSITY_RATIO:g} times as dense as the fluid "
+            f"{_bodies_text(light)} ('on' allows more, with a warning)"
+        )
+    return MAX_SUBSTEPS, (
+        f"structure_subcycling auto: up to {MAX_SUBSTEPS} sub-steps (every "
+        f"body at least {1 / RISKY_DENSITY_RATIO:g} times as dense as the "
+        "fluid)"
+    )
 
 
 def subcycling_warning(scene: Scene, k: int) -> str | None:
@@ -97,15 +106,17 @@ def subcycling_warning(scene: Scene, k: int) -> str | None:
     light = _light_bodies(scene)
     if k < RISKY_SUBSTEPS or not light:
         return None
-    return (f"numerics.structure_subcycling: on takes k = {k} structure sub-steps per fluid "
-            f"step with the light bodies {_bodies_text(light)}; with k >= {RISKY_SUBSTEPS} and "
-            f"rho0 / density >= {RISKY_DENSITY_RATIO} sub-cycling was measured to feed the "
-            "structure's particle-scale modes of a flap standing in a still tank (42 times "
-            "the single-rate particle speeds at k = 3, 140 times at k = 4, in 0.3 s); with a "
-            "symplectic fluid, not "
-            "those of the dam break's plate (k = 4) or of a plate under a water column (k = "
-            "16), which a Verlet fluid rattles at k = 15; compare with structure_subcycling "
-            "'auto' or 'off' before trusting the structure's history")
+    return (
+        f"numerics.structure_subcycling: on takes k = {k} structure sub-steps per fluid "
+        f"step with the light bodies {_bodies_text(light)}; with k >= {RISKY_SUBSTEPS} and "
+        f"rho0 / density >= {RISKY_DENSITY_RATIO} sub-cycling was measured to feed the "
+        "structure's particle-scale modes of a flap standing in a still tank (42 times "
+        "the single-rate particle speeds at k = 3, 140 times at k = 4, in 0.3 s); with a "
+        "symplectic fluid, not "
+        "those of the dam break's plate (k = 4) or of a plate under a water column (k = "
+        "16), which a Verlet fluid rattles at k = 15; compare with structure_subcycling "
+        "'auto' or 'off' before trusting the structure's history"
+    )
 
 
 def coupling_buffer_bytes(scene: Scene, model: StructureModel, real: type) -> dict[str, int]:
@@ -124,28 +135,40 @@ def coupling_buffer_bytes(scene: Scene, model: StructureModel, real: type) -> di
 
 
 class CoupledSolver(StepLoop):
-    def __init__(self, scene: Scene, device: cl.Device, precision: str | None,
-                 model: StructureModel) -> None:
+    def __init__(
+        self, scene: Scene, device: cl.Device, precision: str | None, model: StructureModel
+    ) -> None:
         self.scene, self.model = scene, model
-        spec = build_spec(scene, precision,
-                          solid_dt=model.solid_dt(scene.h, scene.case.numerics.cfl))
+        spec = build_spec(
+            scene, precision, solid_dt=model.solid_dt(scene.h, scene.case.numerics.cfl)
+        )
         eng = Engine.create(device, spec)
         self.engine, self.queue, self.spec = eng, eng.queue, spec
         body_of = np.full(scene.n, -1, dtype=np.int64)
         free = ~model.clamp
         body_of[model.ids[free]] = model.body[free]
-        self.fluid = FluidSolver(scene, device, precision, engine=eng, solid_body=body_of,
-                                 dt_groups=2 * RED_GROUPS)
+        self.fluid = FluidSolver(
+            scene, device, precision, engine=eng, solid_body=body_of, dt_groups=2 * RED_GROUPS
+        )
         f = self.fluid
         # The structure keeps its own clock (sub_clock sets it from the fluid's each step).
         extra = coupling_buffer_bytes(scene, model, f.real)
         rw = cl.mem_flags.READ_WRITE
-        self.sstate = cl.Buffer(eng.ctx, rw | cl.mem_flags.COPY_HOST_PTR,
-                                hostbuf=np.zeros(extra["sstate"] // np.dtype(f.real).itemsize,
-                                                 dtype=f.real))
-        self.struct = StructureSolver(scene, device, precision, model, engine=eng,
-                                      state=self.sstate, counters=f.b["counters"],
-                                      partial=f.b["partial"])
+        self.sstate = cl.Buffer(
+            eng.ctx,
+            rw | cl.mem_flags.COPY_HOST_PTR,
+            hostbuf=np.zeros(extra["sstate"] // np.dtype(f.real).itemsize, dtype=f.real),
+        )
+        self.struct = StructureSolver(
+            scene,
+            device,
+            precision,
+            model,
+            engine=eng,
+            state=self.sstate,
+            counters=f.b["counters"],
+            partial=f.b["partial"],
+        )
         s = self.struct
         self.real, self.dim = f.real, f.dim
         self.slot = cl.Buffer(eng.ctx, rw, size=extra["slot"])
@@ -154,35 +177,81 @@ class CoupledSolver(StepLoop):
         for p in (0, 1):
             z = f.sets[1 - p]  # the set a step of parity p sorts into and advances
             self.k_slots.append(bound_kernel(eng.program, "id_slots", n, z["id"], self.slot))
-            self.k_sync.append(bound_kernel(eng.program, "sync_solid", ns, s.b["sid"],
-                                            s.b["sflag"], self.slot, s.b["x"], s.b["v"],
-                                            z["pos"], z["vel"]))
-            self.k_sync_mean.append(bound_kernel(eng.program, "sync_solid_mean", ns,
-                                                 s.b["sid"], s.b["sflag"], self.slot,
-                                                 s.b["x"], z["pos"], z["vel"], f.b["state"]))
-        self.k_force = bound_kernel(eng.program, "gather_solid_force", ns, s.b["sid"],
-                                    s.b["sflag"], self.slot, f.b["ace"], s.b["afluid"])
+            self.k_sync.append(
+                bound_kernel(
+                    eng.program,
+                    "sync_solid",
+                    ns,
+                    s.b["sid"],
+                    s.b["sflag"],
+                    self.slot,
+                    s.b["x"],
+                    s.b["v"],
+                    z["pos"],
+                    z["vel"],
+                )
+            )
+            self.k_sync_mean.append(
+                bound_kernel(
+                    eng.program,
+                    "sync_solid_mean",
+                    ns,
+                    s.b["sid"],
+                    s.b["sflag"],
+                    self.slot,
+                    s.b["x"],
+                    z["pos"],
+                    z["vel"],
+                    f.b["state"],
+                )
+            )
+        self.k_force = bound_kernel(
+            eng.program,
+            "gather_solid_force",
+            ns,
+            s.b["sid"],
+            s.b["sflag"],
+            self.slot,
+            f.b["ace"],
+            s.b["afluid"],
+        )
         self.g_n = (_round_up(scene.n, f.wg),)
         self.g_s = (_round_up(model.ns, f.wg),)
         self._kick_pending = False
         if f.verlet:  # the fluid force of the last step, for complete_fluid_kick
             self.afluid_prev = cl.Buffer(eng.ctx, rw, size=extra["afluid_prev"])
-            self.k_kick = bound_kernel(eng.program, "complete_fluid_kick", ns, s.b["sflag"],
-                                       f.b["state"], s.b["v"], s.b["afluid"],
-                                       self.afluid_prev, np.uint32(1))
+            self.k_kick = bound_kernel(
+                eng.program,
+                "complete_fluid_kick",
+                ns,
+                s.b["sflag"],
+                f.b["state"],
+                s.b["v"],
+                s.b["afluid"],
+                self.afluid_prev,
+                np.uint32(1),
+            )
         else:  # the step-start state a symplectic sub-cycled step's trial starts from
             self.x_save, self.xlo_save, self.v_save = (
-                cl.Buffer(eng.ctx, rw, size=extra[k]) for k in ("x_save", "xlo_save", "v_save"))
+                cl.Buffer(eng.ctx, rw, size=extra[k]) for k in ("x_save", "xlo_save", "v_save")
+            )
         self.l = (f.wg,)
         self._slots(after_sort_parity=0)  # the fluid constructor sorted into set 1
         self.k_max, self.subcycling_reason = subcycling_limit(scene)  # k_max 1: single-rate
         self.k = 1
         self._warned = False  # subcycling_warning depends on k only through k >= 3
         rs = np.dtype(f.real).itemsize
-        self.k_dtf = bound_kernel(eng.program, "dt_finish_coupled", np.uint32(RED_GROUPS),
-                                  np.uint32(RED_GROUPS), np.uint32(1), f.b["partial"],
-                                  f.b["state"], f.b["counters"],
-                                  cl.LocalMemory(rs * RED_WG))
+        self.k_dtf = bound_kernel(
+            eng.program,
+            "dt_finish_coupled",
+            np.uint32(RED_GROUPS),
+            np.uint32(RED_GROUPS),
+            np.uint32(1),
+            f.b["partial"],
+            f.b["state"],
+            f.b["counters"],
+            cl.LocalMemory(rs * RED_WG),
+        )
         self.red_wg = RED_WG
         self._clocks: dict[tuple[int, int], cl.Kernel] = {}
         self.struct.forces()  # its dt limit before the first step
@@ -206,8 +275,14 @@ class CoupledSolver(StepLoop):
     def _clock(self, k: int, j: int) -> None:
         kern = self._clocks.get((k, j))
         if kern is None:
-            kern = bound_kernel(self.engine.program, "sub_clock", self.fluid.b["state"],
-                                self.sstate, np.uint32(k), np.uint32(j))
+            kern = bound_kernel(
+                self.engine.program,
+                "sub_clock",
+                self.fluid.b["state"],
+                self.sstate,
+                np.uint32(k),
+                np.uint32(j),
+            )
             self._clocks[(k, j)] = kern
         cl.enqueue_nd_range_kernel(self.queue, kern, (1,), (1,))
 
@@ -356,7 +431,7 @@ class CoupledSolver(StepLoop):
         cl.enqueue_copy(self.queue, af, st.b["afluid"], is_blocking=False)
         cl.enqueue_copy(self.queue, x, st.b["x"], is_blocking=True)
         sel = (self.model.body == body) & ~self.model.clamp
-        mass = self.scene.case.flexible_bodies[body].density * self.scene.case.dp ** self.dim
+        mass = self.scene.case.flexible_bodies[body].density * self.scene.case.dp**self.dim
         f3 = unpack(af[sel], self.dim).astype(np.float64) * mass
         r3 = unpack(x[sel], self.dim).astype(np.float64) - point
         return f3.sum(axis=0), np.cross(r3, f3).sum(axis=0)

@@ -43,9 +43,13 @@ def _devices() -> list[tuple[cl.Device, DeviceInfo]]:
             continue
         for d in devs:
             info = DeviceInfo(
-                index=len(out), platform=p.name.strip(), name=d.name.strip(),
-                kind=cl.device_type.to_string(d.type), compute_units=d.max_compute_units,
-                global_mem=d.global_mem_size, fp64=bool(d.double_fp_config),
+                index=len(out),
+                platform=p.name.strip(),
+                name=d.name.strip(),
+                kind=cl.device_type.to_string(d.type),
+                compute_units=d.max_compute_units,
+                global_mem=d.global_mem_size,
+                fp64=bool(d.double_fp_config),
                 version=d.version.strip(),
             )
             out.append((d, info))

@@ -27,10 +27,37 @@ C_LEN = 8
 NAN_STATE = 1  # a particle's state became NaN or infinite
 NAN_INVERTED = 2  # a body particle's det F <= 0: its deformation folded over
 
-_UNSIGNED = ("TYPE_MASK", "T_FLUID", "T_BOUND", "T_MOVING", "T_SOLID", "OUT_POS", "OUT_RHO",
-             "OUT_NAN", "OUT_MASK", "F_LOAD", "NAN_STATE", "NAN_INVERTED")
-_INDICES = ("CODE_SHIFT", "S_DT", "S_T", "S_TC", "S_TPREV", "S_DTF", "S_DTCV", "S_LEN", "C_NACTIVE",
-            "C_STEP", "C_NAN", "C_OUTPOS", "C_OUTRHO", "C_DTMIN", "C_LEN")
+_UNSIGNED = (
+    "TYPE_MASK",
+    "T_FLUID",
+    "T_BOUND",
+    "T_MOVING",
+    "T_SOLID",
+    "OUT_POS",
+    "OUT_RHO",
+    "OUT_NAN",
+    "OUT_MASK",
+    "F_LOAD",
+    "NAN_STATE",
+    "NAN_INVERTED",
+)
+_INDICES = (
+    "CODE_SHIFT",
+    "S_DT",
+    "S_T",
+    "S_TC",
+    "S_TPREV",
+    "S_DTF",
+    "S_DTCV",
+    "S_LEN",
+    "C_NACTIVE",
+    "C_STEP",
+    "C_NAN",
+    "C_OUTPOS",
+    "C_OUTRHO",
+    "C_DTMIN",
+    "C_LEN",
+)
 
 
 def layout_defines() -> dict[str, str]:

@@ -32,8 +32,7 @@ DEFAULT_BOUNDCOUNT = 240
 
 # GenCase drawing commands flexsph knows but cannot reproduce: reported, not refused.
 _KNOWN_NOT_CARRIED = {
-    "rotate": "rotations of the drawing matrix are not carried; later shapes are drawn "
-    "unrotated",
+    "rotate": "rotations of the drawing matrix are not carried; later shapes are drawn unrotated",
     "rotateline": "rotations of the drawing matrix are not carried",
     "scale": "scaling of the drawing matrix is not carried",
     "matrixsave": "matrix stack not carried (only move/matrixreset are)",
@@ -51,8 +50,7 @@ _KNOWN_NOT_CARRIED = {
     "drawextrude": "extrusion is not carried",
     "drawellipsoid": "ellipsoid drawing is not carried",
     "drawcone": "cone drawing is not carried",
-    "drawfilestl": "STL geometry is not carried; export its particles and use a "
-    "'particles' entry",
+    "drawfilestl": "STL geometry is not carried; export its particles and use a 'particles' entry",
     "drawfileply": "PLY geometry is not carried",
     "drawfilevtk": "VTK geometry is not carried",
     "drawfilecsv": "CSV geometry is not carried",
@@ -123,8 +121,9 @@ def _child(el: etree._Element, tag: str, required: bool = True) -> etree._Elemen
     return c
 
 
-def _xyz(el: etree._Element, tag: str, default: tuple[float, float, float] | None = None
-         ) -> tuple[float, float, float]:
+def _xyz(
+    el: etree._Element, tag: str, default: tuple[float, float, float] | None = None
+) -> tuple[float, float, float]:
     c = _child(el, tag, required=default is None)
     if c is None:
         assert default is not None
@@ -151,8 +150,13 @@ def parse_xml(path: Path) -> etree._Element:
     if not path.is_file():
         raise ImportFailure(f"'{path}' not found")
     # No entities, no network, no DTD: a case file is data.
-    parser = etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False,
-                             remove_comments=True, huge_tree=False)
+    parser = etree.XMLParser(
+        resolve_entities=False,
+        no_network=True,
+        load_dtd=False,
+        remove_comments=True,
+        huge_tree=False,
+    )
     try:
         return etree.parse(str(path), parser).getroot()
     except etree.XMLSyntaxError as exc:
@@ -161,13 +165,13 @@ def parse_xml(path: Path) -> etree._Element:
 
 
 # ----------------------------------------------------------------------------- series files
-def read_series(path: Path, columns: list[int], el: etree._Element) -> tuple[list[float],
-                                                                             list[list[float]]]:
+def read_series(
+    path: Path, columns: list[int], el: etree._Element
+) -> tuple[list[float], list[list[float]]]:
     """Time-series file as DualSPHysics reads it: ';', ',' or blank separated, '#' comments,
     header lines (non-numeric) skipped; columns picked by index."""
     if not path.is_file():
-        raise ImportFailure(f"{_where(el)}: motion file '{path.name}' not found (looked at "
-                            f"{path})")
+        raise ImportFailure(f"{_where(el)}: motion file '{path.name}' not found (looked at {path})")
     rows: list[list[float]] = []
     for n, line in enumerate(path.read_text().splitlines(), start=1):
         s = line.split("#", 1)[0].strip()
@@ -178,12 +182,15 @@ def read_series(path: Path, columns: list[int], el: etree._Element) -> tuple[lis
             vals = [float(p) for p in parts]
         except ValueError:
             if rows:
-                raise ImportFailure(f"{_where(el)}: '{path.name}' line {n} is not numeric: "
-                                    f"{line!r}") from None
+                raise ImportFailure(
+                    f"{_where(el)}: '{path.name}' line {n} is not numeric: {line!r}"
+                ) from None
             continue  # a header line before the data
         if max(columns) >= len(vals):
-            raise ImportFailure(f"{_where(el)}: '{path.name}' line {n} has {len(vals)} "
-                                f"columns, column {max(columns)} is asked for")
+            raise ImportFailure(
+                f"{_where(el)}: '{path.name}' line {n} has {len(vals)} "
+                f"columns, column {max(columns)} is asked for"
+            )
         rows.append([vals[c] for c in columns])
     if len(rows) < 2:
         raise ImportFailure(f"{_where(el)}: '{path.name}' holds fewer than two samples")
@@ -287,8 +294,11 @@ class _Importer:
                 numerics["cfl"] = _value(el)
             elif tag == "lattice":
                 if _num(el, "bound", 1) != 1 or _num(el, "fluid", 1) != 1:
-                    self.note(el, "staggered lattices (2) are not carried; flexsph draws the "
-                              "cubic lattice (1)")
+                    self.note(
+                        el,
+                        "staggered lattices (2) are not carried; flexsph draws the "
+                        "cubic lattice (1)",
+                    )
             elif tag == "speedsystem":
                 if el.get("auto", "true").lower() != "true":
                     speedsystem = (el, _value(el))
@@ -299,8 +309,9 @@ class _Importer:
         # height unless given. So a given speedsystem makes hswl irrelevant.
         if speedsystem is not None and "c0" not in const:
             const["c0"] = float(const.get("coefsound", 10.0)) * float(speedsystem[1])
-            self.notes.append(f"{_where(speedsystem[0])}: c0 = coefsound x speedsystem = "
-                              f"{const['c0']:g} m/s")
+            self.notes.append(
+                f"{_where(speedsystem[0])}: c0 = coefsound x speedsystem = {const['c0']:g} m/s"
+            )
         elif speedsystem is not None:
             self.note(speedsystem[0], "speedsystem not used: speedsound is given")
         if hswl is not None and "c0" in const:
@@ -315,9 +326,12 @@ class _Importer:
         (dimension, dp, lattice origin, the entries) is set: the rest of the case is not
         known yet, so the model's cross-field rules are not run."""
         geometry = [TypeAdapter(Primitive).validate_python(g) for g in self.geometry]
-        return Case.model_construct(dimension=self.dim, dp=float(self.case["dp"]),
-                                    lattice_origin=tuple(self.case["lattice_origin"]),
-                                    geometry=geometry)
+        return Case.model_construct(
+            dimension=self.dim,
+            dp=float(self.case["dp"]),
+            lattice_origin=tuple(self.case["lattice_origin"]),
+            geometry=geometry,
+        )
 
     def commands(self) -> None:
         ml = self.find("casedef/geometry/commands/mainlist")
@@ -331,11 +345,14 @@ class _Importer:
             if tag == "setdrawmode":
                 mode = _attr(el, "mode").strip().lower()
                 if mode not in ("full", "solid", "face"):
-                    raise ImportFailure(f"{_where(el)}: mode '{mode}' is not one of full, "
-                                        "solid, face")
+                    raise ImportFailure(
+                        f"{_where(el)}: mode '{mode}' is not one of full, solid, face"
+                    )
                 if mode == "solid":
-                    self.notes.append(f"{_where(el)}: mode 'solid' drawn as 'full' (flexsph "
-                                      "fills shapes including their surface nodes)")
+                    self.notes.append(
+                        f"{_where(el)}: mode 'solid' drawn as 'full' (flexsph "
+                        "fills shapes including their surface nodes)"
+                    )
             elif tag == "setmkfluid":
                 mk = ("fluid", int(_num(el, "mk")) + self.boundcount)
             elif tag == "setmkbound":
@@ -343,17 +360,20 @@ class _Importer:
             elif tag == "setshapemode":
                 txt = (el.text or "").strip().lower()
                 if txt not in ("", "dp", "actual | dp", "dp | actual"):
-                    self.note(el, f"shape mode '{txt}': flexsph places shapes on the lattice "
-                              "as GenCase's default mode does")
+                    self.note(
+                        el,
+                        f"shape mode '{txt}': flexsph places shapes on the lattice "
+                        "as GenCase's default mode does",
+                    )
             elif tag == "move":
-                offset = offset + np.array([_num(el, "x", 0.0), _num(el, "y", 0.0),
-                                            _num(el, "z", 0.0)])
+                offset = offset + np.array(
+                    [_num(el, "x", 0.0), _num(el, "y", 0.0), _num(el, "z", 0.0)]
+                )
             elif tag == "matrixreset":
                 offset = np.zeros(3)
             elif tag in ("drawbox", "drawsphere", "drawcylinder", "drawpoint", "fillbox"):
                 if mk is None:
-                    raise ImportFailure(f"{_where(el)}: drawn before any setmkfluid or "
-                                        "setmkbound")
+                    raise ImportFailure(f"{_where(el)}: drawn before any setmkfluid or setmkbound")
                 self.draw(el, mk, mode, offset)
             elif tag in _KNOWN_NOT_CARRIED:
                 self.note(el, _KNOWN_NOT_CARRIED[tag])
@@ -368,8 +388,10 @@ class _Importer:
 
     def _check_plane(self, el: etree._Element, ylo: float, yhi: float) -> None:
         if self.dim == 2 and not (ylo - 1e-9 <= self.plane_y <= yhi + 1e-9):
-            raise ImportFailure(f"{_where(el)}: the shape spans y {ylo}..{yhi} and misses the "
-                                f"2D plane y = {self.plane_y}; GenCase would draw nothing")
+            raise ImportFailure(
+                f"{_where(el)}: the shape spans y {ylo}..{yhi} and misses the "
+                f"2D plane y = {self.plane_y}; GenCase would draw nothing"
+            )
 
     def draw(self, el: etree._Element, mk: tuple[str, int], mode: str, off: np.ndarray) -> None:
         role, label = mk
@@ -380,29 +402,43 @@ class _Importer:
             s = np.array(_xyz(el, "size"))
             self._check_plane(el, p[1], p[1] + s[1])
             fill_el = _child(el, "boxfill", required=False)
-            words = {w.strip().lower() for w in (fill_el.text or "solid").split("|")} \
-                if fill_el is not None else {"solid"}
+            words = (
+                {w.strip().lower() for w in (fill_el.text or "solid").split("|")}
+                if fill_el is not None
+                else {"solid"}
+            )
             if "solid" in words:
                 fill = self._fill(mode)
             else:
-                faces = {"left", "right", "bottom", "top", "front", "back"} \
-                    if "all" in words else words
+                faces = (
+                    {"left", "right", "bottom", "top", "front", "back"} if "all" in words else words
+                )
                 bad = faces - _FACES
                 if bad:
-                    raise ImportFailure(f"{_where(fill_el)}: unknown box face(s) {sorted(bad)}; "
-                                        "use solid or left|right|bottom|top|front|back|all")
+                    raise ImportFailure(
+                        f"{_where(fill_el)}: unknown box face(s) {sorted(bad)}; "
+                        "use solid or left|right|bottom|top|front|back|all"
+                    )
                 fill = {"mode": "shell", "layers": 1, "faces": sorted(faces)}
             for c in el:
                 if isinstance(c.tag, str) and c.tag not in ("boxfill", "point", "size"):
                     self.note(c, f"<{c.tag}> of drawbox is not carried")
-            self.geometry.append({**base, "shape": "box", "point": p.tolist(),
-                                  "size": s.tolist(), "fill": fill})
+            self.geometry.append(
+                {**base, "shape": "box", "point": p.tolist(), "size": s.tolist(), "fill": fill}
+            )
         elif tag == "drawsphere":
             c = np.array(_xyz(el, "point")) + off
             r = _num(el, "radius")
             self._check_plane(el, c[1] - r, c[1] + r)
-            self.geometry.append({**base, "shape": "sphere", "center": c.tolist(), "radius": r,
-                                  "fill": self._fill(mode)})
+            self.geometry.append(
+                {
+                    **base,
+                    "shape": "sphere",
+                    "center": c.tolist(),
+                    "radius": r,
+                    "fill": self._fill(mode),
+                }
+            )
         elif tag == "drawcylinder":
             pts = el.findall("point")
             if len(pts) != 2:
@@ -411,11 +447,19 @@ class _Importer:
             p2 = np.array([_num(pts[1], a, 0.0) for a in "xyz"]) + off
             r = _num(el, "radius")
             if self.dim == 2:
-                raise ImportFailure(f"{_where(el)}: drawcylinder in a 2D case; draw a circle "
-                                    "with drawsphere")
-            self.geometry.append({**base, "shape": "cylinder", "point1": p1.tolist(),
-                                  "point2": p2.tolist(), "radius": r,
-                                  "fill": self._fill(mode)})
+                raise ImportFailure(
+                    f"{_where(el)}: drawcylinder in a 2D case; draw a circle with drawsphere"
+                )
+            self.geometry.append(
+                {
+                    **base,
+                    "shape": "cylinder",
+                    "point1": p1.tolist(),
+                    "point2": p2.tolist(),
+                    "radius": r,
+                    "fill": self._fill(mode),
+                }
+            )
         elif tag == "drawpoint":
             p = np.array([_num(el, a, 0.0) for a in "xyz"]) + off
             self.geometry.append({**base, "shape": "particles", "points": [p.tolist()]})
@@ -451,18 +495,22 @@ class _Importer:
             occupied[tuple(idx[inside].T)] = True
         si = np.rint((seed - org) / dp).astype(int)[axes] - i0[axes]
         if np.any(si < 0) or np.any(si >= np.array(shape)):
-            raise ImportFailure(f"{_where(el)}: the seed point {seed.tolist()} lies outside "
-                                "the fill box")
+            raise ImportFailure(
+                f"{_where(el)}: the seed point {seed.tolist()} lies outside the fill box"
+            )
         if occupied[tuple(si)]:
-            raise ImportFailure(f"{_where(el)}: the seed point {seed.tolist()} sits on a drawn "
-                                "particle")
+            raise ImportFailure(
+                f"{_where(el)}: the seed point {seed.tolist()} sits on a drawn particle"
+            )
         labels, _ = ndimage.label(~occupied)
         region = np.argwhere(labels == labels[tuple(si)])
         full = np.zeros((len(region), 3))
         for k, a in enumerate(axes):
             full[:, a] = org[a] + (region[:, k] + i0[a]) * dp
-        self.notes.append(f"{_where(el)}: filled {len(region)} nodes from the seed, written "
-                          "as an inline 'particles' entry")
+        self.notes.append(
+            f"{_where(el)}: filled {len(region)} nodes from the seed, written "
+            "as an inline 'particles' entry"
+        )
         self.geometry.append({**base, "shape": "particles", "points": full.tolist()})
 
     # --------------------------------------------------------------------- motion
@@ -484,16 +532,23 @@ class _Importer:
             finish = begin.get("finish")
             movs = {m.get("id"): m for m in _elements(obj) if m.tag != "begin"}
             if first not in movs:
-                raise ImportFailure(f"{_where(begin)}: motion id {first} is not defined in "
-                                    f"objreal ref={ref}")
+                raise ImportFailure(
+                    f"{_where(begin)}: motion id {first} is not defined in objreal ref={ref}"
+                )
             m = movs[first]
             if m.get("next"):
-                self.note(m, f"motion chains are not carried: only motion {first} of objreal "
-                          f"ref={ref} is, then it holds")
+                self.note(
+                    m,
+                    f"motion chains are not carried: only motion {first} of objreal "
+                    f"ref={ref} is, then it holds",
+                )
             for other_id, other in movs.items():
                 if other_id != first:
-                    self.note(other, f"motion {other_id} of objreal ref={ref} is not carried "
-                              "(one motion per mk)")
+                    self.note(
+                        other,
+                        f"motion {other_id} of objreal ref={ref} is not carried "
+                        "(one motion per mk)",
+                    )
             end = float(finish) if finish is not None else None
             dur = m.get("duration")
             if dur is not None and float(dur) > 0:
@@ -520,8 +575,9 @@ class _Importer:
             raise ImportFailure(f"{_where(m)}: anglesunits '{units}' is not degrees or radians")
         return math.pi / 180 if units == "degrees" else 1.0
 
-    def one_motion(self, m: etree._Element, ref: int, start: float,
-                   end: float | None) -> dict[str, Any] | None:
+    def one_motion(
+        self, m: etree._Element, ref: int, start: float, end: float | None
+    ) -> dict[str, Any] | None:
         win: dict[str, Any] = {"mk": ref, "start": start}
         if end is not None:
             win["end"] = end
@@ -542,8 +598,14 @@ class _Importer:
             ampl = _value_v(_child(m, "ampl"))
             ph_el = _child(m, "phase", required=False)
             phase = _value_v(ph_el) * k if ph_el is not None else 0.0
-            return {**win, "kind": "rotation_sinusoidal", "amplitude": ampl * k,
-                    "frequency": freq, "phase": phase, **self._axis(m)}
+            return {
+                **win,
+                "kind": "rotation_sinusoidal",
+                "amplitude": ampl * k,
+                "frequency": freq,
+                "phase": phase,
+                **self._axis(m),
+            }
         if tag == "mvfile":
             f = _child(m, "file")
             assert f is not None
@@ -560,17 +622,26 @@ class _Importer:
             # DualSPHysics moves the object by the file's positions relative to the first one.
             v0 = values[0]
             disp = [[v - a for v, a in zip(row, v0, strict=True)] for row in values]
-            return {**win, "kind": "translation_series", "columns": names, "times": times,
-                    "values": disp}
+            return {
+                **win,
+                "kind": "translation_series",
+                "columns": names,
+                "times": times,
+                "values": disp,
+            }
         if tag == "mvrotfile":
             f = _child(m, "file")
             assert f is not None
             times, values = read_series(self.xml.parent / _attr(f, "name"), [0, 1], f)
             units = m.get("anglesunits", "degrees").lower()
-            return {**win, "kind": "rotation_series", "times": times,
-                    "values": [v[0] for v in values],
-                    "angle_units": "radians" if units == "radians" else "degrees",
-                    **self._axis(m)}
+            return {
+                **win,
+                "kind": "rotation_series",
+                "times": times,
+                "values": [v[0] for v in values],
+                "angle_units": "radians" if units == "radians" else "degrees",
+                **self._axis(m),
+            }
         self.note(m, f"motion type <{tag}> of objreal ref={ref} is not carried")
         return None
 
@@ -594,10 +665,13 @@ class _Importer:
             clamps = [int(x) for x in re.split(r"[,\s]+", _attr(b, "mkclamp", "").strip()) if x]
             cm = int(_value(_child(b, "constitmodel")))  # type: ignore[arg-type]
             if cm not in models:
-                raise ImportFailure(f"{_where(b)}: constitmodel {cm} is not 1 (plane strain), "
-                                    "2 (plane stress) or 3 (St Venant-Kirchhoff)")
+                raise ImportFailure(
+                    f"{_where(b)}: constitmodel {cm} is not 1 (plane strain), "
+                    "2 (plane stress) or 3 (St Venant-Kirchhoff)"
+                )
             body = {
-                "mk": mkb, "clamp_mks": clamps,
+                "mk": mkb,
+                "clamp_mks": clamps,
                 "density": _value(_child(b, "density")),
                 "youngs_modulus": _value(_child(b, "youngmod")),
                 "poisson_ratio": _value(_child(b, "poissratio")),
@@ -605,12 +679,13 @@ class _Importer:
                 "hourglass_factor": _value(_child(b, "hgfactor", required=False), 0.0),
             }
             for c in _elements(b):
-                if c.tag not in ("density", "youngmod", "poissratio", "constitmodel",
-                                 "hgfactor"):
+                if c.tag not in ("density", "youngmod", "poissratio", "constitmodel", "hgfactor"):
                     self.note(c, "flexstrucbody setting not carried")
             if mkb not in getattr(self, "_nulls", set()):
-                self.notes.append(f"{_where(b)}: mkbound {mkb} has no mvnull objreal tag; "
-                                  "DualSPHysics needs one, flexsph does not")
+                self.notes.append(
+                    f"{_where(b)}: mkbound {mkb} has no mvnull objreal tag; "
+                    "DualSPHysics needs one, flexsph does not"
+                )
             bodies.append(body)
         if bodies:
             self.case["flexible_bodies"] = bodies
@@ -654,8 +729,10 @@ class _Importer:
                     visco_kind = "artificial"
                 elif v in (2, 3):
                     visco_kind = "laminar"
-                    self.notes.append(f"{_where(p)}: ViscoTreatment {v} carried as laminar "
-                                      "viscosity; the SPS turbulence term is not carried")
+                    self.notes.append(
+                        f"{_where(p)}: ViscoTreatment {v} carried as laminar "
+                        "viscosity; the SPS turbulence term is not carried"
+                    )
                 else:
                     raise ImportFailure(f"{_where(p)}: ViscoTreatment {v} is not 1, 2 or 3")
             elif key == "Visco":
@@ -666,8 +743,9 @@ class _Importer:
                 if v not in kinds:
                     raise ImportFailure(f"{_where(p)}: DensityDT {v} is not 0..3")
                 if v == 3:
-                    self.notes.append(f"{_where(p)}: DensityDT 3 (Fourtakas full) carried as "
-                                      "Fourtakas")
+                    self.notes.append(
+                        f"{_where(p)}: DensityDT 3 (Fourtakas full) carried as Fourtakas"
+                    )
                 dens_kind = kinds[v]
             elif key == "DensityDTvalue":
                 dens_delta = fval()
@@ -679,8 +757,11 @@ class _Importer:
                 num["cfl"] = fval()
             elif key == "Boundary":
                 if int(fval()) != 1:
-                    self.note(p, f"Boundary={raw}: flexsph uses the dynamic boundary "
-                              "condition (DBC, Boundary=1); mDBC is not carried")
+                    self.note(
+                        p,
+                        f"Boundary={raw}: flexsph uses the dynamic boundary "
+                        "condition (DBC, Boundary=1); mDBC is not carried",
+                    )
             elif key == "PartsOutMax":
                 num["max_excluded_fraction"] = fval()
             elif key in _SAME_AS_FLEXSPH and fval() == _SAME_AS_FLEXSPH[key][0]:
@@ -692,9 +773,11 @@ class _Importer:
             else:
                 self.note(p, f"parameter {key}={raw} has no flexsph counterpart")
         if visco is not None:
-            num["viscosity"] = ({"kind": "artificial", "alpha": visco}
-                                if visco_kind == "artificial" else
-                                {"kind": "laminar", "nu": visco})
+            num["viscosity"] = (
+                {"kind": "artificial", "alpha": visco}
+                if visco_kind == "artificial"
+                else {"kind": "laminar", "nu": visco}
+            )
         elif visco_kind == "laminar":
             num["viscosity"] = {"kind": "laminar"}
         if dens_kind is not None or dens_delta is not None:

@@ -19,15 +19,21 @@ class Engine:
     program: cl.Program
 
     @classmethod
-    def create(cls, device: cl.Device, spec: BuildSpec, lanes: int | None = None,
-               profile: bool = False) -> Engine:
+    def create(
+        cls, device: cl.Device, spec: BuildSpec, lanes: int | None = None, profile: bool = False
+    ) -> Engine:
         """lanes: neighbours per SIMD step of the fluid interaction (None: the device's
         choice, see BuildSpec.for_device). profile: a queue that times each launch (bench)."""
         ctx = cl.Context([device])
         spec = spec.for_device(device, lanes)
         props = cl.command_queue_properties.PROFILING_ENABLE if profile else 0
-        return cls(device=device, ctx=ctx, queue=cl.CommandQueue(ctx, properties=props),
-                   spec=spec, program=build_program(ctx, spec))
+        return cls(
+            device=device,
+            ctx=ctx,
+            queue=cl.CommandQueue(ctx, properties=props),
+            spec=spec,
+            program=build_program(ctx, spec),
+        )
 
 
 class StepLoop:
@@ -49,8 +55,9 @@ def bound_kernel(program: cl.Program, name: str, *args: object) -> cl.Kernel:
     return k
 
 
-def snapshot_bytes(queue: cl.CommandQueue, buffers: dict[str, cl.Buffer],
-                   prefix: str) -> dict[str, np.ndarray]:
+def snapshot_bytes(
+    queue: cl.CommandQueue, buffers: dict[str, cl.Buffer], prefix: str
+) -> dict[str, np.ndarray]:
     """Raw bytes of device buffers, keyed prefix/name (bit-exact checkpoints)."""
     out = {}
     for name, buf in buffers.items():

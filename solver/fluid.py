@@ -67,9 +67,14 @@ class DeviceState:
     inverted: bool = False  # a flexible body's det F <= 0 somewhere (structure.cl)
 
 
-def fluid_buffers(scene: Scene, real: type, dt_groups: int, scan_blocks: int, solid: bool,
-                  motions: MotionTable | None
-                  ) -> tuple[list[dict[str, int]], dict[str, np.ndarray | int]]:
+def fluid_buffers(
+    scene: Scene,
+    real: type,
+    dt_groups: int,
+    scan_blocks: int,
+    solid: bool,
+    motions: MotionTable | None,
+) -> tuple[list[dict[str, int]], dict[str, np.ndarray | int]]:
     """Every device buffer of the fluid: the two particle sets a sort moves between (bytes
     each), and the rest (bytes to allocate, or an array to upload). FluidSolver allocates
     from it and check's memory estimate sums it, so that the two cannot drift apart."""
@@ -81,14 +86,28 @@ def fluid_buffers(scene: Scene, real: type, dt_groups: int, scan_blocks: int, so
     if scene.case.numerics.integrator == "verlet":
         one.update(velm1=n * vs, rhom1=n * rs)
     b: dict[str, np.ndarray | int] = {
-        "press": n * rs, "ace": n * vs, "drho": n * rs, "dtlim": n * rs, "pos_pre": n * vs,
-        "vel_pre": n * vs, "rho_pre": n * rs, "cell": n * 4, "perm": n * 4, "pcell": n * 4,
-        "count": (ncells + 1) * 4, "begin": (ncells + 2) * 4, "state": 8 * rs,
-        "counters": 8 * 4, "partial": dt_groups * rs, "block_sum": scan_blocks * 4}
+        "press": n * rs,
+        "ace": n * vs,
+        "drho": n * rs,
+        "dtlim": n * rs,
+        "pos_pre": n * vs,
+        "vel_pre": n * vs,
+        "rho_pre": n * rs,
+        "cell": n * 4,
+        "perm": n * 4,
+        "pcell": n * 4,
+        "count": (ncells + 1) * 4,
+        "begin": (ncells + 2) * 4,
+        "state": 8 * rs,
+        "counters": 8 * 4,
+        "partial": dt_groups * rs,
+        "block_sum": scan_blocks * 4,
+    }
     if solid:
         rho0 = scene.case.constants.rho0
-        b["solid_ratio"] = np.array([rho0 / fb.density for fb in scene.case.flexible_bodies],
-                                    dtype=real)
+        b["solid_ratio"] = np.array(
+            [rho0 / fb.density for fb in scene.case.flexible_bodies], dtype=real
+        )
     force_mks = rigid_force_mks(scene.case)
     if force_mks:
         group = np.zeros(n, dtype=np.uint8)
@@ -105,11 +124,18 @@ def fluid_buffers(scene: Scene, real: type, dt_groups: int, scan_blocks: int, so
 
 
 class FluidSolver(StepLoop):
-    def __init__(self, scene: Scene, device: cl.Device, precision: str | None = None,
-                 wg: int = WG, engine: Engine | None = None,
-                 solid_body: np.ndarray | None = None, dt_groups: int = RED_GROUPS,
-                 motions: MotionTable | None = None,
-                 scan: tuple[int, int] | None = None) -> None:
+    def __init__(
+        self,
+        scene: Scene,
+        device: cl.Device,
+        precision: str | None = None,
+        wg: int = WG,
+        engine: Engine | None = None,
+        solid_body: np.ndarray | None = None,
+        dt_groups: int = RED_GROUPS,
+        motions: MotionTable | None = None,
+        scan: tuple[int, int] | None = None,
+    ) -> None:
         """solid_body: per scene particle, the flexible body it belongs to (-1: none); such
         particles are moving boundaries for the fluid (coupled scenes). scan: the cell scan's
         (blocks, work-group size), chosen from the device type unless given (tests)."""
@@ -126,13 +152,17 @@ class FluidSolver(StepLoop):
         self.events: list[tuple[str, cl.Event]] | None = None  # (kernel, event) when profiling
         self.dt_groups = dt_groups  # partial minima reduced by dt_finish (more when coupled)
         self.moving = self.spec.defines.get("HAS_FLUID_MOTION") == "1"
-        self.motions = motions if motions is not None else (
-            build_motions(scene.case, scene.base_dir) if self.moving else None)
+        self.motions = (
+            motions
+            if motions is not None
+            else (build_motions(scene.case, scene.base_dir) if self.moving else None)
+        )
         self.wg = min(wg, device.max_work_group_size)
         cpu = bool(device.type & cl.device_type.CPU)
         # on a CPU, one block per work-group, so that PoCL spreads the blocks over the cores
         self.scan_blocks, self.scan_wg = scan or (
-            (SCAN_BLOCKS_CPU, 1) if cpu else (SCAN_BLOCKS_GPU, min(64, device.max_work_group_size)))
+            (SCAN_BLOCKS_CPU, 1) if cpu else (SCAN_BLOCKS_GPU, min(64, device.max_work_group_size))
+        )
         self.n = scene.n
         self.ncells = scene.ncells[0] * scene.ncells[1] * scene.ncells[2]
         self._alloc()
@@ -149,13 +179,20 @@ class FluidSolver(StepLoop):
 
     def _alloc(self) -> None:
         self.force_mks = rigid_force_mks(self.scene.case)
-        sets, rest = fluid_buffers(self.scene, self.real, self.dt_groups, self.scan_blocks,
-                                   self.solid_body is not None,
-                                   self.motions if self.moving else None)
+        sets, rest = fluid_buffers(
+            self.scene,
+            self.real,
+            self.dt_groups,
+            self.scan_blocks,
+            self.solid_body is not None,
+            self.motions if self.moving else None,
+        )
         self.sets = [{k: self._buf(v) for k, v in st.items()} for st in sets]
         ro = cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR
-        self.b = {k: self._buf(v) if isinstance(v, int) else cl.Buffer(self.ctx, ro, hostbuf=v)
-                  for k, v in rest.items()}
+        self.b = {
+            k: self._buf(v) if isinstance(v, int) else cl.Buffer(self.ctx, ro, hostbuf=v)
+            for k, v in rest.items()
+        }
         if self.moving:
             self.n_motions = self.motions.table.shape[0]
 
@@ -193,8 +230,9 @@ class FluidSolver(StepLoop):
         # the cell counts start at zero once; each sort's scatter counts them back to zero
         cl.enqueue_fill_buffer(q, self.b["count"], np.uint32(0), 0, (self.ncells + 1) * 4)
         # a load probe sampled at t = 0 reads ace before the first interaction
-        cl.enqueue_fill_buffer(q, self.b["ace"], self.real(0), 0, self.n * self.vw
-                               * np.dtype(self.real).itemsize)
+        cl.enqueue_fill_buffer(
+            q, self.b["ace"], self.real(0), 0, self.n * self.vw * np.dtype(self.real).itemsize
+        )
         counters = np.zeros(C_LEN, dtype=np.uint32)
         counters[C_NACTIVE] = self.n
         cl.enqueue_copy(q, self.b["counters"], counters)
@@ -213,69 +251,171 @@ class FluidSolver(StepLoop):
         for p in (0, 1):
             a, z = self.sets[p], self.sets[1 - p]
             ks: dict[str, cl.Kernel] = {}
-            ks["cell_index"] = self._k("cell_index", n, a["pos"], a["code"], b["cell"],
-                                       b["count"], b["counters"])
+            ks["cell_index"] = self._k(
+                "cell_index", n, a["pos"], a["code"], b["cell"], b["count"], b["counters"]
+            )
             nblk = np.uint32(self.scan_blocks)
             ks["scan_sums"] = self._k("scan_sums", nblk, b["count"], b["block_sum"])
-            ks["scan_write"] = self._k("scan_write", nblk, b["count"], b["block_sum"],
-                                       b["begin"], b["counters"])
-            ks["scatter_cells"] = self._k("scatter_cells", n, b["cell"], b["begin"], b["count"],
-                                          b["perm"])
-            ks["sort_cells"] = self._k("sort_cells", n, b["begin"], b["cell"], a["id"], b["perm"],
-                                       b["pcell"])
-            gargs = [n, b["perm"], a["pos"], z["pos"], a["vel"], z["vel"], a["rho"], z["rho"],
-                     a["code"], z["code"], a["id"], z["id"]]
+            ks["scan_write"] = self._k(
+                "scan_write", nblk, b["count"], b["block_sum"], b["begin"], b["counters"]
+            )
+            ks["scatter_cells"] = self._k(
+                "scatter_cells", n, b["cell"], b["begin"], b["count"], b["perm"]
+            )
+            ks["sort_cells"] = self._k(
+                "sort_cells", n, b["begin"], b["cell"], a["id"], b["perm"], b["pcell"]
+            )
+            gargs = [
+                n,
+                b["perm"],
+                a["pos"],
+                z["pos"],
+                a["vel"],
+                z["vel"],
+                a["rho"],
+                z["rho"],
+                a["code"],
+                z["code"],
+                a["id"],
+                z["id"],
+            ]
             if verlet:
                 gargs += [a["velm1"], z["velm1"], a["rhom1"], z["rhom1"]]
             ks["gather"] = self._k("gather", *gargs, b["press"])
             ks["interact_fluid"] = self._k("interact_fluid", *self.interact_args(p))
             ks["interact_fluid_nodt"] = self._k("interact_fluid_nodt", *self.interact_args(p))
-            ks["dt_partial"] = self._k("dt_partial", b["counters"], b["dtlim"], b["partial"],
-                                       np.uint32(0), cl.LocalMemory(rs * RED_WG))
-            ks["dt_finish"] = self._k("dt_finish", np.uint32(self.dt_groups), b["partial"],
-                                      b["state"], b["counters"], cl.LocalMemory(rs * RED_WG))
+            ks["dt_partial"] = self._k(
+                "dt_partial",
+                b["counters"],
+                b["dtlim"],
+                b["partial"],
+                np.uint32(0),
+                cl.LocalMemory(rs * RED_WG),
+            )
+            ks["dt_finish"] = self._k(
+                "dt_finish",
+                np.uint32(self.dt_groups),
+                b["partial"],
+                b["state"],
+                b["counters"],
+                cl.LocalMemory(rs * RED_WG),
+            )
             if verlet:
                 ks["verlet_update"] = self._k(
-                    "verlet_update", b["counters"], b["state"], z["pos"], z["vel"], z["rho"],
-                    z["code"], b["ace"], b["drho"], z["velm1"], z["rhom1"])
+                    "verlet_update",
+                    b["counters"],
+                    b["state"],
+                    z["pos"],
+                    z["vel"],
+                    z["rho"],
+                    z["code"],
+                    b["ace"],
+                    b["drho"],
+                    z["velm1"],
+                    z["rhom1"],
+                )
             else:
                 ks["symplectic_predictor"] = self._k(
-                    "symplectic_predictor", b["counters"], b["state"], z["pos"], z["vel"],
-                    z["rho"], z["code"], b["ace"], b["drho"], b["pos_pre"], b["vel_pre"],
-                    b["rho_pre"], b["press"])
+                    "symplectic_predictor",
+                    b["counters"],
+                    b["state"],
+                    z["pos"],
+                    z["vel"],
+                    z["rho"],
+                    z["code"],
+                    b["ace"],
+                    b["drho"],
+                    b["pos_pre"],
+                    b["vel_pre"],
+                    b["rho_pre"],
+                    b["press"],
+                )
                 ks["symplectic_corrector"] = self._k(
-                    "symplectic_corrector", b["counters"], b["state"], z["pos"], z["vel"],
-                    z["rho"], z["code"], b["ace"], b["drho"], b["pos_pre"], b["vel_pre"],
-                    b["rho_pre"])
+                    "symplectic_corrector",
+                    b["counters"],
+                    b["state"],
+                    z["pos"],
+                    z["vel"],
+                    z["rho"],
+                    z["code"],
+                    b["ace"],
+                    b["drho"],
+                    b["pos_pre"],
+                    b["vel_pre"],
+                    b["rho_pre"],
+                )
             if self.moving:
                 for which in (1, 2):
                     ks[f"motion_eval{which}"] = self._k(
-                        "fluid_motion_eval", np.uint32(self.n_motions), b["state"],
-                        np.uint32(which), b["mtab"], b["mser"], b["mstate"])
-                ks["motion"] = self._k("fluid_motion", b["counters"], z["code"], z["id"],
-                                       b["x0_by_id"], b["mtab"], b["mstate"], z["pos"],
-                                       z["vel"])
+                        "fluid_motion_eval",
+                        np.uint32(self.n_motions),
+                        b["state"],
+                        np.uint32(which),
+                        b["mtab"],
+                        b["mser"],
+                        b["mstate"],
+                    )
+                ks["motion"] = self._k(
+                    "fluid_motion",
+                    b["counters"],
+                    z["code"],
+                    z["id"],
+                    b["x0_by_id"],
+                    b["mtab"],
+                    b["mstate"],
+                    z["pos"],
+                    z["vel"],
+                )
             self.kernels.append(ks)
         if self.force_mks:  # bound once per set; group and moment point set per sample
             rs_loc = cl.LocalMemory(6 * RED_WG * rs)
             self._load_kernels = [
-                self._k("group_load", b["counters"], st["id"], b["group_by_id"], np.uint32(0),
-                        st["pos"], b["ace"], self.real(0), self.real(0), self.real(0),
-                        b["group_load"], rs_loc) for st in self.sets]
+                self._k(
+                    "group_load",
+                    b["counters"],
+                    st["id"],
+                    b["group_by_id"],
+                    np.uint32(0),
+                    st["pos"],
+                    b["ace"],
+                    self.real(0),
+                    self.real(0),
+                    self.real(0),
+                    b["group_load"],
+                    rs_loc,
+                )
+                for st in self.sets
+            ]
         self.g_n = (_round_up(self.n, self.wg),)
 
     def interact_args(self, parity: int) -> list[object]:
         """interact_fluid's arguments for a step of this parity (it reads the set the sort
         wrote)."""
         b, z = self.b, self.sets[1 - parity]
-        args = [b["counters"], z["pos"], z["vel"], z["rho"], b["press"], z["code"],
-                b["pcell"], b["begin"], b["ace"], b["drho"], b["dtlim"]]
+        args = [
+            b["counters"],
+            z["pos"],
+            z["vel"],
+            z["rho"],
+            b["press"],
+            z["code"],
+            b["pcell"],
+            b["begin"],
+            b["ace"],
+            b["drho"],
+            b["dtlim"],
+        ]
         if self.solid_body is not None:
             args.append(b["solid_ratio"])
         return args
 
-    def _run(self, ks: dict[str, cl.Kernel], name: str, gsize: tuple[int, ...],
-             lsize: tuple[int, ...] | None) -> None:
+    def _run(
+        self,
+        ks: dict[str, cl.Kernel],
+        name: str,
+        gsize: tuple[int, ...],
+        lsize: tuple[int, ...] | None,
+    ) -> None:
         ev = cl.enqueue_nd_range_kernel(self.queue, ks[name], gsize, lsize)
         if self.events is not None:
             self.events.append((name, ev))
@@ -312,8 +452,11 @@ class FluidSolver(StepLoop):
 
     def integrate(self, stage: str) -> None:
         """stage: 'predictor', 'corrector' (symplectic) or 'verlet'."""
-        name = {"predictor": "symplectic_predictor", "corrector": "symplectic_corrector",
-                "verlet": "verlet_update"}[stage]
+        name = {
+            "predictor": "symplectic_predictor",
+            "corrector": "symplectic_corrector",
+            "verlet": "verlet_update",
+        }[stage]
         self._run(self.kernels[self.parity], name, self.g_n, (self.wg,))
 
     def move(self, which: int) -> None:
@@ -350,10 +493,15 @@ class FluidSolver(StepLoop):
         cl.enqueue_copy(self.queue, st, self.b["state"], is_blocking=False)
         cl.enqueue_copy(self.queue, ct, self.b["counters"], is_blocking=True)
         return DeviceState(
-            time=float(st[S_T]) - float(st[S_TC]), dt=float(st[S_DT]), step=int(ct[C_STEP]),
-            n_active=int(ct[C_NACTIVE]), nan=bool(ct[C_NAN] & NAN_STATE),
-            out_position=int(ct[C_OUTPOS]), out_density=int(ct[C_OUTRHO]),
-            dt_floored=int(ct[C_DTMIN]), inverted=bool(ct[C_NAN] & NAN_INVERTED),
+            time=float(st[S_T]) - float(st[S_TC]),
+            dt=float(st[S_DT]),
+            step=int(ct[C_STEP]),
+            n_active=int(ct[C_NACTIVE]),
+            nan=bool(ct[C_NAN] & NAN_STATE),
+            out_position=int(ct[C_OUTPOS]),
+            out_density=int(ct[C_OUTRHO]),
+            dt_floored=int(ct[C_DTMIN]),
+            inverted=bool(ct[C_NAN] & NAN_INVERTED),
         )
 
     def snapshot(self) -> dict[str, np.ndarray]:
@@ -367,8 +515,13 @@ class FluidSolver(StepLoop):
         for buf, arr in ((s["pos"], pos), (s["vel"], vel), (s["rho"], rho), (s["code"], code)):
             cl.enqueue_copy(q, arr, buf, is_blocking=False)
         cl.enqueue_copy(q, pid, s["id"], is_blocking=True)
-        return {"pos": self._unvec(pos), "vel": self._unvec(vel), "rho": rho, "code": code,
-                "id": pid}
+        return {
+            "pos": self._unvec(pos),
+            "vel": self._unvec(vel),
+            "rho": rho,
+            "code": code,
+            "id": pid,
+        }
 
     # ------------------------------------------------------------------ checkpoints
     def _carried(self) -> list[str]:
@@ -399,8 +552,18 @@ class FluidSolver(StepLoop):
         pbuf = cl.Buffer(self.ctx, cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR, hostbuf=pts)
         obuf = self._buf(npts * stride * np.dtype(self.real).itemsize)
         s = self.current
-        k = self._k("interpolate_points", np.uint32(npts), pbuf, self.b["counters"], s["pos"],
-                    s["vel"], s["rho"], s["code"], self.b["begin"], obuf)
+        k = self._k(
+            "interpolate_points",
+            np.uint32(npts),
+            pbuf,
+            self.b["counters"],
+            s["pos"],
+            s["vel"],
+            s["rho"],
+            s["code"],
+            self.b["begin"],
+            obuf,
+        )
         cl.enqueue_nd_range_kernel(self.queue, k, (_round_up(npts, self.wg),), (self.wg,))
         out = np.empty((npts, stride), dtype=self.real)
         cl.enqueue_copy(self.queue, out, obuf, is_blocking=True)

@@ -76,8 +76,12 @@ def _draw_box(g: Box, case: Case) -> tuple[np.ndarray, np.ndarray]:
         imin, imax = idx.min(axis=0), idx.max(axis=0)
         keep = np.zeros(len(idx), dtype=bool)
         for face, axis, side in (
-            ("left", 0, 0), ("right", 0, 1), ("bottom", 2, 0), ("top", 2, 1),
-            ("front", 1, 0), ("back", 1, 1),
+            ("left", 0, 0),
+            ("right", 0, 1),
+            ("bottom", 2, 0),
+            ("top", 2, 1),
+            ("front", 1, 0),
+            ("back", 1, 1),
         ):
             if face not in faces or (case.dimension == 2 and axis == 1):
                 continue

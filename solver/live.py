@@ -39,17 +39,32 @@ class LiveFiles:
                 with p.open("a") as f:
                     np.savetxt(f, table[first:], delimiter=",", fmt="%.17g")
 
-    def progress(self, sim_time: float, end: float, steps: int, wall: float, steps_run: int,
-                 state: str = "running", stopped: str | None = None) -> None:
+    def progress(
+        self,
+        sim_time: float,
+        end: float,
+        steps: int,
+        wall: float,
+        steps_run: int,
+        state: str = "running",
+        stopped: str | None = None,
+    ) -> None:
         """steps: the run's step count; steps_run: those taken by this process (a resumed
         run's rate counts only its own)."""
         frac = min(1.0, sim_time / end) if end > 0 else 1.0
         sps = steps_run / wall if wall > 0 else 0.0
         eta = wall * (1 - frac) / frac if frac > 0 else None
-        doc = {"state": state, "sim_time": sim_time, "end_time": end, "fraction": frac,
-               "steps": steps, "steps_per_s": sps, "wall_s": wall,
-               "eta_s": eta if eta is not None and math.isfinite(eta) else None,
-               "stopped": stopped}
+        doc = {
+            "state": state,
+            "sim_time": sim_time,
+            "end_time": end,
+            "fraction": frac,
+            "steps": steps,
+            "steps_per_s": sps,
+            "wall_s": wall,
+            "eta_s": eta if eta is not None and math.isfinite(eta) else None,
+            "stopped": stopped,
+        }
         tmp = self.root / "progress.json.tmp"
         tmp.write_text(json.dumps(doc))
         os.replace(tmp, self.root / "progress.json")

@@ -20,8 +20,13 @@ from solver.errors import CaseError
 
 MO_STRIDE = 16  # reals per motion in the table (passed to motion.cl as a define)
 MS_STRIDE = 10  # reals per motion's transform at one time (motion.cl's mstate, a define)
-KIND = {"linear": 1, "rotation": 2, "rotation_sinusoidal": 3, "translation_series": 4,
-        "rotation_series": 5}
+KIND = {
+    "linear": 1,
+    "rotation": 2,
+    "rotation_sinusoidal": 3,
+    "translation_series": 4,
+    "rotation_series": 5,
+}
 
 
 @dataclass(frozen=True)
@@ -38,8 +43,9 @@ class MotionTable:
         return out
 
 
-def _load_series(mo: TranslationSeries | RotationSeries, k: int, base: Path | None,
-                 ncols: int) -> np.ndarray:
+def _load_series(
+    mo: TranslationSeries | RotationSeries, k: int, base: Path | None, ncols: int
+) -> np.ndarray:
     if mo.file is None:
         t = np.asarray(mo.times, dtype=float)
         v = np.asarray(mo.values, dtype=float).reshape(len(t), -1)

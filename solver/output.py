@@ -31,8 +31,15 @@ def _append(ds: h5py.Dataset, rows: np.ndarray) -> int:
 
 def _create(g: h5py.Group, name: str, dtype: object, tail: tuple[int, ...] = ()) -> h5py.Dataset:
     chunk = (4096, *tail) if tail else (4096,)
-    return g.create_dataset(name, shape=(0, *tail), maxshape=(None, *tail), dtype=dtype,
-                            chunks=chunk, compression="gzip", compression_opts=1)
+    return g.create_dataset(
+        name,
+        shape=(0, *tail),
+        maxshape=(None, *tail),
+        dtype=dtype,
+        chunks=chunk,
+        compression="gzip",
+        compression_opts=1,
+    )
 
 
 class ResultsWriter:
@@ -40,8 +47,14 @@ class ResultsWriter:
     on the next append; a process killed inside an append can damage the file itself, which
     is why checkpoints keep a copy of it (solver.run)."""
 
-    def __init__(self, path: Path, point_arrays: dict[str, tuple[object, int]],
-                 attrs: dict[str, object], real: type = np.float32, append: bool = False) -> None:
+    def __init__(
+        self,
+        path: Path,
+        point_arrays: dict[str, tuple[object, int]],
+        attrs: dict[str, object],
+        real: type = np.float32,
+        append: bool = False,
+    ) -> None:
         self.path = Path(path)
         self.arrays = point_arrays  # name -> (dtype, components)
         if append and self.path.exists():
@@ -55,8 +68,7 @@ class ResultsWriter:
             _create(root, "Points", real, (3,))
             for top in TOPOLOGIES:
                 t = root.create_group(top)
-                for name in ("NumberOfCells", "NumberOfConnectivityIds", "Offsets",
-                             "Connectivity"):
+                for name in ("NumberOfCells", "NumberOfConnectivityIds", "Offsets", "Connectivity"):
                     _create(t, name, np.int64)
             pd = root.create_group("PointData")
             for name, (dt, comps) in point_arrays.items():
@@ -131,8 +143,14 @@ class ResultsWriter:
         for name in root["PointData"]:
             root["PointData"][name].resize(npts, axis=0)
             steps["PointDataOffsets"][name].resize(k, axis=0)
-        for name in ("Values", "PartOffsets", "NumberOfParts", "PointOffsets", "CellOffsets",
-                     "ConnectivityIdOffsets"):
+        for name in (
+            "Values",
+            "PartOffsets",
+            "NumberOfParts",
+            "PointOffsets",
+            "CellOffsets",
+            "ConnectivityIdOffsets",
+        ):
             steps[name].resize(k, axis=0)
 
     def truncate(self, nsteps: int, probe_rows: dict[str, int]) -> None:
@@ -152,8 +170,12 @@ class ResultsWriter:
                     g[col].resize(rows, axis=0)
                 g.attrs["rows"] = rows
 
-    def write_probes(self, series: dict[str, dict[str, np.ndarray]],
-                     units: dict[str, dict[str, str]], start: dict[str, int]) -> None:
+    def write_probes(
+        self,
+        series: dict[str, dict[str, np.ndarray]],
+        units: dict[str, dict[str, str]],
+        start: dict[str, int],
+    ) -> None:
         """Append the probe rows from index start[name] on (rows before it are stored)."""
         with h5py.File(self.path, "a") as f:
             g = f.require_group("probes")
@@ -167,7 +189,7 @@ class ResultsWriter:
                         ds.attrs["units"] = units.get(name, {}).get(col, "")
                     ds = pg[col]
                     ds.resize(start[name], axis=0)
-                    _append(ds, values[start[name]:])
+                    _append(ds, values[start[name] :])
                 pg.attrs["rows"] = len(cols["time"])
 
     def set_attrs(self, attrs: dict[str, object]) -> None:

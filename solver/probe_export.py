@@ -18,12 +18,13 @@ def read_probes(path: Path) -> dict[str, dict[str, np.ndarray]]:
 
 def probe_units(path: Path) -> dict[str, dict[str, str]]:
     with h5py.File(path, "r") as f:
-        return {name: {col: str(g[col].attrs.get("units", "")) for col in g}
-                for name, g in f.get("probes", {}).items()}
+        return {
+            name: {col: str(g[col].attrs.get("units", "")) for col in g}
+            for name, g in f.get("probes", {}).items()
+        }
 
 
-def probe_table(cols: dict[str, np.ndarray], units: dict[str, str]
-                ) -> tuple[list[str], np.ndarray]:
+def probe_table(cols: dict[str, np.ndarray], units: dict[str, str]) -> tuple[list[str], np.ndarray]:
     """One probe as a table: 'time [s]' first, vectors split into _x, _y, _z columns."""
     mats, header = [np.asarray(cols["time"], dtype=float)[:, None]], ["time [s]"]
     for col, v in cols.items():

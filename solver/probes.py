@@ -60,18 +60,32 @@ class ProbeSet:
         self.probes: list[_Probe] = []
         for spec in case.probes:
             if isinstance(spec, BodyForceProbe):
-                self.probes.append(_Probe(spec=spec, points=np.zeros((0, 3)), index=spec.mk,
-                                          rows={"time": [], "force": [], "moment": []}))
+                self.probes.append(
+                    _Probe(
+                        spec=spec,
+                        points=np.zeros((0, 3)),
+                        index=spec.mk,
+                        rows={"time": [], "force": [], "moment": []},
+                    )
+                )
                 continue
             if isinstance(spec, BodyPointProbe):
                 assert structure is not None
                 idx = nearest_body_particle(case, structure, spec)
-                near, w, shifts = material_point(structure, idx, np.asarray(spec.position),
-                                                 case.dp**case.dimension)
-                self.probes.append(_Probe(
-                    spec=spec, points=np.asarray([spec.position], dtype=float), index=idx,
-                    near=near, weights=w, shifts=shifts,
-                    rows={"time": [], "position": [], "displacement": [], "velocity": []}))
+                near, w, shifts = material_point(
+                    structure, idx, np.asarray(spec.position), case.dp**case.dimension
+                )
+                self.probes.append(
+                    _Probe(
+                        spec=spec,
+                        points=np.asarray([spec.position], dtype=float),
+                        index=idx,
+                        near=near,
+                        weights=w,
+                        shifts=shifts,
+                        rows={"time": [], "position": [], "displacement": [], "velocity": []},
+                    )
+                )
                 continue
             if isinstance(spec, PointProbe):
                 pts = np.asarray([spec.position], dtype=float)
@@ -101,8 +115,8 @@ class ProbeSet:
                 n = 1 + len(p.near)
                 xp, vp = x[k], v[k]
                 # offsets to the neighbours as the kernels take them (across a period)
-                dx = x[k + 1:k + n] - xp - p.shifts
-                dv = v[k + 1:k + n] - vp
+                dx = x[k + 1 : k + n] - xp - p.shifts
+                dv = v[k + 1 : k + n] - vp
                 k += n
                 pos = xp + p.weights @ dx
                 p.rows["time"].append(t)
@@ -123,7 +137,7 @@ class ProbeSet:
         sums = solver.interpolate(pts)
         k = 0
         for p in due:
-            s = sums[k:k + len(p.points)]
+            s = sums[k : k + len(p.points)]
             k += len(p.points)
             p.rows["time"].append(t)
             level = p.spec.kernel_sum_min
@@ -145,8 +159,12 @@ class ProbeSet:
     def cursors(self) -> dict[str, float]:
         return {p.spec.name: p.next_time for p in self.probes}
 
-    def restore(self, series: dict[str, dict[str, np.ndarray]], rows: dict[str, int],
-                cursors: dict[str, float]) -> None:
+    def restore(
+        self,
+        series: dict[str, dict[str, np.ndarray]],
+        rows: dict[str, int],
+        cursors: dict[str, float],
+    ) -> None:
         """Continue from a checkpoint: the rows already stored and each next sampling time."""
         for p in self.probes:
             name = p.spec.name
@@ -161,21 +179,36 @@ class ProbeSet:
         for p in self.probes:
             cols = {}
             for k, v in p.rows.items():
-                cols[k] = np.asarray(v, dtype=float) if v else np.zeros(
-                    (0, 3) if k in ("velocity", "position", "displacement", "force", "moment")
-                    else (0,))
+                cols[k] = (
+                    np.asarray(v, dtype=float)
+                    if v
+                    else np.zeros(
+                        (0, 3)
+                        if k in ("velocity", "position", "displacement", "force", "moment")
+                        else (0,)
+                    )
+                )
             out[p.spec.name] = cols
         return out
 
     def units(self) -> dict[str, dict[str, str]]:
-        u = {"time": "s", "pressure": "Pa", "velocity": "m/s", "kernel_sum": "1",
-             "elevation": "m", "position": "m", "displacement": "m",
-             "force": "N (per unit depth in 2D: N/m)", "moment": "N m (2D: N m/m)"}
+        u = {
+            "time": "s",
+            "pressure": "Pa",
+            "velocity": "m/s",
+            "kernel_sum": "1",
+            "elevation": "m",
+            "position": "m",
+            "displacement": "m",
+            "force": "N (per unit depth in 2D: N/m)",
+            "moment": "N m (2D: N m/m)",
+        }
         return {p.spec.name: {k: u[k] for k in p.rows} for p in self.probes}
 
 
-def material_point(structure: StructureModel, idx: int, position: np.ndarray,
-                   vol0: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def material_point(
+    structure: StructureModel, idx: int, position: np.ndarray, vol0: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """How a body_point probe follows the material point at `position` (reference), between
     particles too (a cell-centred body has none on its mid-line): from the nearest particle p
     by its deformation gradient, x = x_p + F_p (X - X_p), with F_p = sum_b V0 (x_b - x_p) (x)
@@ -193,7 +226,7 @@ def material_point(structure: StructureModel, idx: int, position: np.ndarray,
         near, w = near[:0], w[:0]  # it alone is read
     shifts = np.zeros((len(near), 3))
     if m.pshift is not None:
-        shifts[:, 1] = m.pshift[p0:p0 + len(near)]  # the kernels' x_a - x_b + shift
+        shifts[:, 1] = m.pshift[p0 : p0 + len(near)]  # the kernels' x_a - x_b + shift
     return near, w, shifts
 
 

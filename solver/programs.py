@@ -49,8 +49,14 @@ class BuildSpec:
             raise ValueError(f"lanes must be 1 or 8, not {lanes}")
         if self.particles < 8:
             lanes = 1
-        return replace(self, defines={**self.defines, "NEIGHBOUR_LANES": str(lanes),
-                                      "N_PARTICLES": f"{self.particles}u"})
+        return replace(
+            self,
+            defines={
+                **self.defines,
+                "NEIGHBOUR_LANES": str(lanes),
+                "N_PARTICLES": f"{self.particles}u",
+            },
+        )
 
     def options(self) -> list[str]:
         return [f"-D{k}={v}" for k, v in sorted(self.defines.items())]
@@ -60,8 +66,9 @@ class BuildSpec:
         return "\n".join((pkg / name).read_text() for name in self.sources)
 
 
-def build_spec(scene: Scene, precision: str | None = None,
-               solid_dt: float | None = None) -> BuildSpec:
+def build_spec(
+    scene: Scene, precision: str | None = None, solid_dt: float | None = None
+) -> BuildSpec:
     """The specialisation of the kernels for one scene: fluid code only when it has fluid,
     structure code only when it has flexible bodies."""
     case, num = scene.case, scene.case.numerics
@@ -73,8 +80,14 @@ def build_spec(scene: Scene, precision: str | None = None,
     has_fluid = scene.n_fluid > 0
     has_structure = bool(case.flexible_bodies)
     feats: set[str] = {f"kernel_{num.kernel}", f"integrator_{num.integrator}"}
-    dts = [t for t in ((0.05 * h / scene.c0 * num.cfl) if has_fluid else None,
-                       (0.05 * solid_dt) if solid_dt else None) if t]
+    dts = [
+        t
+        for t in (
+            (0.05 * h / scene.c0 * num.cfl) if has_fluid else None,
+            (0.05 * solid_dt) if solid_dt else None,
+        )
+        if t
+    ]
     d: dict[str, str] = {
         **layout_defines(),
         "DIM": str(case.dimension),
@@ -84,11 +97,18 @@ def build_spec(scene: Scene, precision: str | None = None,
         "INTEGRATOR_SYMPLECTIC": "1" if num.integrator == "symplectic" else "0",
         "INTEGRATOR_VERLET": "1" if num.integrator == "verlet" else "0",
         "VERLET_STEPS": str(num.verlet_steps),
-        "H": r(h), "INV_H": r(1.0 / h), "SUPPORT2": r(4.0 * h * h),
-        "KERNEL_AD": r(ad), "KERNEL_FK0": r(-5.0 * ad / (h * h)),
-        "GRAV_X": r(g[0]), "GRAV_Y": r(g[1]), "GRAV_Z": r(g[2]),
+        "H": r(h),
+        "INV_H": r(1.0 / h),
+        "SUPPORT2": r(4.0 * h * h),
+        "KERNEL_AD": r(ad),
+        "KERNEL_FK0": r(-5.0 * ad / (h * h)),
+        "GRAV_X": r(g[0]),
+        "GRAV_Y": r(g[1]),
+        "GRAV_Z": r(g[2]),
         "GRAVITY_VERTICAL": "1" if g[0] == 0 and g[1] == 0 else "0",
-        "CFL": r(num.cfl), "DT_MIN": r(min(dts)), "DT_MAX": r(math.inf),
+        "CFL": r(num.cfl),
+        "DT_MIN": r(min(dts)),
+        "DT_MAX": r(math.inf),
         "DT_HUGE": r(math.inf),
     }
     sources = ["common.cl"]
@@ -143,8 +163,13 @@ def build_spec(scene: Scene, precision: str | None = None,
         sources.append("probes.cl")
     if has_structure and not coupled:
         sources.append("structure_fused.cl")
-    return BuildSpec(defines=d, sources=tuple(sources), double=double,
-                     features=frozenset(feats), particles=scene.n)
+    return BuildSpec(
+        defines=d,
+        sources=tuple(sources),
+        double=double,
+        features=frozenset(feats),
+        particles=scene.n,
+    )
 
 
 def rigid_force_mks(case: Case) -> list[int]:
@@ -166,16 +191,28 @@ def _fluid_defines(scene: Scene, r) -> dict[str, str]:  # noqa: ANN001
     rho0, gamma = case.constants.rho0, case.constants.gamma
     d = {
         "NB": str(scene.cells_per_support),
-        "NCX": str(nx), "NCY": str(ny), "NCZ": str(nz), "NCELLS": f"{nx * ny * nz}u",
-        "DMIN_X": r(scene.dom_min[0]), "DMIN_Y": r(scene.dom_min[1]),
-        "DMIN_Z": r(scene.dom_min[2]), "INV_CELL": r(1.0 / scene.cell_size),
-        "DMAX_X": r(scene.dom_max[0]), "DMAX_Y": r(scene.dom_max[1]),
+        "NCX": str(nx),
+        "NCY": str(ny),
+        "NCZ": str(nz),
+        "NCELLS": f"{nx * ny * nz}u",
+        "DMIN_X": r(scene.dom_min[0]),
+        "DMIN_Y": r(scene.dom_min[1]),
+        "DMIN_Z": r(scene.dom_min[2]),
+        "INV_CELL": r(1.0 / scene.cell_size),
+        "DMAX_X": r(scene.dom_max[0]),
+        "DMAX_Y": r(scene.dom_max[1]),
         "DMAX_Z": r(scene.dom_max[2]),
-        "MIN_RR2": r(1e-12 * dp * dp), "ETA2": r(0.01 * h * h),
-        "MASS_F": r(scene.mass_fluid), "RHO0": r(rho0), "INV_RHO0": r(1.0 / rho0),
-        "B_EOS": r(scene.b_eos), "INV_B_EOS": r(1.0 / scene.b_eos),
-        "INV_GAMMA": r(1.0 / gamma), "C0": r(scene.c0),
-        "RHO_OUT_MIN": r(num.density_band[0] * rho0), "RHO_OUT_MAX": r(num.density_band[1] * rho0),
+        "MIN_RR2": r(1e-12 * dp * dp),
+        "ETA2": r(0.01 * h * h),
+        "MASS_F": r(scene.mass_fluid),
+        "RHO0": r(rho0),
+        "INV_RHO0": r(1.0 / rho0),
+        "B_EOS": r(scene.b_eos),
+        "INV_B_EOS": r(1.0 / scene.b_eos),
+        "INV_GAMMA": r(1.0 / gamma),
+        "C0": r(scene.c0),
+        "RHO_OUT_MIN": r(num.density_band[0] * rho0),
+        "RHO_OUT_MAX": r(num.density_band[1] * rho0),
         "PROBE_STRIDE": str(2 + case.dimension),
     }
     if float(gamma).is_integer():

@@ -87,8 +87,10 @@ class Progress:
         eta = el * max(self.end - st.time, 0.0) / done if done > 0 else math.inf
         eta_s = format_duration(eta)
         bar = "#" * int(30 * frac)
-        sys.stderr.write(f"\r[{bar:<30}] t={st.time:.4f}/{self.end:g} s {100 * frac:5.1f}% "
-                         f"{sps:7.0f} steps/s ETA {eta_s} ")
+        sys.stderr.write(
+            f"\r[{bar:<30}] t={st.time:.4f}/{self.end:g} s {100 * frac:5.1f}% "
+            f"{sps:7.0f} steps/s ETA {eta_s} "
+        )
         sys.stderr.flush()
 
     def close(self) -> None:
@@ -101,33 +103,61 @@ def segments_so_far(meta: dict[str, object]) -> list[dict[str, object]]:
     segments were kept names only where it stands; that stretch's wall time is unknown."""
     if "segments" in meta:
         return list(meta["segments"])  # type: ignore[arg-type]
-    return [{"device": None, "precision": None, "started": None, "from_time": 0.0,
-             "from_step": 0, "to_time": meta["time"], "to_step": meta["step"],
-             "wall_s": None}]
+    return [
+        {
+            "device": None,
+            "precision": None,
+            "started": None,
+            "from_time": 0.0,
+            "from_step": 0,
+            "to_time": meta["time"],
+            "to_step": meta["step"],
+            "wall_s": None,
+        }
+    ]
 
 
-def point_arrays(real: type, fluid: bool, structure: bool = False
-                 ) -> dict[str, tuple[object, int]]:
+def point_arrays(real: type, fluid: bool, structure: bool = False) -> dict[str, tuple[object, int]]:
     if fluid:
-        out = {"velocity": (real, 3), "density": (real, 1), "pressure": (real, 1),
-               "mk": (np.int32, 1), "id": (np.int64, 1), "type": (np.int8, 1)}
+        out = {
+            "velocity": (real, 3),
+            "density": (real, 1),
+            "pressure": (real, 1),
+            "mk": (np.int32, 1),
+            "id": (np.int64, 1),
+            "type": (np.int8, 1),
+        }
         if structure:
             out.update({"displacement": (real, 3), "von_mises": (real, 1), "det_F": (real, 1)})
         return out
-    return {"velocity": (real, 3), "displacement": (real, 3), "von_mises": (real, 1),
-            "det_F": (real, 1), "mk": (np.int32, 1), "id": (np.int64, 1),
-            "type": (np.int8, 1)}
+    return {
+        "velocity": (real, 3),
+        "displacement": (real, 3),
+        "von_mises": (real, 1),
+        "det_F": (real, 1),
+        "mk": (np.int32, 1),
+        "id": (np.int64, 1),
+        "type": (np.int8, 1),
+    }
 
 
 T_STRUCTURE = 3  # particle type code of flexible-body particles in the results
 
 
 class Runner:
-    def __init__(self, case: Case, out: Path, base_dir: Path | None = None,
-                 device: str | None = None, precision: str | None = None,
-                 end_time: float | None = None, progress: bool = True,
-                 checkpoint_interval: float | None = None, resume: bool = False,
-                 live_dir: Path | None = None) -> None:
+    def __init__(
+        self,
+        case: Case,
+        out: Path,
+        base_dir: Path | None = None,
+        device: str | None = None,
+        precision: str | None = None,
+        end_time: float | None = None,
+        progress: bool = True,
+        checkpoint_interval: float | None = None,
+        resume: bool = False,
+        live_dir: Path | None = None,
+    ) -> None:
         self.case = case
         self.live_dir = live_dir
         self.checkpoint_interval = checkpoint_interval
@@ -149,12 +179,13 @@ class Runner:
             self.solver = CoupledSolver(self.scene, self.dev, self.precision, self.structure)
         elif case.flexible_bodies:
             self.structure = build_structure(self.scene)
-            self.solver = StructureSolver(
-                self.scene, self.dev, self.precision, self.structure)
+            self.solver = StructureSolver(self.scene, self.dev, self.precision, self.structure)
             for i, p in enumerate(case.probes):
                 if p.kind in ("point", "water_level"):
-                    raise CaseError(f"probes[{i}] ('{p.name}'): a {p.kind} probe samples the "
-                                    "fluid, and this scene has none")
+                    raise CaseError(
+                        f"probes[{i}] ('{p.name}'): a {p.kind} probe samples the "
+                        "fluid, and this scene has none"
+                    )
         else:
             self.structure = None
             self.solver = FluidSolver(self.scene, self.dev, self.precision)
@@ -175,10 +206,15 @@ class Runner:
             "device": self.dev_info.label,
             "precision": self.precision,
             "dimension": self.case.dimension,
-            "dp": self.case.dp, "h": self.scene.h, "c0": self.scene.c0,
+            "dp": self.case.dp,
+            "h": self.scene.h,
+            "c0": self.scene.c0,
             "counts_per_mk": json.dumps(self.scene.particles.counts_per_mk()),
-            **({"structure_stability": json.dumps(self.stability.as_dict())}
-               if self.stability else {}),
+            **(
+                {"structure_stability": json.dumps(self.stability.as_dict())}
+                if self.stability
+                else {}
+            ),
         }
 
     def _write_output(self, writer: ResultsWriter, t: float) -> None:
@@ -227,9 +263,15 @@ class Runner:
         pos[ids], vel[ids], disp[ids] = s["pos"][order], s["vel"][order], s["displacement"][order]
         vm[ids], jd[ids] = s["von_mises"][order], s["det_F"][order]
         typ[m.ids[~m.clamp]] = T_STRUCTURE
-        data = {"velocity": vel.astype(real), "displacement": disp.astype(real),
-                "von_mises": vm.astype(real), "det_F": jd.astype(real),
-                "mk": ps.mk.astype(np.int32), "id": np.arange(n, dtype=np.int64), "type": typ}
+        data = {
+            "velocity": vel.astype(real),
+            "displacement": disp.astype(real),
+            "von_mises": vm.astype(real),
+            "det_F": jd.astype(real),
+            "mk": ps.mk.astype(np.int32),
+            "id": np.arange(n, dtype=np.int64),
+            "type": typ,
+        }
         writer.write_step(t, pos, data)
 
     @property
@@ -271,12 +313,16 @@ class Runner:
         with h5py.File(src, "r") as f:
             case, prec = str(f.attrs.get("case", "")), str(f.attrs.get("precision", ""))
         if case != self.case.model_dump_json():
-            raise CaseError(f"--resume: {src} was written by a different case (its 'case' "
-                            "attribute differs from this one): resume with the case that "
-                            "started the run, or start afresh without --resume")
+            raise CaseError(
+                f"--resume: {src} was written by a different case (its 'case' "
+                "attribute differs from this one): resume with the case that "
+                "started the run, or start afresh without --resume"
+            )
         if prec != self.precision:
-            raise CaseError(f"--resume: {src} was written in {prec} precision, not "
-                            f"{self.precision}: resume with --precision {prec}")
+            raise CaseError(
+                f"--resume: {src} was written in {prec} precision, not "
+                f"{self.precision}: resume with --precision {prec}"
+            )
 
     def _read_checkpoint(self) -> tuple[dict[str, np.ndarray], dict]:
         if not self.checkpoint_path.is_file():
@@ -295,9 +341,13 @@ class Runner:
         else:  # a fresh run replaces the results, so an older run's checkpoint goes too
             self.checkpoint_path.unlink(missing_ok=True)
             self.results_snapshot_path.unlink(missing_ok=True)
-        writer = ResultsWriter(self.out, point_arrays(sol.real, self.has_fluid,
-                                                      self.structure is not None),
-                               self._attrs(), real=sol.real, append=self.resume)
+        writer = ResultsWriter(
+            self.out,
+            point_arrays(sol.real, self.has_fluid, self.structure is not None),
+            self._attrs(),
+            real=sol.real,
+            append=self.resume,
+        )
         probe_rows_written = {p.spec.name: 0 for p in self.probes.probes}
         prog = Progress(self.end, self.progress)
         live = LiveFiles(self.live_dir, self.probes.units()) if self.live_dir else None
@@ -339,13 +389,15 @@ class Runner:
         # say what the whole run cost and on which machines.
         earlier = segments_so_far(meta) if self.resume else []
         segment: dict[str, object] = {
-            "device": self.dev_info.label, "precision": self.precision,
+            "device": self.dev_info.label,
+            "precision": self.precision,
             "started": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-            "from_time": st.time, "from_step": st.step}
+            "from_time": st.time,
+            "from_step": st.step,
+        }
 
         def segments(wall: float) -> list[dict[str, object]]:
-            return [*earlier, {**segment, "to_time": st.time, "to_step": st.step,
-                               "wall_s": wall}]
+            return [*earlier, {**segment, "to_time": st.time, "to_step": st.step, "wall_s": wall}]
 
         def flush_probes() -> None:
             ser = self.probes.series()
@@ -361,25 +413,33 @@ class Runner:
                 # Stop short of the target rather than past it: every event then falls on the
                 # first step at or after its time, however the batches are cut (so a resumed
                 # run samples exactly where an uninterrupted one does).
-                nsteps = int(min(MAX_BATCH, max(1, math.floor(0.95 * (target - st.time)
-                                                              / dt_est))))
+                nsteps = int(min(MAX_BATCH, max(1, math.floor(0.95 * (target - st.time) / dt_est))))
                 sol.steps(nsteps)
                 st = sol.read_state()
                 if st.step > 0 and st.dt > 0:
                     dt_est = st.dt
                 excluded = st.out_position + st.out_density
                 if st.nan or st.inverted:
-                    why = [w for w, on in (
-                        ("a flexible body folded over (det F <= 0 at a particle)", st.inverted),
-                        ("a particle state became NaN or infinite", st.nan)) if on]
-                    stopped = (f"diverged at t={st.time:.6g} s (step {st.step}): "
-                               f"{' and '.join(why)}; try a smaller cfl or dp")
+                    why = [
+                        w
+                        for w, on in (
+                            ("a flexible body folded over (det F <= 0 at a particle)", st.inverted),
+                            ("a particle state became NaN or infinite", st.nan),
+                        )
+                        if on
+                    ]
+                    stopped = (
+                        f"diverged at t={st.time:.6g} s (step {st.step}): "
+                        f"{' and '.join(why)}; try a smaller cfl or dp"
+                    )
                     break
                 if n_fluid and excluded > case.numerics.max_excluded_fraction * n_fluid:
-                    stopped = (f"too many particles excluded at t={st.time:.6g} s: "
-                               f"{st.out_position} left the domain, {st.out_density} left the "
-                               f"density band (limit numerics.max_excluded_fraction="
-                               f"{case.numerics.max_excluded_fraction})")
+                    stopped = (
+                        f"too many particles excluded at t={st.time:.6g} s: "
+                        f"{st.out_position} left the domain, {st.out_density} left the "
+                        f"density band (limit numerics.max_excluded_fraction="
+                        f"{case.numerics.max_excluded_fraction})"
+                    )
                     break
                 self.probes.sample_due(sol, st.time, tol)
                 if st.time >= next_out - tol or st.time >= self.end - tol:
@@ -389,17 +449,24 @@ class Runner:
                     next_out = next_multiple(st.time, interval, tol)
                 if st.time >= next_ck - tol:
                     flush_probes()
-                    self._write_checkpoint({"n_out": n_out, "next_out": next_out,
-                                            "probe_rows": probe_rows_written,
-                                            "cursors": self.probes.cursors(),
-                                            "time": st.time, "step": st.step,
-                                            "segments": segments(time.perf_counter() - t0)})
+                    self._write_checkpoint(
+                        {
+                            "n_out": n_out,
+                            "next_out": next_out,
+                            "probe_rows": probe_rows_written,
+                            "cursors": self.probes.cursors(),
+                            "time": st.time,
+                            "step": st.step,
+                            "segments": segments(time.perf_counter() - t0),
+                        }
+                    )
                     next_ck = next_multiple(st.time, ck_iv, tol)
                 prog.update(st)
                 if live and time.perf_counter() - live_last >= 0.5:
                     live_last = time.perf_counter()
-                    live.progress(st.time, self.end, st.step, live_last - t0,
-                                  steps_run=st.step - step0)
+                    live.progress(
+                        st.time, self.end, st.step, live_last - t0, steps_run=st.step - step0
+                    )
                 if self.on_progress:
                     self.on_progress(st)
         except KeyboardInterrupt:
@@ -410,22 +477,40 @@ class Runner:
             prog.close()
         wall = time.perf_counter() - t0
         if live:
-            live.progress(st.time, self.end, st.step, wall, steps_run=st.step - step0,
-                          state="stopped" if stopped else "finished", stopped=stopped)
-        summary = RunSummary(steps=st.step, sim_time=st.time, wall_time=wall,
-                             n_particles=self.scene.n,
-                             n_excluded=st.out_position + st.out_density, stopped=stopped,
-                             outputs=n_out)
+            live.progress(
+                st.time,
+                self.end,
+                st.step,
+                wall,
+                steps_run=st.step - step0,
+                state="stopped" if stopped else "finished",
+                stopped=stopped,
+            )
+        summary = RunSummary(
+            steps=st.step,
+            sim_time=st.time,
+            wall_time=wall,
+            n_particles=self.scene.n,
+            n_excluded=st.out_position + st.out_density,
+            stopped=stopped,
+            outputs=n_out,
+        )
         # A resumed run's wall time is this segment's alone, so its rate counts its own steps.
         run_steps = st.step - step0
         segs = segments(wall)
         walls = [sg["wall_s"] for sg in segs]
-        writer.set_attrs({"timing": {**summary.as_dict(), "steps_this_run": run_steps,
-                                     "steps_per_s": run_steps / wall if wall > 0 else 0.0,
-                                     "segments": segs,
-                                     "wall_time_all_segments": None if None in walls
-                                     else sum(walls)},  # type: ignore[arg-type]
-                          "stopped": stopped or ""})
+        writer.set_attrs(
+            {
+                "timing": {
+                    **summary.as_dict(),
+                    "steps_this_run": run_steps,
+                    "steps_per_s": run_steps / wall if wall > 0 else 0.0,
+                    "segments": segs,
+                    "wall_time_all_segments": None if None in walls else sum(walls),
+                },  # type: ignore[arg-type]
+                "stopped": stopped or "",
+            }
+        )
         if stopped:
             raise RunStopped(stopped)
         # the results file was closed whole: the copy kept for a crash is no longer needed

@@ -156,8 +156,19 @@ def build_scene(case: Case, base_dir: Path | None = None, cells_per_support: int
         depth = np.clip(free_surface - ps.pos[:, 2], 0.0, None)
         rho = rho0 * (1.0 + rho0 * g * depth / b_eos) ** (1.0 / const.gamma)
     return Scene(
-        case=case, particles=ps, h=h, c0=c0, b_eos=b_eos, hswl=hswl, mass_fluid=mass,
-        dom_min=dmin, dom_max=dmax, cell_size=cell, ncells=(nc[0], nc[1], nc[2]),
+        case=case,
+        particles=ps,
+        h=h,
+        c0=c0,
+        b_eos=b_eos,
+        hswl=hswl,
+        mass_fluid=mass,
+        dom_min=dmin,
+        dom_max=dmax,
+        cell_size=cell,
+        ncells=(nc[0], nc[1], nc[2]),
         cells_per_support=cells_per_support,
-        rho_init=rho, free_surface_z=free_surface, base_dir=base_dir,
+        rho_init=rho,
+        free_surface_z=free_surface,
+        base_dir=base_dir,
     )

@@ -48,8 +48,14 @@ FUSED_MAX_PARTICLES = 2048
 FUSED_WG_CPU = 64
 
 
-def structure_buffers(m: StructureModel, scene: Scene, real: type, cellq: bool,
-                      motions: MotionTable | None, coupled: bool) -> dict[str, np.ndarray | int]:
+def structure_buffers(
+    m: StructureModel,
+    scene: Scene,
+    real: type,
+    cellq: bool,
+    motions: MotionTable | None,
+    coupled: bool,
+) -> dict[str, np.ndarray | int]:
     """Every device buffer of a structure: an array to upload or a byte count to allocate.
     StructureSolver allocates from it and check's memory estimate sums it, so that the two
     cannot drift apart. In a coupled scene the time state and the dt partials are the
@@ -60,17 +66,28 @@ def structure_buffers(m: StructureModel, scene: Scene, real: type, cellq: bool,
     vs, ms = rs * vw, rs * (4 if d == 2 else 16)
     sflag = (m.clamp.astype(np.uint32) | (m.body.astype(np.uint32) << CODE_SHIFT)).astype(np.uint32)
     b: dict[str, np.ndarray | int] = {
-        "x0": pack(m.x0, d, real), "x": pack(m.x0, d, real),
+        "x0": pack(m.x0, d, real),
+        "x": pack(m.x0, d, real),
         # the low part of each position (structure.cl, two_sum): x + xlo
-        "xlo": np.zeros((ns, vw), real), "xlo_pre": np.zeros((ns, vw), real),
+        "xlo": np.zeros((ns, vw), real),
+        "xlo_pre": np.zeros((ns, vw), real),
         "v": pack(scene.initial_velocity()[m.ids] * ~m.clamp[:, None], d, real),
-        "pstart": m.pstart.astype(np.uint32), "pj": m.pj.astype(np.uint32),
-        "pgw": pack(m.pgw, d, real), "phg": m.phg.astype(real),
+        "pstart": m.pstart.astype(np.uint32),
+        "pj": m.pj.astype(np.uint32),
+        "pgw": pack(m.pgw, d, real),
+        "phg": m.phg.astype(real),
         # with pair gradients L is folded into G_ab and the kernels never read lcorr
         "lcorr": pack_mat(m.lcorr, d, real) if m.pgr is None else 16,
-        "sflag": sflag, "mats": m.materials.astype(real),
-        "fdef": ns * ms, "pl": ns * ms, "acc": ns * vs, "dtlim": ns * rs,
-        "x_pre": ns * vs, "v_pre": ns * vs, "vm": ns * rs, "detf": ns * rs,
+        "sflag": sflag,
+        "mats": m.materials.astype(real),
+        "fdef": ns * ms,
+        "pl": ns * ms,
+        "acc": ns * vs,
+        "dtlim": ns * rs,
+        "x_pre": ns * vs,
+        "v_pre": ns * vs,
+        "vm": ns * rs,
+        "detf": ns * rs,
     }
     if not coupled:
         b["state"] = np.zeros(S_LEN, real)
@@ -97,18 +114,28 @@ def structure_buffers(m: StructureModel, scene: Scene, real: type, cellq: bool,
 
 
 class StructureSolver(StepLoop):
-    def __init__(self, scene: Scene, device: cl.Device, precision: str | None = None,
-                 model: StructureModel | None = None, engine: Engine | None = None,
-                 state: cl.Buffer | None = None, counters: cl.Buffer | None = None,
-                 partial: cl.Buffer | None = None, fused: bool | None = None) -> None:
+    def __init__(
+        self,
+        scene: Scene,
+        device: cl.Device,
+        precision: str | None = None,
+        model: StructureModel | None = None,
+        engine: Engine | None = None,
+        state: cl.Buffer | None = None,
+        counters: cl.Buffer | None = None,
+        partial: cl.Buffer | None = None,
+        fused: bool | None = None,
+    ) -> None:
         """In a coupled scene the engine, the time state and the counters are shared with the
         fluid solver. fused: whole steps in one work-group (structure_fused.cl); None chooses
         it for structure-only scenes of at most FUSED_MAX_PARTICLES."""
         self.scene = scene
         self.model = model or build_structure(scene)
         m = self.model
-        eng = engine or Engine.create(device, build_spec(
-            scene, precision, solid_dt=m.solid_dt(scene.h, scene.case.numerics.cfl)))
+        eng = engine or Engine.create(
+            device,
+            build_spec(scene, precision, solid_dt=m.solid_dt(scene.h, scene.case.numerics.cfl)),
+        )
         self.engine = eng
         self.spec: BuildSpec = eng.spec
         self.double = self.spec.double
@@ -122,15 +149,19 @@ class StructureSolver(StepLoop):
         self.ns = m.ns
         if fused and self.coupled:
             raise ValueError("the fused structure step is for structure-only scenes")
-        self.fused = (not self.coupled and self.ns <= FUSED_MAX_PARTICLES) if fused is None \
-            else fused
+        self.fused = (
+            (not self.coupled and self.ns <= FUSED_MAX_PARTICLES) if fused is None else fused
+        )
         self.wg = min(WG, device.max_work_group_size)
         self._upload()
         self._bind()
 
     def _ro(self, a: np.ndarray) -> cl.Buffer:
-        return cl.Buffer(self.ctx, cl.mem_flags.READ_WRITE | cl.mem_flags.COPY_HOST_PTR,
-                         hostbuf=np.ascontiguousarray(a))
+        return cl.Buffer(
+            self.ctx,
+            cl.mem_flags.READ_WRITE | cl.mem_flags.COPY_HOST_PTR,
+            hostbuf=np.ascontiguousarray(a),
+        )
 
     def _rw(self, nbytes: int) -> cl.Buffer:
         return cl.Buffer(self.ctx, cl.mem_flags.READ_WRITE, size=max(int(nbytes), 16))
@@ -152,58 +183,166 @@ class StructureSolver(StepLoop):
         b, ns = self.b, np.uint32(self.ns)
         rs = np.dtype(self.real).itemsize
         per = [b["pshift"]] if "pshift" in b else []
-        self.k_def = self._k("tl_deformation", ns, b["x"], b["xlo"], b["pstart"], b["pj"],
-                             b["pgw"], b["lcorr"], b["sflag"], b["mats"], b["fdef"], b["pl"], *per)
+        self.k_def = self._k(
+            "tl_deformation",
+            ns,
+            b["x"],
+            b["xlo"],
+            b["pstart"],
+            b["pj"],
+            b["pgw"],
+            b["lcorr"],
+            b["sflag"],
+            b["mats"],
+            b["fdef"],
+            b["pl"],
+            *per,
+        )
         pgr = [b["pgr"]] if "pgr" in b else []
-        fargs = [ns, b["x0"], b["x"], b["xlo"], b["pstart"], b["pj"], b["pgw"], b["phg"],
-                 b["sflag"], b["mats"], b["fdef"], b["pl"], b["acc"], *per, *pgr]
+        fargs = [
+            ns,
+            b["x0"],
+            b["x"],
+            b["xlo"],
+            b["pstart"],
+            b["pj"],
+            b["pgw"],
+            b["phg"],
+            b["sflag"],
+            b["mats"],
+            b["fdef"],
+            b["pl"],
+            b["acc"],
+            *per,
+            *pgr,
+        ]
         if self.coupled:
             fargs.append(b["afluid"])
         self.k_force = self._k("tl_forces", *fargs, b["dtlim"])
         qg = [b["qgrad"]] if self.cellq else []
         if self.cellq:
-            self.k_sgrad = self._k("tl_strain_gradient", ns, b["pstart"], b["pj"], b["pgw"],
-                                   b["sflag"], b["mats"], b["fdef"], b["pl"], b["qgrad"])
-            self.k_cells = self._k("tl_cell_stress", ns, b["pstart"], b["pj"], b["pgw"],
-                                   b["pgr"], b["pl"], b["qgrad"])
+            self.k_sgrad = self._k(
+                "tl_strain_gradient",
+                ns,
+                b["pstart"],
+                b["pj"],
+                b["pgw"],
+                b["sflag"],
+                b["mats"],
+                b["fdef"],
+                b["pl"],
+                b["qgrad"],
+            )
+            self.k_cells = self._k(
+                "tl_cell_stress", ns, b["pstart"], b["pj"], b["pgw"], b["pgr"], b["pl"], b["qgrad"]
+            )
         # Coupled: the structure's partial minima follow the fluid's in the shared buffer.
         off = np.uint32(RED_GROUPS if self.coupled else 0)
-        self.k_dtp = self._k("dt_partial", b["counters"], b["dtlim"], b["partial"], off,
-                             cl.LocalMemory(rs * RED_WG))
-        self.k_dtf = self._k("dt_finish", np.uint32(RED_GROUPS), b["partial"], b["state"],
-                             b["counters"], cl.LocalMemory(rs * RED_WG))
-        self.k_pred = self._k("tl_predictor", ns, b["state"], b["sflag"], b["x"], b["xlo"],
-                              b["v"], b["acc"], b["x_pre"], b["xlo_pre"], b["v_pre"])
-        self.k_corr = self._k("tl_corrector", ns, b["state"], b["sflag"], b["x"], b["xlo"],
-                              b["v"], b["acc"], b["x_pre"], b["xlo_pre"], b["v_pre"],
-                              b["fdef"], b["ctr_main"])
+        self.k_dtp = self._k(
+            "dt_partial", b["counters"], b["dtlim"], b["partial"], off, cl.LocalMemory(rs * RED_WG)
+        )
+        self.k_dtf = self._k(
+            "dt_finish",
+            np.uint32(RED_GROUPS),
+            b["partial"],
+            b["state"],
+            b["counters"],
+            cl.LocalMemory(rs * RED_WG),
+        )
+        self.k_pred = self._k(
+            "tl_predictor",
+            ns,
+            b["state"],
+            b["sflag"],
+            b["x"],
+            b["xlo"],
+            b["v"],
+            b["acc"],
+            b["x_pre"],
+            b["xlo_pre"],
+            b["v_pre"],
+        )
+        self.k_corr = self._k(
+            "tl_corrector",
+            ns,
+            b["state"],
+            b["sflag"],
+            b["x"],
+            b["xlo"],
+            b["v"],
+            b["acc"],
+            b["x_pre"],
+            b["xlo_pre"],
+            b["v_pre"],
+            b["fdef"],
+            b["ctr_main"],
+        )
         if self.moving:
-            self.k_move = {w: self._k("clamp_motion", ns, b["state"], np.uint32(w), b["smotion"],
-                                      b["x0"], b["mtab"], b["mser"], b["x"], b["v"])
-                           for w in (1, 2)}
+            self.k_move = {
+                w: self._k(
+                    "clamp_motion",
+                    ns,
+                    b["state"],
+                    np.uint32(w),
+                    b["smotion"],
+                    b["x0"],
+                    b["mtab"],
+                    b["mser"],
+                    b["x"],
+                    b["v"],
+                )
+                for w in (1, 2)
+            }
         if not self.coupled:
             k = cl.Kernel(self.program, "tl_steps")
             dev = self.queue.device
-            limit = min(dev.max_work_group_size, k.get_work_group_info(
-                cl.kernel_work_group_info.WORK_GROUP_SIZE, dev))
+            limit = min(
+                dev.max_work_group_size,
+                k.get_work_group_info(cl.kernel_work_group_info.WORK_GROUP_SIZE, dev),
+            )
             # a power of two (the dt reduction halves it), no larger than the scene needs
             need = FUSED_WG_CPU if dev.type & cl.device_type.CPU else self.ns
-            self.fused_wg = min(1 << (int(limit).bit_length() - 1),
-                                1 << max(int(need - 1).bit_length(), 0))
+            self.fused_wg = min(
+                1 << (int(limit).bit_length() - 1), 1 << max(int(need - 1).bit_length(), 0)
+            )
             self.k_steps = k
-            k.set_args(np.uint32(0), ns, b["x0"], b["x"], b["xlo"], b["v"], b["pstart"],
-                b["pj"], b["pgw"], b["phg"], b["lcorr"], b["sflag"], b["mats"], b["fdef"],
-                b["pl"], b["acc"], b["x_pre"], b["xlo_pre"], b["v_pre"], b["state"],
+            k.set_args(
+                np.uint32(0),
+                ns,
+                b["x0"],
+                b["x"],
+                b["xlo"],
+                b["v"],
+                b["pstart"],
+                b["pj"],
+                b["pgw"],
+                b["phg"],
+                b["lcorr"],
+                b["sflag"],
+                b["mats"],
+                b["fdef"],
+                b["pl"],
+                b["acc"],
+                b["x_pre"],
+                b["xlo_pre"],
+                b["v_pre"],
+                b["state"],
                 b["counters"],
-                cl.LocalMemory(rs * self.fused_wg), *per, *pgr, *qg,
-                *([b["smotion"], b["mtab"], b["mser"]] if self.moving else []))
-        self.k_out = self._k("tl_stress_output", ns, b["sflag"], b["mats"], b["fdef"],
-                             b["vm"], b["detf"])
+                cl.LocalMemory(rs * self.fused_wg),
+                *per,
+                *pgr,
+                *qg,
+                *([b["smotion"], b["mtab"], b["mser"]] if self.moving else []),
+            )
+        self.k_out = self._k(
+            "tl_stress_output", ns, b["sflag"], b["mats"], b["fdef"], b["vm"], b["detf"]
+        )
         self.g = (_round_up(self.ns, self.wg),)
         self.l = (self.wg,)
 
-    def _go(self, k: cl.Kernel, g: tuple[int, ...] | None = None,
-            lsz: tuple[int, ...] | None = None) -> None:
+    def _go(
+        self, k: cl.Kernel, g: tuple[int, ...] | None = None, lsz: tuple[int, ...] | None = None
+    ) -> None:
         cl.enqueue_nd_range_kernel(self.queue, k, g or self.g, lsz or self.l)
 
     def forces(self) -> None:
@@ -260,10 +399,17 @@ class StructureSolver(StepLoop):
         ct = np.empty(C_LEN, dtype=np.uint32)
         cl.enqueue_copy(self.queue, st, self.b["state"], is_blocking=False)
         cl.enqueue_copy(self.queue, ct, self.b["counters"], is_blocking=True)
-        return DeviceState(time=float(st[S_T]) - float(st[S_TC]), dt=float(st[S_DT]),
-                           step=int(ct[C_STEP]), n_active=self.ns,
-                           nan=bool(ct[C_NAN] & NAN_STATE), out_position=0, out_density=0,
-                           dt_floored=int(ct[C_DTMIN]), inverted=bool(ct[C_NAN] & NAN_INVERTED))
+        return DeviceState(
+            time=float(st[S_T]) - float(st[S_TC]),
+            dt=float(st[S_DT]),
+            step=int(ct[C_STEP]),
+            n_active=self.ns,
+            nan=bool(ct[C_NAN] & NAN_STATE),
+            out_position=0,
+            out_density=0,
+            dt_floored=int(ct[C_DTMIN]),
+            inverted=bool(ct[C_NAN] & NAN_INVERTED),
+        )
 
     def read_points(self, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Current position and velocity of a few structure particles (probe sampling)."""
@@ -272,12 +418,15 @@ class StructureSolver(StepLoop):
         v = np.empty((len(idx), self.vw), dtype=self.real)
         isz = self.vw * np.dtype(self.real).itemsize
         for k, i in enumerate(idx):
-            cl.enqueue_copy(self.queue, x[k], self.b["x"], src_offset=int(i) * isz,
-                            is_blocking=False)
-            cl.enqueue_copy(self.queue, xlo[k], self.b["xlo"], src_offset=int(i) * isz,
-                            is_blocking=False)
-            cl.enqueue_copy(self.queue, v[k], self.b["v"], src_offset=int(i) * isz,
-                            is_blocking=False)
+            cl.enqueue_copy(
+                self.queue, x[k], self.b["x"], src_offset=int(i) * isz, is_blocking=False
+            )
+            cl.enqueue_copy(
+                self.queue, xlo[k], self.b["xlo"], src_offset=int(i) * isz, is_blocking=False
+            )
+            cl.enqueue_copy(
+                self.queue, v[k], self.b["v"], src_offset=int(i) * isz, is_blocking=False
+            )
         self.queue.finish()
         pos = unpack(x, self.dim).astype(np.float64) + unpack(xlo, self.dim)
         return pos, unpack(v, self.dim).astype(np.float64)
@@ -337,10 +486,19 @@ class StructureSolver(StepLoop):
         v = np.empty((ns, self.vw), self.real)
         vm = np.empty(ns, self.real)
         jd = np.empty(ns, self.real)
-        for buf, arr in ((self.b["x"], x), (self.b["xlo"], xlo), (self.b["v"], v),
-                         (self.b["vm"], vm)):
+        for buf, arr in (
+            (self.b["x"], x),
+            (self.b["xlo"], xlo),
+            (self.b["v"], v),
+            (self.b["vm"], vm),
+        ):
             cl.enqueue_copy(self.queue, arr, buf, is_blocking=False)
         cl.enqueue_copy(self.queue, jd, self.b["detf"], is_blocking=True)
         pos = unpack(x, self.dim).astype(np.float64) + unpack(xlo, self.dim)
-        return {"pos": pos, "vel": unpack(v, self.dim), "displacement": pos - self.model.x0,
-                "von_mises": vm, "det_F": jd}
+        return {
+            "pos": pos,
+            "vel": unpack(v, self.dim),
+            "displacement": pos - self.model.x0,
+            "von_mises": vm,
+            "det_F": jd,
+        }

@@ -64,8 +64,9 @@ def material_row(b: FlexibleBody) -> np.ndarray:
         lam = 0.0 if not math.isfinite(lam) else lam  # unused by plane stress
     else:
         pwave = e * (1 - nu) / ((1 + nu) * (1 - 2 * nu))
-    return np.array([lam, mu, e, nu, b.density, MODEL_CODE[b.constitutive_model],
-                     b.hourglass_factor, pwave])
+    return np.array(
+        [lam, mu, e, nu, b.density, MODEL_CODE[b.constitutive_model], b.hourglass_factor, pwave]
+    )
 
 
 def _particles_across(x: np.ndarray, axes: list[int], dp: float) -> int:
@@ -87,11 +88,17 @@ def kernel_w_fk(r: np.ndarray, h: float, dim: int, kernel: str) -> tuple[np.ndar
         fk = np.where(q < 2, -5 * ad * (1 - q / 2) ** 3 / (h * h), 0.0)
     else:
         ad = 10 / (7 * math.pi * h * h) if dim == 2 else 1 / (math.pi * h**3)
-        w = np.where(q < 1, ad * (1 - 1.5 * q**2 + 0.75 * q**3),
-                     np.where(q < 2, ad * 0.25 * (2 - q) ** 3, 0.0))
+        w = np.where(
+            q < 1,
+            ad * (1 - 1.5 * q**2 + 0.75 * q**3),
+            np.where(q < 2, ad * 0.25 * (2 - q) ** 3, 0.0),
+        )
         with np.errstate(divide="ignore", invalid="ignore"):
-            fk = np.where(q < 1, ad * (-3 + 2.25 * q) / (h * h),
-                          np.where(q < 2, -0.75 * ad * (2 - q) ** 2 / (h * h * q), 0.0))
+            fk = np.where(
+                q < 1,
+                ad * (-3 + 2.25 * q) / (h * h),
+                np.where(q < 2, -0.75 * ad * (2 - q) ** 2 / (h * h * q), 0.0),
+            )
     return w, fk
 
 
@@ -107,13 +114,17 @@ def build_structure(scene: Scene) -> StructureModel:
         where = f"flexible_bodies[{k}] (mk {b.mk})"
         bidx = np.flatnonzero(ps.mk == b.mk)
         if len(bidx) == 0:
-            raise CaseError(f"{where}.mk: the geometry draws no particle of mk {b.mk} "
-                            "(overwritten by later entries?)")
+            raise CaseError(
+                f"{where}.mk: the geometry draws no particle of mk {b.mk} "
+                "(overwritten by later entries?)"
+            )
         n_across = _particles_across(ps.pos[bidx], axes, dp)
         if n_across < MIN_ACROSS:
-            msg = (f"{where}: the body is {n_across} particle(s) across its thinnest "
-                   f"direction; at least {MIN_ACROSS} are needed (refine dp, or set "
-                   "allow_thin: true to run it anyway)")
+            msg = (
+                f"{where}: the body is {n_across} particle(s) across its thinnest "
+                f"direction; at least {MIN_ACROSS} are needed (refine dp, or set "
+                "allow_thin: true to run it anyway)"
+            )
             if not b.allow_thin:
                 raise CaseError(msg)
             warnings.warn(msg, stacklevel=2)
@@ -125,8 +136,10 @@ def build_structure(scene: Scene) -> StructureModel:
             cand = np.flatnonzero(ps.mk == c)
             d, _ = tree.query(ps.pos[cand][:, axes], distance_upper_bound=reach)
             if not np.any(d < 2 * h):
-                raise CaseError(f"{where}.clamp_mks: clamp mk {c} has no particle within 2h "
-                                f"= {2 * h:.4g} m of the body")
+                raise CaseError(
+                    f"{where}.clamp_mks: clamp mk {c} has no particle within 2h "
+                    f"= {2 * h:.4g} m of the body"
+                )
             cidx_all.append(cand[np.isfinite(d)])
         cidx = np.unique(np.concatenate(cidx_all)) if cidx_all else np.zeros(0, dtype=int)
         ids_l += [bidx, cidx]
@@ -185,8 +198,10 @@ def build_structure(scene: Scene) -> StructureModel:
     det = np.linalg.det(sub)
     if np.any(np.abs(det) < 1e-12):
         k = int(np.flatnonzero(np.abs(det) < 1e-12)[0])
-        raise CaseError(f"flexible_bodies[{int(body[k])}]: particle at {tuple(x0[k])} has too "
-                        "few neighbours for the kernel correction (isolated particle?)")
+        raise CaseError(
+            f"flexible_bodies[{int(body[k])}]: particle at {tuple(x0[k])} has too "
+            "few neighbours for the kernel correction (isolated particle?)"
+        )
     inv = np.linalg.inv(sub)
     for i, ai in enumerate(axes):
         for j, aj in enumerate(axes):
@@ -208,16 +223,36 @@ def build_structure(scene: Scene) -> StructureModel:
         pgr = g[rev]
         gw = g
         lcorr = np.tile(np.eye(3), (ns, 1, 1))
-    return StructureModel(ids=ids, body=body, clamp=clamp, x0=x0, pstart=pstart, pj=bb,
-                          pgw=gw, phg=phg, lcorr=lcorr, materials=mats, across=across,
-                          clamp_counts=ccounts, body_counts=bcounts,
-                          pshift=bshift if period is not None else None, pgr=pgr,
-                          linear_fallback=nfall)
+    return StructureModel(
+        ids=ids,
+        body=body,
+        clamp=clamp,
+        x0=x0,
+        pstart=pstart,
+        pj=bb,
+        pgw=gw,
+        phg=phg,
+        lcorr=lcorr,
+        materials=mats,
+        across=across,
+        clamp_counts=ccounts,
+        body_counts=bcounts,
+        pshift=bshift if period is not None else None,
+        pgr=pgr,
+        linear_fallback=nfall,
+    )
 
 
-def quadratic_gradients(xab: np.ndarray, gw: np.ndarray, w: np.ndarray, a: np.ndarray,
-                        ns: int, h: float, vol0: float,
-                        axes: list[int]) -> tuple[np.ndarray, np.ndarray]:
+def quadratic_gradients(
+    xab: np.ndarray,
+    gw: np.ndarray,
+    w: np.ndarray,
+    a: np.ndarray,
+    ns: int,
+    h: float,
+    vol0: float,
+    axes: list[int],
+) -> tuple[np.ndarray, np.ndarray]:
     """Corrected gradients G_ab = C_a phi_ab, exact for quadratic fields: with d = X_b - X_a,
     sum_b V0 d (x) G_ab = I and sum_b V0 d_i d_j G_ab = 0. phi holds grad W0 and W0 times the
     quadratic monomials, so that where the neighbourhood is symmetric (the quadratic moments

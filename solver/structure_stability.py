@@ -46,8 +46,12 @@ class StructureStability:
     iterations: int
 
     def as_dict(self) -> dict[str, float | int]:
-        return {"omega_max_rad_s": self.omega_max, "cfl_max": self.cfl_max,
-                "cfl_allowed": STABLE_FRACTION * self.cfl_max, "iterations": self.iterations}
+        return {
+            "omega_max_rad_s": self.omega_max,
+            "cfl_max": self.cfl_max,
+            "cfl_allowed": STABLE_FRACTION * self.cfl_max,
+            "iterations": self.iterations,
+        }
 
 
 def measure(s: StructureSolver) -> StructureStability:
@@ -96,4 +100,5 @@ def refuse_unstable(st: StructureStability, cfl: float) -> None:
         f"state), the symplectic step needs dt omega < 2, so cfl_max = {st.cfl_max:.3g}; use "
         f"cfl <= {STABLE_FRACTION * st.cfl_max:.3g} ({STABLE_FRACTION:g} of it). Quadratic "
         "gradient correction and energy_quadrature 'cell' raise the highest frequency "
-        "(solver/structure_stability.py)")
+        "(solver/structure_stability.py)"
+    )

@@ -67,18 +67,38 @@ def clamp_block_dict(motion_values: list[list[float]], times: list[float]) -> di
     """A short plate (mk 1, 0.05 x 0.02 m) held in a clamp block (mk 0) that moves by the
     translation series (times, motion_values); no gravity."""
     return {
-        "dimension": 2, "dp": 0.005,
+        "dimension": 2,
+        "dp": 0.005,
         "geometry": [
-            {"shape": "box", "mk": 0, "role": "boundary", "point": [0, 0, -0.01],
-             "size": [0.02, 0, 0.04]},
-            {"shape": "box", "mk": 1, "role": "boundary", "point": [0.01, 0, 0],
-             "size": [0.05, 0, 0.02]},
+            {
+                "shape": "box",
+                "mk": 0,
+                "role": "boundary",
+                "point": [0, 0, -0.01],
+                "size": [0.02, 0, 0.04],
+            },
+            {
+                "shape": "box",
+                "mk": 1,
+                "role": "boundary",
+                "point": [0.01, 0, 0],
+                "size": [0.05, 0, 0.02],
+            },
         ],
-        "flexible_bodies": [{"mk": 1, "clamp_mks": [0], "density": 1000,
-                             "youngs_modulus": 1e6, "poisson_ratio": 0.3,
-                             "constitutive_model": "plane_strain"}],
-        "constants": {"gravity": [0, 0, 0]}, "numerics": {"cfl": 0.2},
-        "motions": [{"kind": "translation_series", "mk": 0, "times": list(times),
-                     "values": motion_values}],
+        "flexible_bodies": [
+            {
+                "mk": 1,
+                "clamp_mks": [0],
+                "density": 1000,
+                "youngs_modulus": 1e6,
+                "poisson_ratio": 0.3,
+                "constitutive_model": "plane_strain",
+            }
+        ],
+        "constants": {"gravity": [0, 0, 0]},
+        "numerics": {"cfl": 0.2},
+        "motions": [
+            {"kind": "translation_series", "mk": 0, "times": list(times), "values": motion_values}
+        ],
         "time": {"end": 1.0, "output_interval": 1.0},
     }

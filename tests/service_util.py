@@ -38,9 +38,14 @@ class Server:
         self.data_dir = data_dir
         self.port = free_port()
         self.url = f"http://127.0.0.1:{self.port}"
-        self.env = {**os.environ, "FLEXSPH_DATA_DIR": str(data_dir),
-                    "FLEXSPH_PORT": str(self.port), "FLEXSPH_HEARTBEAT_S": "0.3",
-                    "FLEXSPH_HEARTBEAT_TIMEOUT_S": str(HEARTBEAT_TIMEOUT_S), **env}
+        self.env = {
+            **os.environ,
+            "FLEXSPH_DATA_DIR": str(data_dir),
+            "FLEXSPH_PORT": str(self.port),
+            "FLEXSPH_HEARTBEAT_S": "0.3",
+            "FLEXSPH_HEARTBEAT_TIMEOUT_S": str(HEARTBEAT_TIMEOUT_S),
+            **env,
+        }
         self.env["PYTHONPATH"] = str(ROOT)
         self.proc: subprocess.Popen | None = None
         self.token = env.get("FLEXSPH_TOKEN")
@@ -54,8 +59,9 @@ class Server:
 
     def start(self) -> Server:
         log = (self.data_dir.parent / f"service-{self.port}.log").open("ab")
-        self.proc = subprocess.Popen([sys.executable, "-m", "service"], env=self.env,
-                                     cwd=ROOT, stdout=log, stderr=log)
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "service"], env=self.env, cwd=ROOT, stdout=log, stderr=log
+        )
         t0 = time.time()
         while time.time() - t0 < WAIT_S:
             if self.proc.poll() is not None:
@@ -88,8 +94,9 @@ def running(data_dir: Path, **env: str) -> Iterator[Server]:
             s.stop()
 
 
-def small_dambreak(end: float = 0.3, dp: float = 0.012, precision: str = "single",
-                   name: str = "small_dambreak") -> dict:
+def small_dambreak(
+    end: float = 0.3, dp: float = 0.012, precision: str = "single", name: str = "small_dambreak"
+) -> dict:
     """cases/dambreak2d.json, coarse: 580 particles, 0.3 s in about 2 s on 2 PoCL cores."""
     d = load_case_dict("dambreak2d.json")
     d.update(name=name, dp=dp, time={"end": end, "output_interval": 0.05})
@@ -99,8 +106,9 @@ def small_dambreak(end: float = 0.3, dp: float = 0.012, precision: str = "single
     return d
 
 
-def wait_for(client: httpx.Client, job_id: str, states: set[str], timeout: float = WAIT_S,
-             cond=None) -> dict:
+def wait_for(
+    client: httpx.Client, job_id: str, states: set[str], timeout: float = WAIT_S, cond=None
+) -> dict:
     t0 = time.time()
     while time.time() - t0 < timeout:
         j = client.get(f"/v1/jobs/{job_id}").json()

@@ -13,8 +13,11 @@ def test_profile_names_the_step_kernels(integrator: str) -> None:
     r = profile(dambreak(25, integrator), "single", None, 20)
     ms = r["kernel_ms_per_step"]
     sort = {"cell_index", "scan_sums", "scan_write", "scatter_cells", "sort_cells", "gather"}
-    step = ({"symplectic_predictor", "symplectic_corrector", "interact_fluid_nodt"}
-            if integrator == "symplectic" else {"verlet_update"})
+    step = (
+        {"symplectic_predictor", "symplectic_corrector", "interact_fluid_nodt"}
+        if integrator == "symplectic"
+        else {"verlet_update"}
+    )
     assert set(ms) == sort | step | {"interact_fluid", "dt_partial", "dt_finish"}
     # the device time cannot exceed the wall time of the same steps (small scenes spend the
     # rest in launches); a sum over the wrong launches or units would break this

@@ -24,17 +24,29 @@ from .conftest import load_case_dict, minimum_between, point_a_trace
 
 def _block(dim: int, quadrature: str = "cell", correction: str = "quadratic") -> Case:
     size = [0.03, 0.02, 0.025] if dim == 3 else [0.04, 0.0, 0.025]
-    return Case.model_validate({
-        "dimension": dim, "dp": 0.005, "lattice_origin": [0.0025, 0.0025, 0.0025],
-        "constants": {"gravity": [0.0, 0.0, -9.81]},
-        "geometry": [{"shape": "box", "mk": 1, "role": "boundary", "point": [0, 0, 0],
-                      "size": size}],
-        "flexible_bodies": [{"mk": 1, "density": 1000, "youngs_modulus": 1e6,
-                             "poisson_ratio": 0.3, "gradient_correction": correction,
-                             "energy_quadrature": quadrature,
-                             "constitutive_model": "svk" if dim == 3 else "plane_strain"}],
-        "time": {"end": 1.0, "output_interval": 1.0},
-    })
+    return Case.model_validate(
+        {
+            "dimension": dim,
+            "dp": 0.005,
+            "lattice_origin": [0.0025, 0.0025, 0.0025],
+            "constants": {"gravity": [0.0, 0.0, -9.81]},
+            "geometry": [
+                {"shape": "box", "mk": 1, "role": "boundary", "point": [0, 0, 0], "size": size}
+            ],
+            "flexible_bodies": [
+                {
+                    "mk": 1,
+                    "density": 1000,
+                    "youngs_modulus": 1e6,
+                    "poisson_ratio": 0.3,
+                    "gradient_correction": correction,
+                    "energy_quadrature": quadrature,
+                    "constitutive_model": "svk" if dim == 3 else "plane_strain",
+                }
+            ],
+            "time": {"end": 1.0, "output_interval": 1.0},
+        }
+    )
 
 
 def _energy(x: np.ndarray, sol: StructureSolver, dp: float, cell: bool) -> float:
@@ -110,8 +122,9 @@ def test_forces_are_the_derivative_of_the_cell_energy(ctx_factory, dim: int) -> 
                 xp, xm = x.copy(), x.copy()
                 xp[i, ax] += eps
                 xm[i, ax] -= eps
-                num[i, ax] = -(_energy(xp, sol, case.dp, cell)
-                               - _energy(xm, sol, case.dp, cell)) / (2 * eps)
+                num[i, ax] = -(
+                    _energy(xp, sol, case.dp, cell) - _energy(xm, sol, case.dp, cell)
+                ) / (2 * eps)
         err = np.abs(force - num).max() / np.abs(num).max()
         assert err < 1e-6, (cell, err)
         if cell:  # the cell term has content here: measured +1.4% (2D), +3.3% (3D)
@@ -142,7 +155,8 @@ def test_forces_of_a_bent_body_turn_with_it(ctx_factory, dim: int) -> None:
 
 
 def test_cell_quadrature_of_csm3_beam_is_within_half_a_percent_of_finite_elements(
-        ctx_factory) -> None:
+    ctx_factory,
+) -> None:
     """The linearised solver kernel (validate.beam_operator) on CSM3's beam at 8 particles
     across (dp 0.0025; cell-centred, rigid root, quadratic correction): static tip deflection
     and first frequency against finite elements (validate.beam_fem, -68.014 mm, 1.0719 Hz).
@@ -198,6 +212,7 @@ def test_build_defines_follow_the_quadrature() -> None:
 
 
 def test_cell_quadrature_needs_the_quadratic_correction() -> None:
-    with pytest.raises(ValidationError, match="energy_quadrature 'cell' needs "
-                       "gradient_correction 'quadratic'"):
+    with pytest.raises(
+        ValidationError, match="energy_quadrature 'cell' needs gradient_correction 'quadratic'"
+    ):
         _block(2, "cell", "linear")

@@ -50,8 +50,7 @@ def test_resumed_run_equals_uninterrupted(tmp_path, name: str) -> None:
     split = tmp_path / "split.h5"
     half = case.time.end / 2
     # First part: checkpoints every `half`, then stops a little later (as if killed there).
-    Runner(case, split, progress=False, checkpoint_interval=half,
-           end_time=half * 1.3).run()
+    Runner(case, split, progress=False, checkpoint_interval=half, end_time=half * 1.3).run()
     assert split.with_suffix(".ckpt.npz").is_file()
     Runner(case, split, progress=False, checkpoint_interval=half, resume=True).run()
     a, b = _read(whole), _read(split)
@@ -81,10 +80,10 @@ def test_a_checkpoint_from_before_segments_resumes_with_that_stretch_unknown() -
     assert seg["wall_s"] is None and seg["device"] is None
 
 
-@pytest.mark.parametrize(("integrator", "subcycling"),
-                         [("verlet", "off"), ("symplectic", "auto")])
+@pytest.mark.parametrize(("integrator", "subcycling"), [("verlet", "off"), ("symplectic", "auto")])
 def test_resumed_coupled_run_with_a_pending_kick_equals_uninterrupted(
-        tmp_path, integrator: str, subcycling: str) -> None:
+    tmp_path, integrator: str, subcycling: str
+) -> None:
     """A coupled step that holds the fluid force over the structure's motion (Verlet, or
     symplectic sub-cycled) carries that force across a checkpoint (complete_fluid_kick needs
     it): the deep rolling tank's CI twin, double; E x 4 so that sub-cycling takes k = 2."""
@@ -101,10 +100,17 @@ def test_resumed_coupled_run_with_a_pending_kick_equals_uninterrupted(
     uninterrupted = Runner(case, whole, base_dir=ROOT / "cases", progress=False)
     uninterrupted.run()
     assert uninterrupted.solver.k == (2 if subcycling == "auto" else 1)
-    Runner(case, split, base_dir=ROOT / "cases", progress=False, checkpoint_interval=0.01,
-           end_time=0.013).run()
-    Runner(case, split, base_dir=ROOT / "cases", progress=False, checkpoint_interval=0.01,
-           resume=True).run()
+    Runner(
+        case,
+        split,
+        base_dir=ROOT / "cases",
+        progress=False,
+        checkpoint_interval=0.01,
+        end_time=0.013,
+    ).run()
+    Runner(
+        case, split, base_dir=ROOT / "cases", progress=False, checkpoint_interval=0.01, resume=True
+    ).run()
     a, b = _read(whole), _read(split)
     assert a.keys() == b.keys()
     for k in a:
@@ -176,12 +182,35 @@ def test_the_fsi_record_sums_the_segments_and_names_each_machine() -> None:
     from validate.fsi import run_text
 
     seg = {"precision": "single", "started": "2026-12-18T09:53:00+00:00"}
-    segs = [{**seg, "device": "cpu A", "from_time": 0.0, "from_step": 0, "to_time": 1.3,
-             "to_step": 390_000, "wall_s": 8_000.0},
-            {**seg, "device": "gpu B", "from_time": 1.3, "from_step": 390_000,
-             "to_time": 5.0, "to_step": 1_500_000, "wall_s": 1_000.0}]
-    timing = {"n_particles": 10, "sim_time": 5.0, "steps": 1_500_000, "n_excluded": 0,
-              "wall_time": 1_000.0, "segments": segs, "wall_time_all_segments": 9_000.0}
+    segs = [
+        {
+            **seg,
+            "device": "cpu A",
+            "from_time": 0.0,
+            "from_step": 0,
+            "to_time": 1.3,
+            "to_step": 390_000,
+            "wall_s": 8_000.0,
+        },
+        {
+            **seg,
+            "device": "gpu B",
+            "from_time": 1.3,
+            "from_step": 390_000,
+            "to_time": 5.0,
+            "to_step": 1_500_000,
+            "wall_s": 1_000.0,
+        },
+    ]
+    timing = {
+        "n_particles": 10,
+        "sim_time": 5.0,
+        "steps": 1_500_000,
+        "n_excluded": 0,
+        "wall_time": 1_000.0,
+        "segments": segs,
+        "wall_time_all_segments": 9_000.0,
+    }
     text = run_text({"timing": json.dumps(timing), "precision": "single", "device": "gpu B"})
     assert "2 segments" in text and "all segments: 9000 s" in text
     assert "0.00 to 1.30 s on cpu A, 8000 s wall" in text and "(49 steps/s" in text
@@ -192,8 +221,7 @@ def test_the_fsi_record_sums_the_segments_and_names_each_machine() -> None:
     assert "not in the file" in text and "total wall time is not known" in text
 
 
-def test_a_resume_with_another_case_or_precision_is_refused_and_touches_nothing(
-        tmp_path) -> None:
+def test_a_resume_with_another_case_or_precision_is_refused_and_touches_nothing(tmp_path) -> None:
     case = _case("still_water2d.json")
     out = tmp_path / "run.h5"
     Runner(case, out, progress=False, checkpoint_interval=0.02, end_time=0.03).run()

@@ -11,8 +11,14 @@ from .conftest import ROOT, load_case_dict
 
 
 def _solver(*args: str, stdin: str | None = None) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "solver", *args], cwd=ROOT, input=stdin,
-                          capture_output=True, text=True, timeout=300)
+    return subprocess.run(
+        [sys.executable, "-m", "solver", *args],
+        cwd=ROOT,
+        input=stdin,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
 
 
 def test_bad_field_exits_2_naming_the_field(tmp_case) -> None:
@@ -42,8 +48,10 @@ def test_check_reports_counts_and_dt() -> None:
     assert rep["first_dt"] > 0 and rep["estimated_steps"] > 0
     # a fluid-only scene: all of it is the fluid's (tests/test_memory_estimate.py checks the
     # figure against what the solvers allocate)
-    assert rep["estimated_device_memory_by_part"] == {
-        "fluid": rep["estimated_device_memory_bytes"]} and rep["estimated_device_memory_bytes"] > 0
+    assert (
+        rep["estimated_device_memory_by_part"] == {"fluid": rep["estimated_device_memory_bytes"]}
+        and rep["estimated_device_memory_bytes"] > 0
+    )
 
 
 def test_fluid_cfl_above_the_quiet_range_is_warned(tmp_case) -> None:
@@ -82,8 +90,7 @@ def test_devices_lists_at_least_one() -> None:
 
 
 def test_unknown_device_exits_2() -> None:
-    r = _solver("run", "cases/still_water2d.json", "--device", "no-such-device", "-o",
-                "/dev/null")
+    r = _solver("run", "cases/still_water2d.json", "--device", "no-such-device", "-o", "/dev/null")
     assert r.returncode == 2 and "no device matches" in r.stderr
 
 
@@ -120,8 +127,14 @@ def test_check_estimates_wall_time_from_the_bench_calibration(tmp_path) -> None:
     env = {**os.environ, "FLEXSPH_CALIBRATION": str(tmp_path / "cal.json")}
 
     def check(case: str = "cases/dambreak2d.json") -> dict:
-        r = subprocess.run([sys.executable, "-m", "solver", "check", case],
-                           cwd=ROOT, capture_output=True, text=True, timeout=300, env=env)
+        r = subprocess.run(
+            [sys.executable, "-m", "solver", "check", case],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+            timeout=300,
+            env=env,
+        )
         assert r.returncode == 0, r.stderr
         return json.loads(r.stdout)
 

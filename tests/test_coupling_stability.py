@@ -54,13 +54,19 @@ from solver.run import Runner
 from validate.rolling_tank import ROOT, start_up_bound, still_twin
 
 
-@pytest.mark.parametrize(("integrator", "subcycling", "stiffer"), [
-    ("symplectic", "off", 1.0), ("verlet", "off", 1.0),
-    # E x 4 doubles the structure's wave speed, so sub-cycling takes k = 2 sub-steps
-    ("symplectic", "auto", 4.0), ("verlet", "on", 4.0),
-])
-def test_flap_in_a_still_tank_stays_still(tmp_path, integrator: str, subcycling: str,
-                                         stiffer: float) -> None:
+@pytest.mark.parametrize(
+    ("integrator", "subcycling", "stiffer"),
+    [
+        ("symplectic", "off", 1.0),
+        ("verlet", "off", 1.0),
+        # E x 4 doubles the structure's wave speed, so sub-cycling takes k = 2 sub-steps
+        ("symplectic", "auto", 4.0),
+        ("verlet", "on", 4.0),
+    ],
+)
+def test_flap_in_a_still_tank_stays_still(
+    tmp_path, integrator: str, subcycling: str, stiffer: float
+) -> None:
     case = still_twin(integrator, subcycling, stiffer)
     runner = Runner(case, tmp_path / "still.h5", base_dir=ROOT / "cases", progress=False)
     summary = runner.run()
@@ -69,5 +75,7 @@ def test_flap_in_a_still_tank_stays_still(tmp_path, integrator: str, subcycling:
         assert runner.solver.k == 2
     bound = start_up_bound(case)
     speed = np.linalg.norm(runner.solver.struct.snapshot()["vel"], axis=1)
-    assert np.median(speed) < bound, (f"median structure speed {np.median(speed):.4f} m/s "
-                                      f"against the start-up bound g L / c = {bound:.4f} m/s")
+    assert np.median(speed) < bound, (
+        f"median structure speed {np.median(speed):.4f} m/s "
+        f"against the start-up bound g L / c = {bound:.4f} m/s"
+    )

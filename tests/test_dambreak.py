@@ -43,9 +43,12 @@ def test_front_early_phase_within_10_percent(runs) -> None:
     assert np.abs(err).max() < 0.10, err
 
 
-@pytest.mark.xfail(strict=True, reason="WCSPH front runs ahead of the experiment after T = 2: "
-                   "+11% at T = 2.15, +14.4% at T = 2.5 at dp = L/40 (make study), about 15% "
-                   "at L/50 (an earlier run; open gap against the issue's 10% up to T = 2.5)")
+@pytest.mark.xfail(
+    strict=True,
+    reason="WCSPH front runs ahead of the experiment after T = 2: "
+    "+11% at T = 2.15, +14.4% at T = 2.5 at dp = L/40 (make study), about 15% "
+    "at L/50 (an earlier run; open gap against the issue's 10% up to T = 2.5)",
+)
 def test_front_within_10_percent_to_T_2_5(runs) -> None:
     """The issue's 10% to T = 2.5. The gap grows with resolution (docs/accuracy.md: 9.7%,
     12.8%, 14.4% at L/20, L/30, L/40; Z(2.5) = 3.05, 3.14, 3.18 against K&O's 2.79), and a

@@ -46,9 +46,22 @@ def test_leaving_particles_are_excluded_and_counted(tmp_path) -> None:
 
 def test_run_that_cannot_continue_stops_with_reason(tmp_path, tmp_case) -> None:
     out = tmp_path / "stop.h5"
-    r = subprocess.run([sys.executable, "-m", "solver", "run", str(tmp_case(_leaky_dambreak(0.01))),
-                        "-o", str(out), "-q"], cwd=ROOT, capture_output=True, text=True,
-                       timeout=300)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "solver",
+            "run",
+            str(tmp_case(_leaky_dambreak(0.01))),
+            "-o",
+            str(out),
+            "-q",
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert r.returncode == 1
     assert "too many particles excluded" in r.stderr and "left the domain" in r.stderr
     with h5py.File(out, "r") as f:

@@ -86,7 +86,12 @@ def test_dambreak_counts_and_mapping() -> None:
     assert case.flexible_bodies == hand.flexible_bodies
     gate = case.motions[0]
     assert (gate.kind, gate.mk, gate.start, gate.end, gate.columns) == (
-        "translation_series", 0, 0.0, 0.12, ["z"])
+        "translation_series",
+        0,
+        0.0,
+        0.12,
+        ["z"],
+    )
     ref = gate_lift()
     assert np.allclose(gate.times, ref[:, 0], rtol=0, atol=0)
     assert np.allclose(np.ravel(gate.values), ref[:, 1] - ref[0, 1], rtol=0, atol=1e-15)
@@ -129,14 +134,14 @@ def test_malformed_xml_names_the_line(tmp_path) -> None:
 
 
 def _with_mainlist_extra(tmp_path: Path, extra: str) -> Path:
-    text = CSM3_XML.read_text().replace("<shapeout file=\"\" />", extra)
+    text = CSM3_XML.read_text().replace('<shapeout file="" />', extra)
     p = tmp_path / "x_Def.xml"
     p.write_text(text)
     return p
 
 
 def test_unknown_drawing_command_names_line_and_element(tmp_path) -> None:
-    p = _with_mainlist_extra(tmp_path, "<drawsquiggle radius=\"1\" />")
+    p = _with_mainlist_extra(tmp_path, '<drawsquiggle radius="1" />')
     with pytest.raises(ImportFailure, match=r"line 40 <drawsquiggle>: unknown drawing command"):
         import_dsph(p)
 
@@ -144,8 +149,11 @@ def test_unknown_drawing_command_names_line_and_element(tmp_path) -> None:
 def test_missing_motion_file_names_line_and_element(tmp_path) -> None:
     p = tmp_path / "gate_Def.xml"
     p.write_text(DAMBREAK_XML.read_text())  # the CSV is not copied beside it
-    with pytest.raises(ImportFailure, match=r"line \d+ <file>: motion file "
-                                            r"'DambreakGateTimeSeries.csv' not found"):
+    with pytest.raises(
+        ImportFailure,
+        match=r"line \d+ <file>: motion file "
+        r"'DambreakGateTimeSeries.csv' not found",
+    ):
         import_dsph(p)
 
 
@@ -162,8 +170,9 @@ def test_cli_import_writes_a_case_and_refuses_with_exit_2(tmp_path, capsys) -> N
 
 def test_a_case_flexsph_cannot_run_is_refused_with_the_reason(tmp_path) -> None:
     # a beam 3 particles across (0.01 m at dp 0.005) is refused by the structure checks
-    text = CSM3_XML.read_text().replace('<size x="0.4" y="0.02" z="0.02" />',
-                                         '<size x="0.4" y="0.02" z="0.01" />')
+    text = CSM3_XML.read_text().replace(
+        '<size x="0.4" y="0.02" z="0.02" />', '<size x="0.4" y="0.02" z="0.01" />'
+    )
     p = tmp_path / "thin_Def.xml"
     p.write_text(text)
     with pytest.raises(CaseError, match=r"refused.*flexible_bodies\[0\].*across"):

@@ -43,21 +43,40 @@ def _dambreak(gravity: list[float] | None = None, **numerics: object) -> Case:
 
 
 def _dambreak3d() -> Case:
-    return Case.model_validate({
-        "dimension": 3, "dp": 0.01, "lattice_origin": [0.005, 0.005, 0.005],
-        "constants": {"gravity": [0, 0, -9.81], "rho0": 1000, "coefsound": 20},
-        "geometry": [
-            {"shape": "box", "mk": 10, "role": "fluid", "point": [0, 0, 0],
-             "size": [0.1, 0.08, 0.16]},
-            {"shape": "box", "mk": 0, "role": "boundary", "point": [-0.02, -0.02, -0.02],
-             "size": [0.34, 0.12, 0.22],
-             "fill": {"mode": "shell", "layers": 2,
-                      "faces": ["left", "right", "bottom", "front", "back"]}},
-        ],
-        "numerics": {"viscosity": {"kind": "laminar", "nu": 1e-6},
-                     "density_diffusion": {"kind": "molteni", "delta": 0.1}},
-        "time": {"end": 1.0, "output_interval": 1.0},
-    })
+    return Case.model_validate(
+        {
+            "dimension": 3,
+            "dp": 0.01,
+            "lattice_origin": [0.005, 0.005, 0.005],
+            "constants": {"gravity": [0, 0, -9.81], "rho0": 1000, "coefsound": 20},
+            "geometry": [
+                {
+                    "shape": "box",
+                    "mk": 10,
+                    "role": "fluid",
+                    "point": [0, 0, 0],
+                    "size": [0.1, 0.08, 0.16],
+                },
+                {
+                    "shape": "box",
+                    "mk": 0,
+                    "role": "boundary",
+                    "point": [-0.02, -0.02, -0.02],
+                    "size": [0.34, 0.12, 0.22],
+                    "fill": {
+                        "mode": "shell",
+                        "layers": 2,
+                        "faces": ["left", "right", "bottom", "front", "back"],
+                    },
+                },
+            ],
+            "numerics": {
+                "viscosity": {"kind": "laminar", "nu": 1e-6},
+                "density_diffusion": {"kind": "molteni", "delta": 0.1},
+            },
+            "time": {"end": 1.0, "output_interval": 1.0},
+        }
+    )
 
 
 def _pass(fs: FluidSolver, lanes: int, kernel: str = "interact_fluid") -> dict[str, np.ndarray]:
@@ -83,22 +102,38 @@ def _compare(fs: FluidSolver, precision: str) -> None:
         err = np.abs(eight[name] - one[name]).max() / scale
         assert err < TOL[precision], f"{name}: {err:.2e} of the largest value"
     for lanes, full in ((1, one), (8, eight)):
-        cl.enqueue_fill_buffer(fs.queue, fs.b["dtlim"], fs.real(-1), 0,
-                               fs.n * np.dtype(fs.real).itemsize)
+        cl.enqueue_fill_buffer(
+            fs.queue, fs.b["dtlim"], fs.real(-1), 0, fs.n * np.dtype(fs.real).itemsize
+        )
         second = _pass(fs, lanes, "interact_fluid_nodt")
         for name in ("ace", "drho"):
             np.testing.assert_array_equal(second[name], full[name], err_msg=f"{lanes}: {name}")
         assert (second["dtlim"] == -1).all(), f"{lanes}: the second pass wrote dtlim"
 
 
-@pytest.mark.parametrize(("precision", "numerics"), [
-    ("single", {}),  # Wendland, artificial viscosity, Fourtakas
-    ("double", {}),
-    ("single", {"kernel": "cubic", "viscosity": {"kind": "laminar", "nu": 1e-6},
-                "density_diffusion": {"kind": "molteni", "delta": 0.1}}),
-    ("double", {"kernel": "cubic", "viscosity": {"kind": "laminar", "nu": 1e-6},
-                "density_diffusion": {"kind": "molteni", "delta": 0.1}}),
-])
+@pytest.mark.parametrize(
+    ("precision", "numerics"),
+    [
+        ("single", {}),  # Wendland, artificial viscosity, Fourtakas
+        ("double", {}),
+        (
+            "single",
+            {
+                "kernel": "cubic",
+                "viscosity": {"kind": "laminar", "nu": 1e-6},
+                "density_diffusion": {"kind": "molteni", "delta": 0.1},
+            },
+        ),
+        (
+            "double",
+            {
+                "kernel": "cubic",
+                "viscosity": {"kind": "laminar", "nu": 1e-6},
+                "density_diffusion": {"kind": "molteni", "delta": 0.1},
+            },
+        ),
+    ],
+)
 def test_lanes_equal_one_by_one_2d(ctx_factory, precision: str, numerics: dict) -> None:
     fs = FluidSolver(build_scene(_dambreak(**numerics)), ctx_factory().devices[0], precision)
     for _ in range(200):  # the column falls and spreads: velocities and a free surface
@@ -109,8 +144,9 @@ def test_lanes_equal_one_by_one_2d(ctx_factory, precision: str, numerics: dict) 
 def test_lanes_equal_one_by_one_tilted_gravity(ctx_factory) -> None:
     """Gravity with an x component: Fourtakas' hydrostatic term takes its general form
     (GRAVITY_VERTICAL 0)."""
-    fs = FluidSolver(build_scene(_dambreak(gravity=[2.0, 0.0, -9.6])),
-                     ctx_factory().devices[0], "single")
+    fs = FluidSolver(
+        build_scene(_dambreak(gravity=[2.0, 0.0, -9.6])), ctx_factory().devices[0], "single"
+    )
     assert fs.spec.defines["GRAVITY_VERTICAL"] == "0"
     for _ in range(200):
         fs.step()

@@ -37,7 +37,7 @@ def _momentum(sol: CoupledSolver) -> np.ndarray:
 
     v3 = unpack(v, sol.dim).astype(np.float64)
     body = ~sol.model.clamp
-    ms = sol.scene.case.flexible_bodies[0].density * sol.scene.case.dp ** sol.dim
+    ms = sol.scene.case.flexible_bodies[0].density * sol.scene.case.dp**sol.dim
     return pf + ms * v3[body].sum(axis=0)
 
 
@@ -45,24 +45,49 @@ def _momentum(sol: CoupledSolver) -> np.ndarray:
 def test_action_equals_reaction(ctx_factory, young: float) -> None:
     """young = 2e6 makes the body's time-step limit a third of the fluid's: sub-cycled (opted
     into; single-rate is the default)."""
-    case = Case.model_validate({
-        "dimension": 2, "dp": 0.002,
-        "domain": {"min": [-0.1, 0, -0.1], "max": [0.2, 0, 0.1]},
-        "constants": {"gravity": [0, 0, 0], "rho0": 1000, "c0": 20},
-        "geometry": [
-            {"shape": "sphere", "mk": 10, "role": "fluid", "center": [0.0, 0, 0], "radius": 0.02},
-            {"shape": "box", "mk": 1, "role": "boundary", "point": [0.03, 0, -0.03],
-             "size": [0.01, 0, 0.06]},
-        ],
-        "initial_velocities": [{"mk": 10, "velocity": [1.0, 0, 0]}],
-        "flexible_bodies": [{"mk": 1, "density": 1200, "youngs_modulus": young,
-                             "poisson_ratio": 0.3, "constitutive_model": "plane_strain",
-                             "hourglass_factor": 0.1}],
-        "numerics": {"precision": "double", "viscosity": {"kind": "artificial", "alpha": 0.1},
-                     "density_diffusion": {"kind": "none"}, "density_band": [0.5, 2.0],
-                     "structure_subcycling": "on"},
-        "time": {"end": 1.0, "output_interval": 1.0},
-    })
+    case = Case.model_validate(
+        {
+            "dimension": 2,
+            "dp": 0.002,
+            "domain": {"min": [-0.1, 0, -0.1], "max": [0.2, 0, 0.1]},
+            "constants": {"gravity": [0, 0, 0], "rho0": 1000, "c0": 20},
+            "geometry": [
+                {
+                    "shape": "sphere",
+                    "mk": 10,
+                    "role": "fluid",
+                    "center": [0.0, 0, 0],
+                    "radius": 0.02,
+                },
+                {
+                    "shape": "box",
+                    "mk": 1,
+                    "role": "boundary",
+                    "point": [0.03, 0, -0.03],
+                    "size": [0.01, 0, 0.06],
+                },
+            ],
+            "initial_velocities": [{"mk": 10, "velocity": [1.0, 0, 0]}],
+            "flexible_bodies": [
+                {
+                    "mk": 1,
+                    "density": 1200,
+                    "youngs_modulus": young,
+                    "poisson_ratio": 0.3,
+                    "constitutive_model": "plane_strain",
+                    "hourglass_factor": 0.1,
+                }
+            ],
+            "numerics": {
+                "precision": "double",
+                "viscosity": {"kind": "artificial", "alpha": 0.1},
+                "density_diffusion": {"kind": "none"},
+                "density_band": [0.5, 2.0],
+                "structure_subcycling": "on",
+            },
+            "time": {"end": 1.0, "output_interval": 1.0},
+        }
+    )
     scene = build_scene(case)
     sol = CoupledSolver(scene, ctx_factory().devices[0], "double", build_structure(scene))
     p0 = _momentum(sol)
@@ -98,11 +123,15 @@ def fsi_runs(tmp_path_factory) -> dict[str, dict]:
             s = Runner(Case.model_validate(d), path, base_dir=CASES, progress=False).run()
             cpu = time.process_time() - cpu
         with h5py.File(path, "r") as f:
-            out[mode] = {"summary": s, "cpu": cpu, "t": f["probes/plate_tip/time"][:],
-                         "ux": f["probes/plate_tip/displacement"][:, 0],
-                         "tf": f["probes/plate_force/time"][:],
-                         "fx": f["probes/plate_force/force"][:, 0],
-                         "counts": f["VTKHDF/NumberOfPoints"][:]}
+            out[mode] = {
+                "summary": s,
+                "cpu": cpu,
+                "t": f["probes/plate_tip/time"][:],
+                "ux": f["probes/plate_tip/displacement"][:, 0],
+                "tf": f["probes/plate_force/time"][:],
+                "fx": f["probes/plate_force/force"][:, 0],
+                "counts": f["VTKHDF/NumberOfPoints"][:],
+            }
     return out
 
 
@@ -145,10 +174,10 @@ def _old_substeps(self: CoupledSolver, k: int) -> None:
         self.struct.substep()
 
 
-@pytest.mark.parametrize(("integrator", "subcycling"),
-                         [("verlet", "off"), ("symplectic", "auto")])
-def test_substeps_need_no_force_pass_at_their_start(tmp_path, monkeypatch, integrator: str,
-                                                    subcycling: str) -> None:
+@pytest.mark.parametrize(("integrator", "subcycling"), [("verlet", "off"), ("symplectic", "auto")])
+def test_substeps_need_no_force_pass_at_their_start(
+    tmp_path, monkeypatch, integrator: str, subcycling: str
+) -> None:
     """The structure's forces depend on its positions only, so the acceleration at a
     sub-step's start feeds only the predictor's half-step velocity, which nothing reads:
     dropping that pass (CoupledSolver._substeps) leaves every output bit for bit as it was.
@@ -168,8 +197,12 @@ def test_substeps_need_no_force_pass_at_their_start(tmp_path, monkeypatch, integ
     monkeypatch.setattr(CoupledSolver, "_substeps", _old_substeps)
     Runner(case, tmp_path / "old.h5", base_dir=ROOT / "cases", progress=False).run()
     with h5py.File(tmp_path / "now.h5") as f, h5py.File(tmp_path / "old.h5") as g:
-        for name in ("VTKHDF/Points", "VTKHDF/PointData/velocity", "probes/flap_tip/time",
-                     "probes/flap_tip/displacement"):
+        for name in (
+            "VTKHDF/Points",
+            "VTKHDF/PointData/velocity",
+            "probes/flap_tip/time",
+            "probes/flap_tip/displacement",
+        ):
             np.testing.assert_array_equal(f[name][:], g[name][:], err_msg=name)
 
 
@@ -205,8 +238,7 @@ def test_check_reports_the_substeps_and_the_fluid_step_they_allow() -> None:
     assert on["first_dt"] == pytest.approx(2.02e-5, rel=0.01)
     assert 4 * off["first_dt"] < on["first_dt"] <= 5 * off["first_dt"]
     assert auto["first_dt"] == pytest.approx(2 * off["first_dt"], rel=1e-12)
-    assert "5 sub-steps" in on["dt_limited_by"] and off["dt_limited_by"] == \
-        "structure sound speed"
+    assert "5 sub-steps" in on["dt_limited_by"] and off["dt_limited_by"] == "structure sound speed"
     assert "2 sub-steps" in auto["dt_limited_by"]
     assert on["estimated_steps"] < 0.25 * off["estimated_steps"]
     assert "at most 2 sub-steps" in auto["structure_subcycling"]
@@ -224,8 +256,9 @@ def test_auto_subcycling_stays_where_it_was_measured_stable() -> None:
     (the rolling tanks, as the slides run them), and says why in check's report."""
     from solver.check import report
 
-    plate = report(build_scene(Case.model_validate(load_case_dict("hydrostatic_plate2d.json")),
-                               CASES))
+    plate = report(
+        build_scene(Case.model_validate(load_case_dict("hydrostatic_plate2d.json")), CASES)
+    )
     assert plate["structure_substeps_per_step"] > 2 and plate["warnings"] == []
     assert "every body at least 2 times as dense" in plate["structure_subcycling"]
     for name in ("rolling_tank_deep.json", "rolling_tank_hanging.json"):
@@ -237,4 +270,5 @@ def test_auto_subcycling_stays_where_it_was_measured_stable() -> None:
         d["numerics"]["structure_subcycling"] = "on"
         # at rest the flaps' limits are 2.4 (deep) and 1.5 (hanging) times below the fluid's
         assert report(build_scene(Case.model_validate(d), CASES))[
-            "structure_substeps_per_step"] in (2, 3)
+            "structure_substeps_per_step"
+        ] in (2, 3)

@@ -36,8 +36,16 @@ def test_rotation_series_followed_at_nodes_and_between(ctx_factory) -> None:
     d = load_case_dict("still_water2d.json")
     d["probes"] = []
     c = np.array([0.2, 0.0, 0.0])
-    d["motions"] = [{"kind": "rotation_series", "mk": 0, "times": TIMES, "values": ANGLES,
-                     "angle_units": "degrees", "axis_point": c.tolist()}]
+    d["motions"] = [
+        {
+            "kind": "rotation_series",
+            "mk": 0,
+            "times": TIMES,
+            "values": ANGLES,
+            "angle_units": "degrees",
+            "axis_point": c.tolist(),
+        }
+    ]
     d["numerics"]["precision"] = "double"
     scene = build_scene(Case.model_validate(d))
     fs = FluidSolver(scene, ctx_factory().devices[0], "double")
@@ -84,6 +92,7 @@ def test_moving_clamp_carries_its_body_without_stress(ctx_factory) -> None:
     snap = sol.snapshot()
     expect = np.array([0.005, 0.0, 0.003])  # the ramp has ended: the full translation
     body = ~sol.model.clamp
-    np.testing.assert_allclose(snap["displacement"][body],
-                               np.broadcast_to(expect, (int(body.sum()), 3)), atol=2e-5)
+    np.testing.assert_allclose(
+        snap["displacement"][body], np.broadcast_to(expect, (int(body.sum()), 3)), atol=2e-5
+    )
     assert snap["von_mises"][body].max() < 1e-3 * 1e6

@@ -16,17 +16,34 @@ TEST_CL = (__import__("pathlib").Path(__file__).parent / "cl" / "neighbour_sums.
 def _sums(case: Case, device: cl.Device) -> tuple[dict[str, np.ndarray], np.ndarray, float]:
     scene = build_scene(case)
     fs = FluidSolver(scene, device, "double")  # the constructor sorts once
-    opts = fs.spec.options() + [f"-DVOL={case.dp ** case.dimension!r}"]
+    opts = fs.spec.options() + [f"-DVOL={case.dp**case.dimension!r}"]
     prg = cl.Program(fs.ctx, fs.spec.source_text() + TEST_CL).build(options=opts)
     n, d = scene.n, case.dimension
-    bufs = {k: cl.Buffer(fs.ctx, cl.mem_flags.READ_WRITE, n * s)
-            for k, s in (("count", 4), ("idsum", 8), ("wsum", 8), ("mom", 8 * d * d))}
+    bufs = {
+        k: cl.Buffer(fs.ctx, cl.mem_flags.READ_WRITE, n * s)
+        for k, s in (("count", 4), ("idsum", 8), ("wsum", 8), ("mom", 8 * d * d))
+    }
     s = fs.current
-    prg.neighbour_sums(fs.queue, (_round_up(n, 64),), (64,), fs.b["counters"], s["pos"], s["id"],
-                       fs.b["pcell"], fs.b["begin"], bufs["count"], bufs["idsum"], bufs["wsum"],
-                       bufs["mom"])
-    out = {"count": np.empty(n, np.uint32), "idsum": np.empty(n, np.uint64),
-           "wsum": np.empty(n), "mom": np.empty((n, d, d))}
+    prg.neighbour_sums(
+        fs.queue,
+        (_round_up(n, 64),),
+        (64,),
+        fs.b["counters"],
+        s["pos"],
+        s["id"],
+        fs.b["pcell"],
+        fs.b["begin"],
+        bufs["count"],
+        bufs["idsum"],
+        bufs["wsum"],
+        bufs["mom"],
+    )
+    out = {
+        "count": np.empty(n, np.uint32),
+        "idsum": np.empty(n, np.uint64),
+        "wsum": np.empty(n),
+        "mom": np.empty((n, d, d)),
+    }
     for k, a in out.items():
         cl.enqueue_copy(fs.queue, a, bufs[k])
     fs.queue.finish()
@@ -50,13 +67,16 @@ def _random_case(dim: int, rng: np.random.Generator) -> Case:
     if dim == 2:
         face[:, 1] = 0.0
     pts = np.concatenate([pts, face])
-    return Case.model_validate({
-        "dimension": dim, "dp": dp,
-        "domain": {"min": [0, 0, 0], "max": [box + cell, box + cell, box + cell]},
-        "geometry": [{"shape": "particles", "mk": 1, "role": "fluid", "points": pts.tolist()}],
-        "time": {"end": 1.0, "output_interval": 1.0},
-        "constants": {"c0": 10.0},
-    })
+    return Case.model_validate(
+        {
+            "dimension": dim,
+            "dp": dp,
+            "domain": {"min": [0, 0, 0], "max": [box + cell, box + cell, box + cell]},
+            "geometry": [{"shape": "particles", "mk": 1, "role": "fluid", "points": pts.tolist()}],
+            "time": {"end": 1.0, "output_interval": 1.0},
+            "constants": {"c0": 10.0},
+        }
+    )
 
 
 @pytest.mark.parametrize("dim", [2, 3])
@@ -85,13 +105,26 @@ def test_kernel_sums_on_lattice(ctx_factory, dim: int, kernel: str, coefh: float
     """
     device = ctx_factory().devices[0]
     size = 0.24 if dim == 2 else (0.18 if coefh >= 2 else 0.12)
-    case = Case.model_validate({
-        "dimension": dim, "dp": 0.01, "lattice_origin": [0.005, 0.005, 0.005], "coefh": coefh,
-        "geometry": [{"shape": "box", "mk": 1, "role": "fluid", "point": [0, 0, 0],
-                      "size": [size, size, size]}],
-        "numerics": {"kernel": kernel},
-        "time": {"end": 1.0, "output_interval": 1.0}, "constants": {"c0": 10.0},
-    })
+    case = Case.model_validate(
+        {
+            "dimension": dim,
+            "dp": 0.01,
+            "lattice_origin": [0.005, 0.005, 0.005],
+            "coefh": coefh,
+            "geometry": [
+                {
+                    "shape": "box",
+                    "mk": 1,
+                    "role": "fluid",
+                    "point": [0, 0, 0],
+                    "size": [size, size, size],
+                }
+            ],
+            "numerics": {"kernel": kernel},
+            "time": {"end": 1.0, "output_interval": 1.0},
+            "constants": {"c0": 10.0},
+        }
+    )
     out, pos, h = _sums(case, device)
     margin = 2 * h + 1e-9
     axes = [0, 2] if dim == 2 else [0, 1, 2]
@@ -99,8 +132,9 @@ def test_kernel_sums_on_lattice(ctx_factory, dim: int, kernel: str, coefh: float
     assert interior.sum() > 8
     ref_w, ref_m = _lattice_sums(dim, kernel, h / case.dp)
     np.testing.assert_allclose(out["wsum"][interior], ref_w, rtol=1e-10)
-    np.testing.assert_allclose(out["mom"][interior],
-                               np.broadcast_to(ref_m, out["mom"][interior].shape), atol=1e-10)
+    np.testing.assert_allclose(
+        out["mom"][interior], np.broadcast_to(ref_m, out["mom"][interior].shape), atol=1e-10
+    )
     if coefh >= 2.0:
         np.testing.assert_allclose(out["wsum"][interior], 1.0, atol=1e-3)
         eye = np.broadcast_to(-np.eye(dim), out["mom"][interior].shape)
@@ -119,10 +153,14 @@ def _lattice_sums(dim: int, kernel: str, hr: float) -> tuple[float, np.ndarray]:
         dw = np.where(q < 2, -5 * q * ad * (1 - q / 2) ** 3, 0.0)
     else:
         ad = 10 / (7 * np.pi * hr**2) if dim == 2 else 1 / (np.pi * hr**3)
-        w = np.where(q < 1, ad * (1 - 1.5 * q**2 + 0.75 * q**3),
-                     np.where(q < 2, ad * 0.25 * (2 - q) ** 3, 0.0))
-        dw = np.where(q < 1, ad * (-3 * q + 2.25 * q**2),
-                      np.where(q < 2, -0.75 * ad * (2 - q) ** 2, 0.0))
+        w = np.where(
+            q < 1,
+            ad * (1 - 1.5 * q**2 + 0.75 * q**3),
+            np.where(q < 2, ad * 0.25 * (2 - q) ** 3, 0.0),
+        )
+        dw = np.where(
+            q < 1, ad * (-3 * q + 2.25 * q**2), np.where(q < 2, -0.75 * ad * (2 - q) ** 2, 0.0)
+        )
     with np.errstate(invalid="ignore", divide="ignore"):
         fk = np.where(d > 0, dw / (hr * d), 0.0)
     m = np.einsum("ni,nj->ij", g, fk[:, None] * g)

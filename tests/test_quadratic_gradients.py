@@ -29,15 +29,26 @@ from .conftest import load_case_dict
 
 def _plate(dim: int, correction: str, size: list[float] | None = None) -> Case:
     size = size or ([0.05, 0.02, 0.03] if dim == 3 else [0.06, 0.0, 0.03])
-    return Case.model_validate({
-        "dimension": dim, "dp": 0.005,
-        "geometry": [{"shape": "box", "mk": 1, "role": "boundary", "point": [0, 0, 0],
-                      "size": size}],
-        "flexible_bodies": [{"mk": 1, "density": 1000, "youngs_modulus": 1e6,
-                             "poisson_ratio": 0.3, "gradient_correction": correction,
-                             "constitutive_model": "svk" if dim == 3 else "plane_strain"}],
-        "time": {"end": 1.0, "output_interval": 1.0},
-    })
+    return Case.model_validate(
+        {
+            "dimension": dim,
+            "dp": 0.005,
+            "geometry": [
+                {"shape": "box", "mk": 1, "role": "boundary", "point": [0, 0, 0], "size": size}
+            ],
+            "flexible_bodies": [
+                {
+                    "mk": 1,
+                    "density": 1000,
+                    "youngs_modulus": 1e6,
+                    "poisson_ratio": 0.3,
+                    "gradient_correction": correction,
+                    "constitutive_model": "svk" if dim == 3 else "plane_strain",
+                }
+            ],
+            "time": {"end": 1.0, "output_interval": 1.0},
+        }
+    )
 
 
 def _quadratic_map(x0: np.ndarray, dim: int) -> tuple[np.ndarray, np.ndarray]:
@@ -57,7 +68,8 @@ def _quadratic_map(x0: np.ndarray, dim: int) -> tuple[np.ndarray, np.ndarray]:
 
 @pytest.mark.parametrize("dim", [2, 3])
 def test_quadratic_displacement_gives_exact_F_where_linear_correction_does_not(
-        ctx_factory, dim: int) -> None:
+    ctx_factory, dim: int
+) -> None:
     dev = ctx_factory().devices[0]
     errs = {}
     for corr in ("linear", "quadratic"):
@@ -96,12 +108,11 @@ def test_quadratic_correction_equals_linear_in_a_symmetric_interior(dim: int) ->
     rev_b = quad.pj
     for p in np.flatnonzero(~sel)[:50]:
         b = rev_b[p]
-        q = quad.pstart[b] + np.flatnonzero(quad.pj[quad.pstart[b]:quad.pstart[b + 1]] == a[p])
+        q = quad.pstart[b] + np.flatnonzero(quad.pj[quad.pstart[b] : quad.pstart[b + 1]] == a[p])
         np.testing.assert_array_equal(quad.pgr[p], quad.pgw[q[0]])
 
 
-def test_quadratic_drawing_of_csm3_beam_is_within_2_percent_of_finite_elements(
-        ctx_factory) -> None:
+def test_quadratic_drawing_of_csm3_beam_is_within_2_percent_of_finite_elements(ctx_factory) -> None:
     """The linearised solver kernel (validate.beam_operator) on CSM3's beam at 8 particles
     across (dp 0.0025): the static tip deflection under the case's gravity against a
     finite-element solution of the same beam (validate.beam_fem: plane strain, Q2, fixed
@@ -151,9 +162,14 @@ def test_body_point_between_particles_follows_its_material_point(correction: str
     alone, as before."""
     d = _plate(2, correction).model_dump()
     d["probes"] = [
-        {"kind": "body_point", "name": "between", "position": [0.0325, 0.0, 0.0125],
-         "interval": 0.1},
-        {"kind": "body_point", "name": "on", "position": [0.03, 0.0, 0.015], "interval": 0.1}]
+        {
+            "kind": "body_point",
+            "name": "between",
+            "position": [0.0325, 0.0, 0.0125],
+            "interval": 0.1,
+        },
+        {"kind": "body_point", "name": "on", "position": [0.03, 0.0, 0.015], "interval": 0.1},
+    ]
     case = Case.model_validate(copy.deepcopy(d))
     m = build_structure(build_scene(case))
     probes = ProbeSet(case, m)

@@ -39,13 +39,26 @@ def tank(request, tmp_path_factory) -> dict:
     with h5py.File(out, "r") as f:
         g = f["probes"]["flap_tip"]
         t, pos, disp = g["time"][:], g["position"][:], g["displacement"][:]
-        loads = {k: (f["probes"][k]["time"][:], f["probes"][k]["force"][:])
-                 for k in ("tank_load", "flap_load")}
-    bend = tip_deflection(t, pos, pos[0] - disp[0],
-                          ROOT / "cases" / "data" / f"dsph_rollingtank_{name}_roll_angle.csv")
+        loads = {
+            k: (f["probes"][k]["time"][:], f["probes"][k]["force"][:])
+            for k in ("tank_load", "flap_load")
+        }
+    bend = tip_deflection(
+        t,
+        pos,
+        pos[0] - disp[0],
+        ROOT / "cases" / "data" / f"dsph_rollingtank_{name}_roll_angle.csv",
+    )
     weight = n_fluid * case.constants.rho0 * case.dp**2 * abs(case.constants.gravity[2])
-    return {"name": name, "summary": summary, "t": t, "bend": bend, "loads": loads,
-            "weight": weight, "out": out}
+    return {
+        "name": name,
+        "summary": summary,
+        "t": t,
+        "bend": bend,
+        "loads": loads,
+        "weight": weight,
+        "out": out,
+    }
 
 
 def test_runs_one_second_without_losing_a_particle(tank) -> None:
@@ -72,7 +85,8 @@ def test_tank_and_flap_carry_the_fluid_weight(tank) -> None:
 
 
 def test_the_validation_record_quotes_the_bending_and_keeps_every_probe_sample(
-        tank, tmp_path, monkeypatch) -> None:
+    tank, tmp_path, monkeypatch
+) -> None:
     """validate.fsi's record of a run: the flap bending it quotes is the one computed here
     from the tip probe and the roll series, and its CSV holds every probe sample, so a later
     run can be compared with it."""
@@ -92,18 +106,22 @@ def test_the_validation_record_quotes_the_bending_and_keeps_every_probe_sample(
     assert {p.name for p in (tmp_path / "part").iterdir()} == probes
 
 
-@pytest.mark.parametrize("name, counts", [
-    # GenCase's inclusive boxes on the 1 mm lattice, as DualSPHysics' CaseRollingTank*_Def.xml
-    # draw them (import-dsph gives the same nodes): fluid 608 x 115 (deep) or 608 x 57
-    # (hanging) interior nodes less the flap's; tank floor 618 x 9 + lid 618 x 8 + sides
-    # 2 x 5 x 344 = 13,946 less the flap's nodes inside floor (4 x 5) or lid (4 x 4); flap
-    # 4 x 120 (z -0.004..0.115) or 4 x 291 (z 0.058..0.348).
-    ("deep", {1: 13_926, 2: 480, 240: 69_460}),
-    ("hanging", {1: 13_930, 2: 1_164, 240: 34_656}),
-])
+@pytest.mark.parametrize(
+    "name, counts",
+    [
+        # GenCase's inclusive boxes on the 1 mm lattice, as DualSPHysics' CaseRollingTank*_Def.xml
+        # draw them (import-dsph gives the same nodes): fluid 608 x 115 (deep) or 608 x 57
+        # (hanging) interior nodes less the flap's; tank floor 618 x 9 + lid 618 x 8 + sides
+        # 2 x 5 x 344 = 13,946 less the flap's nodes inside floor (4 x 5) or lid (4 x 4); flap
+        # 4 x 120 (z -0.004..0.115) or 4 x 291 (z 0.058..0.348).
+        ("deep", {1: 13_926, 2: 480, 240: 69_460}),
+        ("hanging", {1: 13_930, 2: 1_164, 240: 34_656}),
+    ],
+)
 def test_full_cases_draw_dualsphysics_tanks(name: str, counts: dict[int, int]) -> None:
-    case = Case.model_validate(json.loads((ROOT / "cases" / f"rolling_tank_{name}.json")
-                                          .read_text()))
+    case = Case.model_validate(
+        json.loads((ROOT / "cases" / f"rolling_tank_{name}.json").read_text())
+    )
     ps = generate(case, ROOT / "cases")
     assert ps.counts_per_mk() == counts
     fluid, wall = ps.pos[ps.fluid], ps.pos[ps.mk == 1]

@@ -99,21 +99,49 @@ def test_body_force_on_fluid_or_undrawn_mk_is_refused(mk: int, rule: str) -> Non
         Case.model_validate(d)
 
 
-@pytest.mark.parametrize("dim,fluid,period,rule", [
-    (2, False, 0.1, "needs dimension 3"),
-    (3, True, 0.1, "periodic fluid is not supported"),
-    (3, False, 0.01, "below 4h"),
-])
+@pytest.mark.parametrize(
+    "dim,fluid,period,rule",
+    [
+        (2, False, 0.1, "needs dimension 3"),
+        (3, True, 0.1, "periodic fluid is not supported"),
+        (3, False, 0.01, "below 4h"),
+    ],
+)
 def test_periodicity_rules(dim: int, fluid: bool, period: float, rule: str) -> None:
-    geo = [{"shape": "box", "mk": 1, "role": "boundary", "point": [0, 0, 0],
-            "size": [0.1, 0.0 if dim == 2 else 0.03, 0.03]}]
+    geo = [
+        {
+            "shape": "box",
+            "mk": 1,
+            "role": "boundary",
+            "point": [0, 0, 0],
+            "size": [0.1, 0.0 if dim == 2 else 0.03, 0.03],
+        }
+    ]
     if fluid:
-        geo.append({"shape": "box", "mk": 10, "role": "fluid", "point": [0.2, 0, 0],
-                    "size": [0.05, 0.03, 0.05]})
-    d = {"dimension": dim, "dp": 0.005, "geometry": geo, "periodicity": {"y": period},
-         "flexible_bodies": [{"mk": 1, "density": 1000, "youngs_modulus": 1e6,
-                              "poisson_ratio": 0.3,
-                              "constitutive_model": "svk" if dim == 3 else "plane_strain"}],
-         "time": {"end": 1.0, "output_interval": 1.0}}
+        geo.append(
+            {
+                "shape": "box",
+                "mk": 10,
+                "role": "fluid",
+                "point": [0.2, 0, 0],
+                "size": [0.05, 0.03, 0.05],
+            }
+        )
+    d = {
+        "dimension": dim,
+        "dp": 0.005,
+        "geometry": geo,
+        "periodicity": {"y": period},
+        "flexible_bodies": [
+            {
+                "mk": 1,
+                "density": 1000,
+                "youngs_modulus": 1e6,
+                "poisson_ratio": 0.3,
+                "constitutive_model": "svk" if dim == 3 else "plane_strain",
+            }
+        ],
+        "time": {"end": 1.0, "output_interval": 1.0},
+    }
     with pytest.raises(ValidationError, match=rf"periodicity\.y: .*{rule}"):
         Case.model_validate(d)

@@ -28,13 +28,13 @@ TOKEN = "test-token-7f3a"
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def _sse(client: httpx.Client, job_id: str, last_id: str | None = None,
-         timeout: float = WAIT_S) -> list[tuple[str, str, dict]]:
+def _sse(
+    client: httpx.Client, job_id: str, last_id: str | None = None, timeout: float = WAIT_S
+) -> list[tuple[str, str, dict]]:
     """Follow the event stream to its end: [(id, event, data)]."""
     headers = {"Last-Event-ID": last_id} if last_id else {}
     out: list[tuple[str, str, dict]] = []
-    with client.stream("GET", f"/v1/jobs/{job_id}/events", headers=headers,
-                       timeout=timeout) as r:
+    with client.stream("GET", f"/v1/jobs/{job_id}/events", headers=headers, timeout=timeout) as r:
         assert r.status_code == 200
         assert r.headers["content-type"].startswith("text/event-stream")
         ev: dict[str, str] = {}
@@ -43,8 +43,9 @@ def _sse(client: httpx.Client, job_id: str, last_id: str | None = None,
                 continue
             if not line:
                 if "data" in ev:
-                    out.append((ev.get("id", ""), ev.get("event", "message"),
-                                json.loads(ev["data"])))
+                    out.append(
+                        (ev.get("id", ""), ev.get("event", "message"), json.loads(ev["data"]))
+                    )
                 ev = {}
                 continue
             k, _, v = line.partition(":")
@@ -55,8 +56,13 @@ def _sse(client: httpx.Client, job_id: str, last_id: str | None = None,
 @pytest.fixture(scope="module")
 def server(tmp_path_factory):
     d = tmp_path_factory.mktemp("svc")
-    with running(d / "data", FLEXSPH_TOKEN=TOKEN, FLEXSPH_WORKERS="2",
-                 FLEXSPH_MAX_PARTICLES="200000", FLEXSPH_MAX_BODY_BYTES="2000000") as s:
+    with running(
+        d / "data",
+        FLEXSPH_TOKEN=TOKEN,
+        FLEXSPH_WORKERS="2",
+        FLEXSPH_MAX_PARTICLES="200000",
+        FLEXSPH_MAX_BODY_BYTES="2000000",
+    ) as s:
         yield s
 
 
@@ -126,8 +132,9 @@ def test_refusals_name_the_field_and_the_rule(server) -> None:
         assert errs[0]["field"] == "probes" and "unique" in errs[0]["rule"]
         # server paths
         bad = small_dambreak()
-        bad["geometry"].append({"shape": "particles", "mk": 5, "role": "boundary",
-                                "file": "/etc/passwd"})
+        bad["geometry"].append(
+            {"shape": "particles", "mk": 5, "role": "boundary", "file": "/etc/passwd"}
+        )
         r = c.post("/v1/jobs", json=bad)
         assert r.status_code == 422
         assert r.json()["errors"][0]["field"] == "geometry[2].file"
@@ -137,8 +144,11 @@ def test_refusals_name_the_field_and_the_rule(server) -> None:
         assert r.status_code == 422 and "budget" in r.json()["title"]
         assert "200,000" in r.json()["errors"][0]["rule"]
         # oversize body
-        r = c.post("/v1/jobs", content=b"{" + b" " * 2_100_000 + b"}",
-                   headers={"content-type": "application/json"})
+        r = c.post(
+            "/v1/jobs",
+            content=b"{" + b" " * 2_100_000 + b"}",
+            headers={"content-type": "application/json"},
+        )
         assert r.status_code == 413 and r.json()["status"] == 413
         # validate without running
         v = c.post("/v1/cases:validate", json=small_dambreak()).json()
@@ -181,9 +191,11 @@ def test_two_jobs_at_once_and_cancel(server) -> None:
 def _datasets(path) -> dict[str, np.ndarray]:
     out: dict[str, np.ndarray] = {}
     with h5py.File(path, "r") as f:
+
         def visit(name: str, obj: object) -> None:
             if isinstance(obj, h5py.Dataset):
                 out[name] = obj[()]
+
         f.visititems(visit)
     return out
 
@@ -196,8 +208,9 @@ def test_killed_worker_job_resumes_from_checkpoint(tmp_path) -> None:
     with running(tmp_path / "data", FLEXSPH_WORKERS="1") as s, s.client() as c:
         job_id = c.post("/v1/jobs", json=case).json()["id"]
         ck = s.data_dir / "jobs" / job_id / "result.ckpt.npz"
-        j = wait_for(c, job_id, {"running"}, cond=lambda j: ck.exists() and
-                     j["progress"]["fraction"] > 0.3)
+        j = wait_for(
+            c, job_id, {"running"}, cond=lambda j: ck.exists() and j["progress"]["fraction"] > 0.3
+        )
         assert j["progress"]["fraction"] < 0.9, "the run ended before it could be killed"
         pid = int(j["worker"].rpartition(":")[2])
         os.kill(pid, signal.SIGKILL)
@@ -217,8 +230,7 @@ def test_killed_worker_job_resumes_from_checkpoint(tmp_path) -> None:
 def test_restart_loses_no_job(tmp_path) -> None:
     data = tmp_path / "data"
     with running(data, FLEXSPH_WORKERS="1") as s, s.client() as c:
-        ids = [c.post("/v1/jobs", json=small_dambreak(name=f"j{k}")).json()["id"]
-               for k in range(3)]
+        ids = [c.post("/v1/jobs", json=small_dambreak(name=f"j{k}")).json()["id"] for k in range(3)]
         # stopped with jobs queued (and perhaps one running); uvicorn shuts down gracefully,
         # then re-raises the SIGTERM it caught, so the exit status is -SIGTERM
         assert s.stop() in (0, -signal.SIGTERM)
@@ -235,9 +247,23 @@ def redis_url(tmp_path):
             pytest.fail("redis-server is missing; .ci/run installs it")
         pytest.skip("redis-server not installed (apt-get install redis-server)")
     port = free_port()
-    proc = subprocess.Popen([exe, "--port", str(port), "--bind", "127.0.0.1", "--save", "",
-                             "--appendonly", "no", "--dir", str(tmp_path)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [
+            exe,
+            "--port",
+            str(port),
+            "--bind",
+            "127.0.0.1",
+            "--save",
+            "",
+            "--appendonly",
+            "no",
+            "--dir",
+            str(tmp_path),
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     t0 = time.time()
     import redis
 
@@ -253,8 +279,15 @@ def redis_url(tmp_path):
 
 
 def test_submit_to_result_on_redis(tmp_path, redis_url) -> None:
-    with running(tmp_path / "data", FLEXSPH_QUEUE="redis", FLEXSPH_REDIS_URL=redis_url,
-                 FLEXSPH_WORKERS="1") as s, s.client() as c:
+    with (
+        running(
+            tmp_path / "data",
+            FLEXSPH_QUEUE="redis",
+            FLEXSPH_REDIS_URL=redis_url,
+            FLEXSPH_WORKERS="1",
+        ) as s,
+        s.client() as c,
+    ):
         assert c.get("/healthz").json()["queue"] == "redis"
         job_id = c.post("/v1/jobs", json=small_dambreak()).json()["id"]
         events = _sse(c, job_id)
@@ -266,23 +299,42 @@ def test_submit_to_result_on_redis(tmp_path, redis_url) -> None:
 
 def test_no_server_error_on_generated_requests(tmp_path) -> None:
     """schemathesis against the OpenAPI schema: no 5xx for any generated request."""
-    with running(tmp_path / "data", FLEXSPH_TOKEN=TOKEN, FLEXSPH_WORKERS="0",
-                 FLEXSPH_MAX_PARTICLES="20000") as s:
+    with running(
+        tmp_path / "data", FLEXSPH_TOKEN=TOKEN, FLEXSPH_WORKERS="0", FLEXSPH_MAX_PARTICLES="20000"
+    ) as s:
         exe = os.path.join(os.path.dirname(sys.executable), "schemathesis")
-        r = subprocess.run([exe, "run", f"{s.url}/openapi.json", "--checks",
-                            "not_a_server_error", "--max-examples", "25", "--workers", "1",
-                            "--phases", "examples,coverage,fuzzing", "--request-timeout", "30",
-                            "-H", f"Authorization: Bearer {TOKEN}",
-                            "--generation-deterministic"],
-                           capture_output=True, text=True, timeout=900)
+        r = subprocess.run(
+            [
+                exe,
+                "run",
+                f"{s.url}/openapi.json",
+                "--checks",
+                "not_a_server_error",
+                "--max-examples",
+                "25",
+                "--workers",
+                "1",
+                "--phases",
+                "examples,coverage,fuzzing",
+                "--request-timeout",
+                "30",
+                "-H",
+                f"Authorization: Bearer {TOKEN}",
+                "--generation-deterministic",
+            ],
+            capture_output=True,
+            text=True,
+            timeout=900,
+        )
         assert r.returncode == 0, r.stdout[-6000:] + r.stderr[-2000:]
 
 
 def test_exposure_without_token_is_refused() -> None:
     env = {**os.environ, "FLEXSPH_HOST": "0.0.0.0", "FLEXSPH_PORT": str(free_port())}
     env.pop("FLEXSPH_TOKEN", None)
-    r = subprocess.run([sys.executable, "-m", "service"], env=env, capture_output=True,
-                       text=True, timeout=WAIT_S)
+    r = subprocess.run(
+        [sys.executable, "-m", "service"], env=env, capture_output=True, text=True, timeout=WAIT_S
+    )
     assert r.returncode != 0 and "without a token" in r.stderr
 
 
@@ -299,13 +351,15 @@ def test_silent_worker_is_requeued_then_failed_after_max_attempts(tmp_path) -> N
         assert store.requeue_stale(timeout_s=60, max_attempts=2) == []  # it is beating
         time.sleep(0.05)
         assert store.requeue_stale(timeout_s=0.01, max_attempts=2) == (
-            [job_id] if attempt == 1 else [])
+            [job_id] if attempt == 1 else []
+        )
         # the lost worker may not write any more
         assert not store.beat(job_id, f"host:{attempt}", None)
     j = store.get(job_id)
     assert j.state.value == "failed" and "gave up after 2 attempts" in j.error
-    assert [json.loads(d)["state"] for _, t, d in store.events_after(job_id, 0)
-            if t == "state"] == ["queued", "running", "queued", "running", "failed"]
+    assert [
+        json.loads(d)["state"] for _, t, d in store.events_after(job_id, 0) if t == "state"
+    ] == ["queued", "running", "queued", "running", "failed"]
 
 
 def test_device_kind_nobody_offers_is_refused(server) -> None:

@@ -16,26 +16,33 @@ from .conftest import ROOT
 
 # Written in pieces so that this file does not match itself.
 ESCAPES = re.compile(
-    "|".join([
-        r"\.\./" + "shared",
-        r"parent\s*/\s*[\"']" + "shared",
-        r"ROOT\.parent\b",
-        r"parents\[[2-9]\]",
-    ])
+    "|".join(
+        [
+            r"\.\./" + "shared",
+            r"parent\s*/\s*[\"']" + "shared",
+            r"ROOT\.parent\b",
+            r"parents\[[2-9]\]",
+        ]
+    )
 )
 
 
 def tracked_files() -> list[Path]:
     if shutil.which("git") is None or not (ROOT / ".git").exists():
         pytest.skip("not a git checkout")
-    out = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True,
-                         check=True).stdout
+    out = subprocess.run(
+        ["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True
+    ).stdout
     return [ROOT / p for p in out.splitlines()]
 
 
 def test_no_code_or_make_target_names_a_path_outside_the_checkout() -> None:
-    code = [p for p in tracked_files() if p.suffix in {".py", ".toml", ".cfg", ".sh", ".cl"}
-            or p.name in {"Makefile", "Dockerfile", "run"}]
+    code = [
+        p
+        for p in tracked_files()
+        if p.suffix in {".py", ".toml", ".cfg", ".sh", ".cl"}
+        or p.name in {"Makefile", "Dockerfile", "run"}
+    ]
     hits = []
     for p in code:
         for n, line in enumerate(p.read_text(errors="replace").splitlines(), 1):
@@ -72,6 +79,12 @@ assert r.gate_lift().shape[1] == 2
 print("ok")
 """
     env = {"PATH": "/usr/bin:/bin", "PYTHONPATH": str(dest), "HOME": str(tmp_path)}
-    res = subprocess.run([sys.executable, "-c", script], cwd=dest, env=env,
-                         capture_output=True, text=True, timeout=600)
+    res = subprocess.run(
+        [sys.executable, "-c", script],
+        cwd=dest,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert res.returncode == 0 and res.stdout.strip().endswith("ok"), res.stderr[-3000:]

@@ -28,8 +28,9 @@ def still_water(tmp_path_factory) -> h5py.File:
     return h5py.File(out, "r")
 
 
-@pytest.mark.parametrize("name,z", [("p_depth_075", 0.225), ("p_depth_150", 0.15),
-                                    ("p_depth_225", 0.075)])
+@pytest.mark.parametrize(
+    "name,z", [("p_depth_075", 0.225), ("p_depth_150", 0.15), ("p_depth_225", 0.075)]
+)
 def test_hydrostatic_pressure(still_water: h5py.File, name: str, z: float) -> None:
     g = still_water["probes"][name]
     t, p = g["time"][:], g["pressure"][:]
@@ -43,8 +44,8 @@ def test_fluid_at_rest(still_water: h5py.File) -> None:
     r = still_water["VTKHDF"]
     off, n = r["Steps/PointOffsets"][-1], r["NumberOfPoints"][-1]
     assert r["Steps/Values"][-1] >= 1.0
-    vel = r["PointData/velocity"][off:off + n]
-    fluid = r["PointData/type"][off:off + n] == 0
+    vel = r["PointData/velocity"][off : off + n]
+    fluid = r["PointData/type"][off : off + n] == 0
     assert np.linalg.norm(vel[fluid], axis=1).max() < 0.02 * math.sqrt(G * H)
 
 

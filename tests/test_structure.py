@@ -31,15 +31,25 @@ from .conftest import load_case_dict, minimum_between, point_a_trace
 
 def _free_plate(dim: int) -> Case:
     size = [0.05, 0.02, 0.03] if dim == 3 else [0.06, 0.0, 0.03]
-    return Case.model_validate({
-        "dimension": dim, "dp": 0.005,
-        "geometry": [{"shape": "box", "mk": 1, "role": "boundary", "point": [0, 0, 0],
-                      "size": size}],
-        "flexible_bodies": [{"mk": 1, "density": 1000, "youngs_modulus": 1e6,
-                             "poisson_ratio": 0.3,
-                             "constitutive_model": "svk" if dim == 3 else "plane_strain"}],
-        "time": {"end": 1.0, "output_interval": 1.0},
-    })
+    return Case.model_validate(
+        {
+            "dimension": dim,
+            "dp": 0.005,
+            "geometry": [
+                {"shape": "box", "mk": 1, "role": "boundary", "point": [0, 0, 0], "size": size}
+            ],
+            "flexible_bodies": [
+                {
+                    "mk": 1,
+                    "density": 1000,
+                    "youngs_modulus": 1e6,
+                    "poisson_ratio": 0.3,
+                    "constitutive_model": "svk" if dim == 3 else "plane_strain",
+                }
+            ],
+            "time": {"end": 1.0, "output_interval": 1.0},
+        }
+    )
 
 
 @pytest.mark.parametrize("dim", [2, 3])
@@ -60,7 +70,8 @@ def test_affine_patch_gives_exact_F(ctx_factory, dim: int) -> None:
 
 @pytest.mark.parametrize("correction", ["linear", "quadratic", "quadratic+cell"])
 def test_linearised_operator_is_symmetric_with_rigid_modes_in_its_null_space(
-        ctx_factory, correction: str) -> None:
+    ctx_factory, correction: str
+) -> None:
     """validate.beam_operator differentiates the force kernel itself. The TLSPH force is the
     gradient of a stored energy (kernel-corrected, symmetric pair form; with the quadratic
     correction P_a G_ab - P_b G_ba), so its linearisation about the reference state is
@@ -82,8 +93,11 @@ def test_linearised_operator_is_symmetric_with_rigid_modes_in_its_null_space(
     scale = abs(k).max()
     assert abs(k - k.T).max() < 1e-6 * scale
     x = sol.model.x0[:, [0, 2]] - sol.model.x0[:, [0, 2]].mean(axis=0)
-    for u in (np.tile([1.0, 0.0], len(x)), np.tile([0.0, 1.0], len(x)),
-              np.stack([-x[:, 1], x[:, 0]], axis=1).ravel() / np.abs(x).max()):
+    for u in (
+        np.tile([1.0, 0.0], len(x)),
+        np.tile([0.0, 1.0], len(x)),
+        np.stack([-x[:, 1], x[:, 0]], axis=1).ravel() / np.abs(x).max(),
+    ):
         assert np.abs(k @ u).max() < 1e-6 * scale
     low = np.sort(sla.eigsh(k.tocsc(), k=4, sigma=-1.0, which="LM")[0]) / scale
     assert low[0] > -1e-6  # no negative stiffness: the reference state is stable
@@ -118,8 +132,7 @@ def test_affine_patch_across_the_period_gives_exact_F(ctx_factory) -> None:
     d = _free_plate(3).model_dump()
     d["geometry"][0]["size"] = [0.05, 0.035, 0.03]  # 8 nodes across y
     d["periodicity"] = {"y": 0.04}
-    sol = StructureSolver(build_scene(Case.model_validate(d)), ctx_factory().devices[0],
-                          "double")
+    sol = StructureSolver(build_scene(Case.model_validate(d)), ctx_factory().devices[0], "double")
     assert sol.model.pshift is not None and np.abs(sol.model.pshift).max() == 0.04
     a = np.array([[1.1, 0.0, 0.05], [0.0, 1.0, 0.0], [-0.08, 0.0, 0.93]])
     sol.set_positions(sol.model.x0 @ a.T + np.array([0.3, 0.0, -0.1]))
@@ -251,8 +264,9 @@ def test_free_body_is_allowed_and_reported() -> None:
 
 
 def test_structure_only_scene_compiles_no_fluid_code() -> None:
-    spec = build_spec(build_scene(Case.model_validate(load_case_dict("turek_hron_csm3.json"))),
-                      solid_dt=1e-5)
+    spec = build_spec(
+        build_scene(Case.model_validate(load_case_dict("turek_hron_csm3.json"))), solid_dt=1e-5
+    )
     assert "structure.cl" in spec.sources and "fluid.cl" not in spec.sources
     assert "cells.cl" not in spec.sources and "eos.cl" not in spec.sources
     assert "fluid" not in spec.features and "B_EOS" not in spec.defines
@@ -287,16 +301,34 @@ def test_hourglass_control_damps_zero_energy_modes(ctx_factory) -> None:
     v0, t_end = 0.01, 0.05
     amp = {}
     for hg in (0.0, 0.1):
-        case = Case.model_validate({
-            "dimension": 2, "dp": 0.01,
-            "geometry": [{"shape": "box", "mk": 1, "role": "boundary", "point": [0, 0, 0],
-                          "size": [0.4, 0.0, 0.2]}],
-            "flexible_bodies": [{"mk": 1, "density": 1000, "youngs_modulus": 1e6,
-                                 "poisson_ratio": 0.49, "constitutive_model": "plane_strain",
-                                 "hourglass_factor": hg}],
-            "constants": {"gravity": [0, 0, 0]}, "numerics": {"cfl": 0.2},
-            "time": {"end": 1.0, "output_interval": 1.0},
-        })
+        case = Case.model_validate(
+            {
+                "dimension": 2,
+                "dp": 0.01,
+                "geometry": [
+                    {
+                        "shape": "box",
+                        "mk": 1,
+                        "role": "boundary",
+                        "point": [0, 0, 0],
+                        "size": [0.4, 0.0, 0.2],
+                    }
+                ],
+                "flexible_bodies": [
+                    {
+                        "mk": 1,
+                        "density": 1000,
+                        "youngs_modulus": 1e6,
+                        "poisson_ratio": 0.49,
+                        "constitutive_model": "plane_strain",
+                        "hourglass_factor": hg,
+                    }
+                ],
+                "constants": {"gravity": [0, 0, 0]},
+                "numerics": {"cfl": 0.2},
+                "time": {"end": 1.0, "output_interval": 1.0},
+            }
+        )
         sol = StructureSolver(build_scene(case), dev, "double")
         m = sol.model
         idx = np.rint(m.x0 / case.dp).astype(int)
@@ -304,8 +336,9 @@ def test_hourglass_control_damps_zero_energy_modes(ctx_factory) -> None:
         v = np.zeros((m.ns, 3))
         v[:, 2] = v0 * sign
         sol.set_velocities(v)
-        inner = ((m.x0[:, 0] > 0.05) & (m.x0[:, 0] < 0.35) & (m.x0[:, 2] > 0.05)
-                 & (m.x0[:, 2] < 0.15))
+        inner = (
+            (m.x0[:, 0] > 0.05) & (m.x0[:, 0] < 0.35) & (m.x0[:, 2] > 0.05) & (m.x0[:, 2] < 0.15)
+        )
         series = []
         st = sol.read_state()
         while st.time < t_end:
@@ -363,7 +396,10 @@ def test_stiff_body_in_single_precision_is_refused_up_front() -> None:
     d = load_case_dict("turek_hron_csm3.json")
     d["flexible_bodies"][0]["youngs_modulus"] = 1e8  # E/rho = 1e5: ratio 1.19
     scene = build_scene(Case.model_validate(d))
-    with pytest.raises(CaseError, match=r"numerics.precision: flexible_bodies\[0\].*too stiff "
-                                        r"for single.*ratio 1.19.*use precision 'double'"):
+    with pytest.raises(
+        CaseError,
+        match=r"numerics.precision: flexible_bodies\[0\].*too stiff "
+        r"for single.*ratio 1.19.*use precision 'double'",
+    ):
         report(scene, "single")
     assert report(scene, "double")["particles"] == 699

@@ -41,8 +41,10 @@ def _moving_clamp() -> dict:
 
 SCENES = {
     "csm3_single_hourglass": (_csm3_hourglass, "single"),
-    "cantilever3d_periodic_double": (lambda: load_case_dict("cantilever3d_svk_periodic.json"),
-                                     "double"),
+    "cantilever3d_periodic_double": (
+        lambda: load_case_dict("cantilever3d_svk_periodic.json"),
+        "double",
+    ),
     "moving_clamp_double": (_moving_clamp, "double"),
     # pair gradients (quadratic correction): the force reads the reverse pair's G_ba too
     "csm3_quadratic_single": (lambda: _csm3_quadrature("point"), "single"),
@@ -52,8 +54,9 @@ SCENES = {
 
 
 def _run(d: dict, precision: str, fused: bool, device, batches: tuple[int, ...]) -> tuple:
-    sol = StructureSolver(build_scene(Case.model_validate(copy.deepcopy(d))), device,
-                          precision, fused=fused)
+    sol = StructureSolver(
+        build_scene(Case.model_validate(copy.deepcopy(d))), device, precision, fused=fused
+    )
     assert sol.fused is fused
     for n in batches:
         sol.steps(n)

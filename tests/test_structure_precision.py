@@ -29,8 +29,9 @@ END = 0.03
 
 def _flap_in_air(precision: str) -> Case:
     d = load_case_dict("rolling_tank_hanging.json")
-    d["geometry"] = [g for g in d["geometry"]
-                     if g["mk"] == 2 or (g["mk"] == 1 and g["point"][2] > 0.3)]
+    d["geometry"] = [
+        g for g in d["geometry"] if g["mk"] == 2 or (g["mk"] == 1 and g["point"][2] > 0.3)
+    ]
     for g in d["geometry"]:
         if g["mk"] == 1:  # only the lid's part within reach of the flap's clamp
             g["point"][0], g["size"][0] = 0.28, 0.05
@@ -53,7 +54,7 @@ def _history(tmp_path, precision: str) -> tuple[np.ndarray, np.ndarray]:
         for k in range(1, len(n)):
             sl = slice(off[k], off[k + 1])
             v = r["PointData/velocity"][sl][r["PointData/mk"][sl] == 2]
-            ke.append(0.5 * (v ** 2).sum(axis=1).mean())
+            ke.append(0.5 * (v**2).sum(axis=1).mean())
             vx.append(np.median(np.abs(v[:, 0])))
     return np.asarray(ke), np.asarray(vx)
 
@@ -63,7 +64,7 @@ def test_hanging_flap_in_air_stays_within_its_energy(tmp_path, precision: str) -
     d = load_case_dict("rolling_tank_hanging.json")
     body = d["flexible_bodies"][0]
     length = 0.3485 - 0.0575  # the flap from the lid's clamp line to its tip
-    budget = body["density"] * 9.81 ** 2 * length ** 2 / (6 * body["youngs_modulus"])
+    budget = body["density"] * 9.81**2 * length**2 / (6 * body["youngs_modulus"])
     ke, vx = _history(tmp_path, precision)
     # measured over these 0.03 s: largest 5.83e-4 J/kg in single and in double alike (the
     # swing through equilibrium, just under the budget 6.45e-4); single before positions

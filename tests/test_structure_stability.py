@@ -100,15 +100,24 @@ def test_check_reports_the_limit_and_refuses_above_it(cfl_max, tmp_case) -> None
     """`check` measures it as `run` does: reported within the case's limits, exit code 2
     with the field named beyond them."""
     d = load_case_dict("turek_hron_csm3_quadratic.json")
-    r = subprocess.run([sys.executable, "-m", "solver", "check",
-                        str(CASES / "turek_hron_csm3_quadratic.json")], cwd=ROOT,
-                       capture_output=True, text=True, timeout=300)
+    r = subprocess.run(
+        [sys.executable, "-m", "solver", "check", str(CASES / "turek_hron_csm3_quadratic.json")],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert r.returncode == 0, r.stderr
     st = json.loads(r.stdout)["structure_stability"]
     assert abs(st["cfl_max"] / cfl_max - 1) < 1e-6 and st["cfl_allowed"] < st["cfl_max"]
     d["numerics"]["cfl"] = 0.5
-    r = subprocess.run([sys.executable, "-m", "solver", "check", str(tmp_case(d))], cwd=ROOT,
-                       capture_output=True, text=True, timeout=300)
+    r = subprocess.run(
+        [sys.executable, "-m", "solver", "check", str(tmp_case(d))],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert r.returncode == 2 and "numerics.cfl: 0.5 is above" in r.stderr, r.stderr
 
 
@@ -130,14 +139,20 @@ def test_a_run_past_the_limit_stops_when_the_body_folds(cfl_max, tmp_path, monke
         assert f["VTKHDF/Steps"].attrs["NSteps"] >= 1
 
 
-@pytest.mark.parametrize("name", sorted(p.stem for p in CASES.glob("*.json")
-                                        if load_case_dict(p.name).get("flexible_bodies")))
+@pytest.mark.parametrize(
+    "name",
+    sorted(p.stem for p in CASES.glob("*.json") if load_case_dict(p.name).get("flexible_bodies")),
+)
 def test_example_cases_are_within_their_stable_step(name: str, tmp_path) -> None:
     """Every example case with bodies passes the refusal that `run` applies (the schema test
     validates the files; this builds each solver and measures its step limit: a case over
     it raises CaseError here)."""
-    r = Runner(Case.model_validate(load_case_dict(f"{name}.json")), tmp_path / "o.h5",
-               base_dir=CASES, progress=False)
+    r = Runner(
+        Case.model_validate(load_case_dict(f"{name}.json")),
+        tmp_path / "o.h5",
+        base_dir=CASES,
+        progress=False,
+    )
     assert r.stability is not None
 
 

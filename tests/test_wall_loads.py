@@ -37,8 +37,16 @@ def wall_case() -> Case:
         g["mk"] = mk
         g["fill"]["faces"] = ["bottom" if name == "floor" else name]
         d["geometry"].append(g)
-    d["probes"] = [{"kind": "body_force", "name": n, "mk": mk, "moment_point": [x, 0.0, 0.0],
-                    "interval": 0.005} for n, mk, x in WALLS]
+    d["probes"] = [
+        {
+            "kind": "body_force",
+            "name": n,
+            "mk": mk,
+            "moment_point": [x, 0.0, 0.0],
+            "interval": 0.005,
+        }
+        for n, mk, x in WALLS
+    ]
     d["time"] = {"end": 1.5, "output_interval": 0.5}
     return Case.model_validate(d)
 

@@ -80,8 +80,10 @@ def main() -> None:
     for tok in a.meshes.split(","):
         nx, nz = (int(s) for s in tok.split("x"))
         r = beam_fem(nx, nz)
-        print(f"{nx} x {nz} Q2: tip {1e3 * r['tip']:.4f} mm, f1 {r['freq']:.5f} Hz, "
-              f"f2 {r['freq2']:.5f} Hz, f2/f1 {r['freq2'] / r['freq']:.5f} ({r['dofs']} dofs)")
+        print(
+            f"{nx} x {nz} Q2: tip {1e3 * r['tip']:.4f} mm, f1 {r['freq']:.5f} Hz, "
+            f"f2 {r['freq2']:.5f} Hz, f2/f1 {r['freq2'] / r['freq']:.5f} ({r['dofs']} dofs)"
+        )
 
 
 if __name__ == "__main__":

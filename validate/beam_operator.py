@@ -55,9 +55,15 @@ VARIANTS = {
 }
 
 
-def csm3_case(dp: float, coefh: float = 1.0, extra: float = 0.0, lattice: str = "node",
-              root: str = "embedded", correction: str = "linear",
-              quadrature: str = "point") -> Case:
+def csm3_case(
+    dp: float,
+    coefh: float = 1.0,
+    extra: float = 0.0,
+    lattice: str = "node",
+    root: str = "embedded",
+    correction: str = "linear",
+    quadrature: str = "point",
+) -> Case:
     """The CSM3 case at dp and coefh, in double; extra [m] lengthens the beam (and moves
     point A with its tip). The beam drawn on the node lattice (n + 1 rows, faces on the outer
     rows) or cell-centred (n rows, faces half a dp beyond them); its root inside the clamp
@@ -84,8 +90,9 @@ def cell_centred(node_origin: list[float], dp: float) -> list[float]:
     return [node_origin[0] + dp / 2, node_origin[1], node_origin[2] + dp / 2]
 
 
-def linear_operator(sol: StructureSolver, h: float, dp: float,
-                    eps_rel: float = 1e-6) -> sp.csr_matrix:
+def linear_operator(
+    sol: StructureSolver, h: float, dp: float, eps_rel: float = 1e-6
+) -> sp.csr_matrix:
     """K with f = -K u about the reference state, over the in-plane (2D) or all (3D) degrees
     of freedom of every structure particle (clamp columns included: they are zero motion)."""
     m = sol.model
@@ -124,8 +131,9 @@ def linear_operator(sol: StructureSolver, h: float, dp: float,
                 vals.append(-mass[q] * da[q, bx])
     sol.set_positions(x0)
     n = nd * m.ns
-    k = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                      shape=(n, n))
+    k = sp.csr_matrix(
+        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n)
+    )
     k.eliminate_zeros()
     return k
 
@@ -154,14 +162,22 @@ def beam_response(case: Case, device: cl.Device) -> dict[str, float]:
     tip = nearest_body_particle(case, m, case.probes[0])  # the case's point A
     f, bending = _bending_modes(kf, mass)
     if bending.sum() < 2:
-        raise RuntimeError(f"fewer than two bending modes among the {len(f)} lowest "
-                           f"({np.round(f, 3)} Hz): raise k in _bending_modes")
+        raise RuntimeError(
+            f"fewer than two bending modes among the {len(f)} lowest "
+            f"({np.round(f, 3)} Hz): raise k in _bending_modes"
+        )
     f1, f2 = f[bending][:2]
     other = f[~bending & (f > f1)]
     tip_uz = float(u[2 * np.searchsorted(body, tip) + 1])  # u runs over the free particles
-    return {"ns": m.ns, "tip": tip_uz, "freq": float(f1), "ratio": float(f2 / f1),
-            "other": float(other[0] / f1) if other.size else math.nan,
-            "asym": asym, "wall": time.perf_counter() - t0}
+    return {
+        "ns": m.ns,
+        "tip": tip_uz,
+        "freq": float(f1),
+        "ratio": float(f2 / f1),
+        "other": float(other[0] / f1) if other.size else math.nan,
+        "asym": asym,
+        "wall": time.perf_counter() - t0,
+    }
 
 
 # Euler-Bernoulli cantilever: its bending modes move 61.3%, 18.8% and 6.5% of the mass
@@ -169,8 +185,11 @@ def beam_response(case: Case, device: cl.Device) -> dict[str, float]:
 BENDING_MASS = 0.02
 
 
-def _bending_modes(kf: sp.csc_matrix, mass: np.ndarray, k: int = 8,
-                   ) -> tuple[np.ndarray, np.ndarray]:
+def _bending_modes(
+    kf: sp.csc_matrix,
+    mass: np.ndarray,
+    k: int = 8,
+) -> tuple[np.ndarray, np.ndarray]:
     """The k lowest frequencies [Hz] and which of them bend the beam. A bending mode moves
     mass vertically (effective mass (phi' M r)^2 / (phi' M phi r' M r) along z); axial modes
     and patterns that neither bend nor stretch the beam (no hourglass control here) move
@@ -219,8 +238,10 @@ def _ratio(r: dict[str, float], fem: tuple[float, float, float]) -> str:
 
 def _errors(r: dict[str, float], fem: tuple[float, ...], eb: tuple[float, float]) -> str:
     """Tip deflection and f1 errors against finite elements and Euler-Bernoulli, as cells."""
-    return (f"{_err(r['tip'], fem[0])} | {_err(r['tip'], eb[0])} | "
-            f"{_err(r['freq'], fem[1])} | {_err(r['freq'], eb[1])}")
+    return (
+        f"{_err(r['tip'], fem[0])} | {_err(r['tip'], eb[0])} | "
+        f"{_err(r['freq'], fem[1])} | {_err(r['freq'], eb[1])}"
+    )
 
 
 def main() -> None:
@@ -228,49 +249,60 @@ def main() -> None:
     ap.add_argument("--across", default="4,8,16,32", help="particles across the beam")
     ap.add_argument("--coefh", default="1,1.2")
     ap.add_argument("--device", default=None)
-    ap.add_argument("--longer", default="0.35,1.05",
-                    help="lengthen the beam by these [m] for the second table (coefh 1)")
+    ap.add_argument(
+        "--longer",
+        default="0.35,1.05",
+        help="lengthen the beam by these [m] for the second table (coefh 1)",
+    )
     ap.add_argument("--longer-across", default="4,8,16,32")
     ap.add_argument("--variant-across", default="4,8,16,32")
     # With the cell quadrature K couples particles 8h apart, not 4h: at 32 across (21,542
     # particles) its factorisation for the static and eigen solves did not end in 40 min here.
-    ap.add_argument("--cell-across", default="4,8,16",
-                    help="particles across for the variants with the cell quadrature")
+    ap.add_argument(
+        "--cell-across",
+        default="4,8,16",
+        help="particles across for the variants with the cell quadrature",
+    )
     a = ap.parse_args()
     device, info = select_device(a.device)
     extras = [0.0] + [float(s) for s in a.longer.split(",") if s]
     fem = {e: fem_reference(e) for e in extras}
     eb0 = euler_bernoulli(csm3_case(BEAM_T / 4, 1.0))
-    lines = ["# CSM3's beam in the linear regime: the structure kernel's own stiffness", "",
-             "Regenerated by `python -m validate.beam_operator` (part of `make validate`) on "
-             f"{info.label}. The solver's force kernel, linearised about the reference state by "
-             "coloured central differences (double precision), gives the stiffness K; with the "
-             "lumped masses it gives the static tip deflection under the case's gravity "
-             "(2 m/s^2, solved linearly) and the first bending frequency. References: finite "
-             "elements (validate.beam_fem, scikit-fem: plane strain, Q2 elements, the beam "
-             "fixed along the arc where it meets the rigid circle, as FEATFLOW models it): "
-             f"{1e3 * fem[0.0][0]:.3f} mm and {fem[0.0][1]:.4f} Hz (f2/f1 {fem[0.0][2]:.4f}, "
-             "the second bending mode's frequency over the first's, whose beat against 6 f1 "
-             "csm3_beat.md measures in the time domain); and Euler-Bernoulli for the "
-             f"nominal beam (thickness {BEAM_T} m, free length {BEAM_L:.5f} m from where its "
-             "faces meet the circle, plane-strain modulus E/(1 - nu^2)): "
-             f"{1e3 * eb0[0]:.3f} mm and {eb0[1]:.4f} Hz. The finite-element beam is "
-             f"{_err(fem[0.0][0], eb0[0])} in deflection from Euler-Bernoulli (its root is the "
-             "arc, not a flat face; shear alone would add about 0.4%). The first table draws "
-             "the beam as the case does (DualSPHysics' node lattice: n + 1 rows for n across, "
-             "embedded in the clamp circle), so these rows are the operator the time-domain "
-             "runs in csm3.md use, without their large deflection. f2 is the second mode that "
-             f"moves more than {100 * BENDING_MASS:g}% of the mass vertically (effective mass; an "
-             "Euler-Bernoulli cantilever's first three bending modes move 61%, 19% and 6.5%). "
-             "The column after f2/f1 "
-             "is the lowest mode above f1 that moves no mass vertically, over f1 ('-': none "
-             "among the eight lowest): the first axial mode would be near 27 f1 (c / 4L, "
-             "plane strain); lower ones are patterns that neither bend nor stretch the beam "
-             "(these beams have no hourglass control), and with coefh 1.2 one falls between "
-             "f1 and f2, where it would be taken for f2 by order alone.", "",
-             "| across | dp [m] | coefh | structure particles | tip deflection [mm] | "
-             "f1 [Hz] | tip err vs FEM | vs EB | f1 err vs FEM | vs EB | f2/f1 | vs FEM | "
-             "non-bending mode / f1 | K asymmetry | wall [s] |", "|" + "---|" * 15]
+    lines = [
+        "# CSM3's beam in the linear regime: the structure kernel's own stiffness",
+        "",
+        "Regenerated by `python -m validate.beam_operator` (part of `make validate`) on "
+        f"{info.label}. The solver's force kernel, linearised about the reference state by "
+        "coloured central differences (double precision), gives the stiffness K; with the "
+        "lumped masses it gives the static tip deflection under the case's gravity "
+        "(2 m/s^2, solved linearly) and the first bending frequency. References: finite "
+        "elements (validate.beam_fem, scikit-fem: plane strain, Q2 elements, the beam "
+        "fixed along the arc where it meets the rigid circle, as FEATFLOW models it): "
+        f"{1e3 * fem[0.0][0]:.3f} mm and {fem[0.0][1]:.4f} Hz (f2/f1 {fem[0.0][2]:.4f}, "
+        "the second bending mode's frequency over the first's, whose beat against 6 f1 "
+        "csm3_beat.md measures in the time domain); and Euler-Bernoulli for the "
+        f"nominal beam (thickness {BEAM_T} m, free length {BEAM_L:.5f} m from where its "
+        "faces meet the circle, plane-strain modulus E/(1 - nu^2)): "
+        f"{1e3 * eb0[0]:.3f} mm and {eb0[1]:.4f} Hz. The finite-element beam is "
+        f"{_err(fem[0.0][0], eb0[0])} in deflection from Euler-Bernoulli (its root is the "
+        "arc, not a flat face; shear alone would add about 0.4%). The first table draws "
+        "the beam as the case does (DualSPHysics' node lattice: n + 1 rows for n across, "
+        "embedded in the clamp circle), so these rows are the operator the time-domain "
+        "runs in csm3.md use, without their large deflection. f2 is the second mode that "
+        f"moves more than {100 * BENDING_MASS:g}% of the mass vertically (effective mass; an "
+        "Euler-Bernoulli cantilever's first three bending modes move 61%, 19% and 6.5%). "
+        "The column after f2/f1 "
+        "is the lowest mode above f1 that moves no mass vertically, over f1 ('-': none "
+        "among the eight lowest): the first axial mode would be near 27 f1 (c / 4L, "
+        "plane strain); lower ones are patterns that neither bend nor stretch the beam "
+        "(these beams have no hourglass control), and with coefh 1.2 one falls between "
+        "f1 and f2, where it would be taken for f2 by order alone.",
+        "",
+        "| across | dp [m] | coefh | structure particles | tip deflection [mm] | "
+        "f1 [Hz] | tip err vs FEM | vs EB | f1 err vs FEM | vs EB | f2/f1 | vs FEM | "
+        "non-bending mode / f1 | K asymmetry | wall [s] |",
+        "|" + "---|" * 15,
+    ]
     for ch in (float(s) for s in a.coefh.split(",")):
         for n in (int(s) for s in a.across.split(",")):
             case = csm3_case(BEAM_T / n, ch)
@@ -278,18 +310,25 @@ def main() -> None:
             lines.append(
                 f"| {n} | {case.dp:g} | {ch:g} | {r['ns']} | {1e3 * r['tip']:.3f} | "
                 f"{r['freq']:.4f} | {_errors(r, fem[0.0], euler_bernoulli(case))} | "
-                f"{_ratio(r, fem[0.0])} | {r['asym']:.1e} | {r['wall']:.1f} |")
+                f"{_ratio(r, fem[0.0])} | {r['asym']:.1e} | {r['wall']:.1f} |"
+            )
             print(lines[-1], flush=True)
-    lines += ["", "## The same beam, longer", "",
-              "The clamp's share of a beam's error shrinks as the beam grows; the section's own "
-              "error does not. The same drawing with the beam lengthened (point A at its tip), "
-              "coefh 1, against finite elements and Euler-Bernoulli for each free length. Here "
-              "the frequency error grows with length: the drawn section is stiffer than the "
-              "nominal one in K/M, and at CSM3's length the compliance of the embedded root "
-              "offsets part of that. The section's error falls about first order with the "
-              "particles across from 16 on.", "",
-              "| across | free length [m] | L/t | structure particles | tip err vs FEM | "
-              "vs EB | f1 err vs FEM | vs EB | wall [s] |", "|" + "---|" * 9]
+    lines += [
+        "",
+        "## The same beam, longer",
+        "",
+        "The clamp's share of a beam's error shrinks as the beam grows; the section's own "
+        "error does not. The same drawing with the beam lengthened (point A at its tip), "
+        "coefh 1, against finite elements and Euler-Bernoulli for each free length. Here "
+        "the frequency error grows with length: the drawn section is stiffer than the "
+        "nominal one in K/M, and at CSM3's length the compliance of the embedded root "
+        "offsets part of that. The section's error falls about first order with the "
+        "particles across from 16 on.",
+        "",
+        "| across | free length [m] | L/t | structure particles | tip err vs FEM | "
+        "vs EB | f1 err vs FEM | vs EB | wall [s] |",
+        "|" + "---|" * 9,
+    ]
     for n in (int(s) for s in a.longer_across.split(",")):
         for extra in extras:
             case = csm3_case(BEAM_T / n, 1.0, extra)
@@ -297,37 +336,46 @@ def main() -> None:
             eb = euler_bernoulli(case, BEAM_L + extra)
             lines.append(
                 f"| {n} | {BEAM_L + extra:.5f} | {(BEAM_L + extra) / BEAM_T:.1f} | {r['ns']} | "
-                f"{_errors(r, fem[extra], eb)} | {r['wall']:.1f} |")
+                f"{_errors(r, fem[extra], eb)} | {r['wall']:.1f} |"
+            )
             print(lines[-1], flush=True)
-    lines += ["", "## Drawing, root and gradient correction", "",
-              "What the two errors above are made of, coefh 1, CSM3's length. The drawn "
-              "root: embedded (the XML: the beam overwrites the clamp circle, so its part "
-              "inside the circle is free body particles held by the kernel sums alone) or "
-              "rigid (the circle drawn after the beam: as FEATFLOW's cylinder). The lattice: "
-              "node (n + 1 rows, the faces on the outer rows) or cell-centred (n rows, the "
-              "faces half a dp beyond them). The correction: linear (L_a) or quadratic "
-              "(gradients exact for quadratic fields, so a bent section's strain is exact at "
-              "its faces). With the rigid root the length no longer matters: the embedded "
-              "root's compliance is what offsets the node lattice's stiff section. With "
-              "exact bending strain the node lattice behaves as a section a row thicker, and "
-              "the cell-centred one converges at second order; what is left at 8 across is "
-              "about the midpoint rule's second moment of n rows, I (1 - 1/n^2): +1.6% "
-              "deflection. The cell quadrature (energy_quadrature cell: each particle's "
-              "strain energy integrated over its cell, the strain varying linearly across "
-              "it) removes that term.", "",
-              "| drawing | lattice | root | correction | energy quadrature | across | "
-              "structure particles | tip err vs FEM | vs EB | f1 err vs FEM | vs EB | "
-              "f2/f1 | vs FEM | non-bending mode / f1 | wall [s] |", "|" + "---|" * 15]
+    lines += [
+        "",
+        "## Drawing, root and gradient correction",
+        "",
+        "What the two errors above are made of, coefh 1, CSM3's length. The drawn "
+        "root: embedded (the XML: the beam overwrites the clamp circle, so its part "
+        "inside the circle is free body particles held by the kernel sums alone) or "
+        "rigid (the circle drawn after the beam: as FEATFLOW's cylinder). The lattice: "
+        "node (n + 1 rows, the faces on the outer rows) or cell-centred (n rows, the "
+        "faces half a dp beyond them). The correction: linear (L_a) or quadratic "
+        "(gradients exact for quadratic fields, so a bent section's strain is exact at "
+        "its faces). With the rigid root the length no longer matters: the embedded "
+        "root's compliance is what offsets the node lattice's stiff section. With "
+        "exact bending strain the node lattice behaves as a section a row thicker, and "
+        "the cell-centred one converges at second order; what is left at 8 across is "
+        "about the midpoint rule's second moment of n rows, I (1 - 1/n^2): +1.6% "
+        "deflection. The cell quadrature (energy_quadrature cell: each particle's "
+        "strain energy integrated over its cell, the strain varying linearly across "
+        "it) removes that term.",
+        "",
+        "| drawing | lattice | root | correction | energy quadrature | across | "
+        "structure particles | tip err vs FEM | vs EB | f1 err vs FEM | vs EB | "
+        "f2/f1 | vs FEM | non-bending mode / f1 | wall [s] |",
+        "|" + "---|" * 15,
+    ]
     for name, (lattice, root, corr, quad) in VARIANTS.items():
         across = a.cell_across if quad == "cell" else a.variant_across
         for n in (int(s) for s in across.split(",")):
-            case = csm3_case(BEAM_T / n, lattice=lattice, root=root, correction=corr,
-                             quadrature=quad)
+            case = csm3_case(
+                BEAM_T / n, lattice=lattice, root=root, correction=corr, quadrature=quad
+            )
             r = beam_response(case, device)
             lines.append(
                 f"| {name} | {lattice} | {root} | {corr} | {quad} | {n} | {r['ns']} | "
                 f"{_errors(r, fem[0.0], euler_bernoulli(case))} | {_ratio(r, fem[0.0])} | "
-                f"{r['wall']:.1f} |")
+                f"{r['wall']:.1f} |"
+            )
             print(lines[-1], flush=True)
     OUT.mkdir(parents=True, exist_ok=True)
     (OUT / "csm3_operator.md").write_text("\n".join(lines) + "\n")

@@ -39,7 +39,7 @@ def _peak(f: np.ndarray, mag: np.ndarray, lo: float, hi: float) -> tuple[float, 
     through the log magnitudes of its bin and the two beside it."""
     idx = np.flatnonzero((f > lo) & (f < hi))
     k = idx[np.argmax(mag[idx])]
-    a, b, c = np.log(mag[k - 1:k + 2])
+    a, b, c = np.log(mag[k - 1 : k + 2])
     off = 0.5 * (a - c) / (a - 2 * b + c)
     return float(f[k] + off * (f[1] - f[0])), float(np.exp(b - 0.25 * (a - c) * off))
 
@@ -61,8 +61,10 @@ def spectrum_modes(t: np.ndarray, y: np.ndarray) -> dict[str, float]:
 def turning_points(t: np.ndarray, y: np.ndarray) -> list[dict[str, float]]:
     """Each full period (minimum to minimum): its middle, lowest and highest uy, mean."""
     m = deep_minima(t, y)
-    return [{"t": 0.5 * (a + b), **period_between(t, y, a, b)} for a, b in zip(m[:-1], m[1:],
-                                                                                  strict=True)]
+    return [
+        {"t": 0.5 * (a + b), **period_between(t, y, a, b)}
+        for a, b in zip(m[:-1], m[1:], strict=True)
+    ]
 
 
 def fit_s2(periods: list[dict[str, float]], delta: float) -> tuple[float, float] | None:
@@ -79,21 +81,28 @@ def fit_s2(periods: list[dict[str, float]], delta: float) -> tuple[float, float]
     return float(coef[1]), float(np.sqrt(np.mean((a @ coef - y) ** 2)))
 
 
-def row(label: str, t: np.ndarray, uy_mm: np.ndarray,
-        table_mean: float) -> tuple[str, dict[str, float]]:
+def row(
+    label: str, t: np.ndarray, uy_mm: np.ndarray, table_mean: float
+) -> tuple[str, dict[str, float]]:
     s = spectrum_modes(t, uy_mm)
     per = turning_points(t, uy_mm)
     fit = fit_s2(per, s["delta"])
     first, last = per[0], per[-1]
     beat = 1 / abs(s["delta"]) if s["delta"] else float("inf")
     fit_s = f"{fit[0]:.2f} ({fit[1]:.2f})" if fit else "-"
-    return (f"| {label} | {t[-1]:.0f} | {s['f1']:.4f} | {s['f2']:.3f} | "
-            f"{s['f2'] / s['f1']:.4f} | {s['delta']:+.4f} | {beat:.0f} | {s['a2']:.2f} | "
-            f"{fit_s} | {first['max']:+.2f} -> {last['max']:+.2f} | "
-            f"{first['min']:.2f} -> {last['min']:.2f} | {first['mean']:.3f} -> "
-            f"{last['mean']:.3f} ({100 * (last['mean'] / table_mean - 1):+.2f}%) |"), {
-        **s, "t_last": last["t"], "mean_first": first["mean"], "mean_last": last["mean"],
-        "drift": last["mean"] - first["mean"]}
+    return (
+        f"| {label} | {t[-1]:.0f} | {s['f1']:.4f} | {s['f2']:.3f} | "
+        f"{s['f2'] / s['f1']:.4f} | {s['delta']:+.4f} | {beat:.0f} | {s['a2']:.2f} | "
+        f"{fit_s} | {first['max']:+.2f} -> {last['max']:+.2f} | "
+        f"{first['min']:.2f} -> {last['min']:.2f} | {first['mean']:.3f} -> "
+        f"{last['mean']:.3f} ({100 * (last['mean'] / table_mean - 1):+.2f}%) |"
+    ), {
+        **s,
+        "t_last": last["t"],
+        "mean_first": first["mean"],
+        "mean_last": last["mean"],
+        "drift": last["mean"] - first["mean"],
+    }
 
 
 def linear_ratios(across: tuple[int, ...]) -> tuple[float, dict[int, float]]:
@@ -115,8 +124,9 @@ def linear_ratios(across: tuple[int, ...]) -> tuple[float, dict[int, float]]:
     return fem["freq2"] / fem["freq"], out
 
 
-def discussion(featflow: dict[str, float], cell4: dict[str, float],
-               cell8: dict[str, float], table: float) -> list[str]:
+def discussion(
+    featflow: dict[str, float], cell4: dict[str, float], cell8: dict[str, float], table: float
+) -> list[str]:
     """What the linear operator and FEATFLOW's time step say about delta (10 s rows)."""
     fem, lin = linear_ratios((4, 8, 16))
     f1 = cell8["f1"]
@@ -126,10 +136,13 @@ def discussion(featflow: dict[str, float], cell4: dict[str, float],
     e1, e2 = ((2 * np.pi * f * dt) ** 2 / 12 for f in (featflow["f1"], featflow["f2"]))
     shift = -(e2 * featflow["f2"] - 6 * e1 * featflow["f1"])
     t = featflow["t_last"]
-    drift_conv = featflow["drift"] * ((1 - np.cos(2 * np.pi * (featflow["delta"] - shift) * t))
-                                      / (1 - np.cos(2 * np.pi * featflow["delta"] * t)))
+    drift_conv = featflow["drift"] * (
+        (1 - np.cos(2 * np.pi * (featflow["delta"] - shift) * t))
+        / (1 - np.cos(2 * np.pi * featflow["delta"] * t))
+    )
     return [
-        "## delta from the linear operator, and FEATFLOW's time step", "",
+        "## delta from the linear operator, and FEATFLOW's time step",
+        "",
         "About the reference state (validate.beam_operator, docs/validation/csm3_operator.md) "
         f"f2/f1 is {fem:.4f} by finite elements; the cell drawing's linearised kernel gives "
         f"{lin[4]:.4f}, {lin[8]:.4f} and {lin[16]:.4f} at 4, 8 and 16 across. From 4 to 8 "
@@ -137,7 +150,8 @@ def discussion(featflow: dict[str, float], cell4: dict[str, float],
         f"f1 = {f1:.3f} Hz; the time-domain delta (10 s rows) rose by "
         f"{cell8['delta'] - cell4['delta']:+.4f} Hz. The linear gap left at 8 across, "
         f"{fem - lin[8]:.4f}, puts the converged drawing's delta near {conv:+.4f} Hz, "
-        f"against FEATFLOW's {featflow['delta']:+.4f}.", "",
+        f"against FEATFLOW's {featflow['delta']:+.4f}.",
+        "",
         "One candidate for the difference, not verified here (FEATFLOW's time scheme is "
         "not in this repository's references): its time step. A second-order implicit "
         "scheme of the Crank-Nicolson family lowers a mode's frequency by about "
@@ -151,36 +165,44 @@ def discussion(featflow: dict[str, float], cell4: dict[str, float],
         f"{drift_conv:+.2f} mm from its first period instead of {featflow['drift']:+.2f}, "
         f"to {featflow['mean_first'] + drift_conv:.3f} mm, against its history's "
         f"{featflow['mean_last']:.3f} there and the table's {table:.3f} (the cell drawing "
-        f"at dp 0.0025: {cell8['mean_last']:.3f}).", ""]
+        f"at dp 0.0025: {cell8['mean_last']:.3f}).",
+        "",
+    ]
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--runs", default="xml:0.005@10,cell:0.005@10,cell:0.0025@10,"
-                    "xml:0.005@5,xml:0.0025@5,cell:0.005@5,cell:0.0025@5,cell:0.00125@5",
-                    help="runs of validate.csm3, each drawing:dp@end")
+    ap.add_argument(
+        "--runs",
+        default="xml:0.005@10,cell:0.005@10,cell:0.0025@10,"
+        "xml:0.005@5,xml:0.0025@5,cell:0.005@5,cell:0.0025@5,cell:0.00125@5",
+        help="runs of validate.csm3, each drawing:dp@end",
+    )
     ap.add_argument("--precision", default="single")
     a = ap.parse_args()
     work = ROOT / "results" / "validate"
     work.mkdir(parents=True, exist_ok=True)
     table = featflow_csm3_values()["uy_A_mm"]["mean"]
     hist = featflow_csm3()
-    text, featflow = row("FEATFLOW level 4, dt 0.005 (history)", hist[:, 0],
-                         hist[:, 2] * 1e3, table)
+    text, featflow = row(
+        "FEATFLOW level 4, dt 0.005 (history)", hist[:, 0], hist[:, 2] * 1e3, table
+    )
     rows, stats = [text], {}
     for tok in a.runs.split(","):
         drawing, _, rest = tok.partition(":")
         dp_s, _, end_s = rest.partition("@")
         res, _ = run(float(dp_s), None, float(end_s), a.precision, work, drawing, reuse=True)
-        text, stats[tok] = row(f"flexsph {drawing}, dp {dp_s}", res["t"],
-                               res["u"][:, 2] * 1e3, table)
+        text, stats[tok] = row(
+            f"flexsph {drawing}, dp {dp_s}", res["t"], res["u"][:, 2] * 1e3, table
+        )
         rows.append(text)
         print(text, flush=True)
     tail = []
     if "cell:0.005@10" in stats and "cell:0.0025@10" in stats:
         tail = discussion(featflow, stats["cell:0.005@10"], stats["cell:0.0025@10"], table)
     lines = [
-        "# CSM3: why a period's mean depends on when it is taken", "",
+        "# CSM3: why a period's mean depends on when it is taken",
+        "",
         f"Regenerated by `python -m validate.csm3_beat` (part of `make validate`; "
         f"{Path(__file__).name}'s docstring has the derivation). Point A's uy [mm]. "
         "Released from rest, mode 2 adds s2 (1 - cos 2 pi delta t) to every turning point "
@@ -191,10 +213,16 @@ def main() -> None:
         "'-' where the record covers too little of the beat). The last column's error is "
         f"against FEATFLOW's table (uy mean {table} mm, taken at 10 s). The frequency "
         "resolution of a 5 s record is coarser: compare a drawing's 5 s and 10 s rows "
-        "for the uncertainty of delta.", "",
+        "for the uncertainty of delta.",
+        "",
         "| run | record [s] | f1 [Hz] | f2 [Hz] | f2/f1 | delta [Hz] | beat [s] | a2 | "
         "s2 fitted | upper turning point, first -> last period | lower turning point | "
-        "period mean, first -> last |", "|" + "---|" * 12, *rows, "", *tail]
+        "period mean, first -> last |",
+        "|" + "---|" * 12,
+        *rows,
+        "",
+        *tail,
+    ]
     (OUT / "csm3_beat.md").write_text("\n".join(lines))
     print(f"wrote {OUT / 'csm3_beat.md'}")
 

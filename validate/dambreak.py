@@ -21,8 +21,9 @@ ROOT = Path(__file__).resolve().parent.parent
 L, G = 0.146, 9.81
 
 
-def dambreak_case(frac: int, t_end_nd: float, output_interval: float = 0.005,
-                  precision: str | None = None) -> Case:
+def dambreak_case(
+    frac: int, t_end_nd: float, output_interval: float = 0.005, precision: str | None = None
+) -> Case:
     """cases/dambreak2d.json at dp = L/frac (walls 3 layers, surfaces at x = 0, 4L, z = 0),
     run to T = t_end_nd."""
     d = json.loads((ROOT / "cases" / "dambreak2d.json").read_text())
@@ -31,8 +32,7 @@ def dambreak_case(frac: int, t_end_nd: float, output_interval: float = 0.005,
     d["lattice_origin"] = [dp / 2, 0.0, dp / 2]
     d["geometry"][1]["point"] = [-3 * dp, 0.0, -3 * dp]
     d["geometry"][1]["size"] = [4 * L + 6 * dp, 0.0, 0.45 + 3 * dp]
-    d["time"] = {"end": t_end_nd / math.sqrt(2 * G / L) + 1e-3,
-                 "output_interval": output_interval}
+    d["time"] = {"end": t_end_nd / math.sqrt(2 * G / L) + 1e-3, "output_interval": output_interval}
     d["probes"] = []
     if precision:
         d["numerics"]["precision"] = precision
@@ -46,8 +46,8 @@ def front(path: Path) -> tuple[np.ndarray, np.ndarray, list[int]]:
         ts = r["Steps/Values"][:]
         z, nfluid = [], []
         for o, n in zip(r["Steps/PointOffsets"][:], r["NumberOfPoints"][:], strict=True):
-            fl = r["PointData/type"][o:o + n] == 0
-            z.append((r["Points"][o:o + n, 0][fl].max() + dp / 2) / L)
+            fl = r["PointData/type"][o : o + n] == 0
+            z.append((r["Points"][o : o + n, 0][fl].max() + dp / 2) / L)
             nfluid.append(int(fl.sum()))
     return ts * math.sqrt(2 * G / L), np.asarray(z), nfluid
 

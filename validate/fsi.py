@@ -71,8 +71,14 @@ def force_series(f: h5py.File, force: str) -> dict[str, np.ndarray | float]:
     fc = acoustic_cutoff(f)
     tl, fu = uniform(t, fxz)
     lp = _zero_phase_low_pass(tl, fu, fc)
-    return {"t": t, "raw": fxz, "tl": tl, "lp": lp, "fc": fc,
-            "share_above": share_above(fu[:, 0], lp[:, 0])}
+    return {
+        "t": t,
+        "raw": fxz,
+        "tl": tl,
+        "lp": lp,
+        "fc": fc,
+        "share_above": share_above(fu[:, 0], lp[:, 0]),
+    }
 
 
 def share_above(raw: np.ndarray, low_passed: np.ndarray) -> float:
@@ -90,8 +96,9 @@ def plot(h5: Path, name: str, tip: str, force: str | None) -> Path:
         g = f[f"probes/{tip}"]
         t, u = g["time"][:], g["displacement"][:]
         force = force if force and force in f["probes"] else None
-        fig, axes = plt.subplots(2 if force else 1, 1, figsize=(8, 6 if force else 3.5),
-                                 sharex=True, squeeze=False)
+        fig, axes = plt.subplots(
+            2 if force else 1, 1, figsize=(8, 6 if force else 3.5), sharex=True, squeeze=False
+        )
         ax = axes[0, 0]
         ax.plot(t, u[:, 0] * 1e3, label="ux")
         ax.plot(t, u[:, 2] * 1e3, label="uz")
@@ -101,10 +108,14 @@ def plot(h5: Path, name: str, tip: str, force: str | None) -> Path:
             fs = force_series(f, force)
             ax = axes[1, 0]
             for k, (lab, col) in enumerate((("Fx", "C0"), ("Fz", "C1"))):
-                ax.plot(fs["t"], fs["raw"][:, k], color=col, lw=0.5, alpha=0.35,
-                        label=f"{lab} raw")
-                ax.plot(fs["tl"], fs["lp"][:, k], color=col, lw=1.5,
-                        label=f"{lab} low-pass {fs['fc']:.1f} Hz")
+                ax.plot(fs["t"], fs["raw"][:, k], color=col, lw=0.5, alpha=0.35, label=f"{lab} raw")
+                ax.plot(
+                    fs["tl"],
+                    fs["lp"][:, k],
+                    color=col,
+                    lw=1.5,
+                    label=f"{lab} low-pass {fs['fc']:.1f} Hz",
+                )
             ax.set_ylabel("fluid force [N/m]")
             ax.legend(fontsize="small", ncol=2)
         axes[-1, 0].set_xlabel("t [s]")
@@ -121,8 +132,10 @@ def peaks(h5: Path, tip: str, force: str | None) -> str:
         g = f[f"probes/{tip}"]
         t, u = g["time"][:], g["displacement"][:]
         k = int(np.argmax(np.abs(u[:, 0])))
-        text = (f"Largest tip displacement (by magnitude) ux = {u[k, 0] * 1e3:.1f} mm at "
-                f"t = {t[k]:.3f} s")
+        text = (
+            f"Largest tip displacement (by magnitude) ux = {u[k, 0] * 1e3:.1f} mm at "
+            f"t = {t[k]:.3f} s"
+        )
         if force and force not in f["probes"]:
             text += f"; this run's file has no '{force}' probe (added to the case after it)"
             force = None
@@ -130,11 +143,13 @@ def peaks(h5: Path, tip: str, force: str | None) -> str:
             fs = force_series(f, force)
             fx, lp = fs["raw"][:, 0], fs["lp"][:, 0]
             j, i = int(np.argmax(np.abs(fx))), int(np.argmax(np.abs(lp)))
-            text += (f"; largest fluid force (by magnitude) Fx = {fx[j]:.1f} N/m at "
-                     f"t = {fs['t'][j]:.3f} s raw, {lp[i]:.1f} N/m at t = {fs['tl'][i]:.3f} s "
-                     f"low-passed at {fs['fc']:.1f} Hz (c0 / 4 L_max, below the fluid's "
-                     f"acoustic modes; {fs['share_above']:.0f}% of the raw force's variance "
-                     "lies above the cut-off)")
+            text += (
+                f"; largest fluid force (by magnitude) Fx = {fx[j]:.1f} N/m at "
+                f"t = {fs['t'][j]:.3f} s raw, {lp[i]:.1f} N/m at t = {fs['tl'][i]:.3f} s "
+                f"low-passed at {fs['fc']:.1f} Hz (c0 / 4 L_max, below the fluid's "
+                f"acoustic modes; {fs['share_above']:.0f}% of the raw force's variance "
+                "lies above the cut-off)"
+            )
     return text + "."
 
 
@@ -147,15 +162,19 @@ def body_text(h5: Path, name: str) -> str:
         g = f["probes"][CASES[name][0]]
         t, pos, disp = g["time"][:], g["position"][:], g["displacement"][:]
         case = Case.model_validate_json(str(f.attrs["case"]))
-    text = (f" The bodies' particles at the outputs after t = 0: median speed at most "
-            f"{r['median_speed']:.4f} m/s (t = {r['median_speed_t']:.2f} s), largest "
-            f"{r['max_speed']:.3f} m/s, det F {r['det_f_min']:.4f} to {r['det_f_max']:.4f}.")
+    text = (
+        f" The bodies' particles at the outputs after t = 0: median speed at most "
+        f"{r['median_speed']:.4f} m/s (t = {r['median_speed_t']:.2f} s), largest "
+        f"{r['max_speed']:.3f} m/s, det F {r['det_f_min']:.4f} to {r['det_f_max']:.4f}."
+    )
     if name.startswith("rolling_tank"):
         bend = flap_bending(case, t, pos, disp)
         i, j = int(np.argmax(bend)), int(np.argmin(bend))
-        text += (f" Tip bending (the tip's offset from the rigidly rolled flap): largest "
-                 f"{bend[i] * 1e3:+.2f} mm at t = {t[i]:.3f} s, most negative "
-                 f"{bend[j] * 1e3:+.2f} mm at t = {t[j]:.3f} s.")
+        text += (
+            f" Tip bending (the tip's offset from the rigidly rolled flap): largest "
+            f"{bend[i] * 1e3:+.2f} mm at t = {t[i]:.3f} s, most negative "
+            f"{bend[j] * 1e3:+.2f} mm at t = {t[j]:.3f} s."
+        )
     return text
 
 
@@ -167,16 +186,20 @@ def write_record(name: str, h5: Path, how: str, record: str | None = None) -> Pa
     record = record or name
     png = plot(h5, record, *CASES[name])
     export_csv(h5, OUT / record)
-    (OUT / f"{record}.md").write_text(f"# {record}\n\n{how} {peaks(h5, *CASES[name])}"
-                                      f"{body_text(h5, name)}\n\n"
-                                      f"![{record}]({png.name})\n\nProbe series: "
-                                      f"[{record}/]({record}/) (CSV, one file per probe).\n")
+    (OUT / f"{record}.md").write_text(
+        f"# {record}\n\n{how} {peaks(h5, *CASES[name])}"
+        f"{body_text(h5, name)}\n\n"
+        f"![{record}]({png.name})\n\nProbe series: "
+        f"[{record}/]({record}/) (CSV, one file per probe).\n"
+    )
     return png
 
 
-CASES = {"dambreak2d_fsi": ("plate_tip", "plate_force"),
-         "rolling_tank_deep": ("flap_tip", "flap_force"),
-         "rolling_tank_hanging": ("flap_tip", "flap_force")}
+CASES = {
+    "dambreak2d_fsi": ("plate_tip", "plate_force"),
+    "rolling_tank_deep": ("flap_tip", "flap_force"),
+    "rolling_tank_hanging": ("flap_tip", "flap_force"),
+}
 
 
 def subcycling_text(why: str, k: int | None = None) -> str:
@@ -191,30 +214,46 @@ def run_text(attrs: dict[str, object]) -> str:
     precision and device, and where it ran in segments (resumed from checkpoints), each
     segment's stretch, machine, wall time and rate, and their sum."""
     tm = json.loads(str(attrs.get("timing", "{}")))
-    text = (f"{tm.get('n_particles')} particles, {tm.get('sim_time', 0):.3f} s simulated in "
-            f"{tm.get('steps')} steps with the case's settings ({attrs.get('precision')} "
-            f"precision, on {attrs.get('device')}). Excluded particles: "
-            f"{tm.get('n_excluded')}.")
+    text = (
+        f"{tm.get('n_particles')} particles, {tm.get('sim_time', 0):.3f} s simulated in "
+        f"{tm.get('steps')} steps with the case's settings ({attrs.get('precision')} "
+        f"precision, on {attrs.get('device')}). Excluded particles: "
+        f"{tm.get('n_excluded')}."
+    )
     segs = tm.get("segments") or []
     if len(segs) <= 1:
-        return text + f" Wall time {tm.get('wall_time', 0):.0f} s." + yardstick(
-            str(attrs.get("device")))
+        return (
+            text
+            + f" Wall time {tm.get('wall_time', 0):.0f} s."
+            + yardstick(str(attrs.get("device")))
+        )
     parts = []
     for sg in segs:
         span = f"{sg['from_time']:.2f} to {sg['to_time']:.2f} s"
         if sg["wall_s"] is None:
-            parts.append(f"{span} (a checkpoint from before segments were recorded: its "
-                         "wall time and machine are not in the file)")
+            parts.append(
+                f"{span} (a checkpoint from before segments were recorded: its "
+                "wall time and machine are not in the file)"
+            )
             continue
         rate = (sg["to_step"] - sg["from_step"]) / sg["wall_s"] if sg["wall_s"] else 0.0
-        parts.append(f"{span} on {sg['device']}, {sg['wall_s']:.0f} s wall up to the "
-                     f"checkpoint the next segment resumed from ({rate:.0f} steps/s; started "
-                     f"{sg['started']})")
+        parts.append(
+            f"{span} on {sg['device']}, {sg['wall_s']:.0f} s wall up to the "
+            f"checkpoint the next segment resumed from ({rate:.0f} steps/s; started "
+            f"{sg['started']})"
+        )
     total = tm.get("wall_time_all_segments")
-    text += (f" It ran in {len(segs)} segments, each resumed from the previous one's last "
-             "checkpoint: " + "; ".join(parts) + ". "
-             + (f"Wall time of the kept work, all segments: {total:.0f} s."
-                if total is not None else "The total wall time is not known."))
+    text += (
+        f" It ran in {len(segs)} segments, each resumed from the previous one's last "
+        "checkpoint: "
+        + "; ".join(parts)
+        + ". "
+        + (
+            f"Wall time of the kept work, all segments: {total:.0f} s."
+            if total is not None
+            else "The total wall time is not known."
+        )
+    )
     for dev in dict.fromkeys(str(sg["device"]) for sg in segs if sg["device"]):
         text += yardstick(dev)
     return text
@@ -224,19 +263,32 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--cases", default="dambreak2d_fsi")
     ap.add_argument("--end", type=float, help="shorter simulated time than the case's")
-    ap.add_argument("--plot-only", action="store_true",
-                    help="plot and record results/validate/<case>.h5 as it stands (a run "
-                    "made in segments with `solver run --checkpoint-interval` / `--resume`)")
-    ap.add_argument("--note", default="",
-                    help="a sentence added to the record (how the segments "
-                    "ran, what their wall time includes)")
-    ap.add_argument("--checkpoint-interval", type=float, default=0.05,
-                    help="simulated seconds between checkpoints [s]; a run stopped part-way "
-                    "resumes from its last one when this is run again")
-    ap.add_argument("--record", help="record name (default: the case's), e.g. for a part "
-                    "of a run kept beside the case's full record")
-    ap.add_argument("--fresh", action="store_true",
-                    help="start from t = 0 even where a checkpoint exists")
+    ap.add_argument(
+        "--plot-only",
+        action="store_true",
+        help="plot and record results/validate/<case>.h5 as it stands (a run "
+        "made in segments with `solver run --checkpoint-interval` / `--resume`)",
+    )
+    ap.add_argument(
+        "--note",
+        default="",
+        help="a sentence added to the record (how the segments ran, what their wall time includes)",
+    )
+    ap.add_argument(
+        "--checkpoint-interval",
+        type=float,
+        default=0.05,
+        help="simulated seconds between checkpoints [s]; a run stopped part-way "
+        "resumes from its last one when this is run again",
+    )
+    ap.add_argument(
+        "--record",
+        help="record name (default: the case's), e.g. for a part "
+        "of a run kept beside the case's full record",
+    )
+    ap.add_argument(
+        "--fresh", action="store_true", help="start from t = 0 even where a checkpoint exists"
+    )
     a = ap.parse_args()
     OUT.mkdir(parents=True, exist_ok=True)
     work = ROOT / "results" / "validate"
@@ -255,16 +307,26 @@ def main() -> None:
             resume = not a.fresh and out.with_suffix(".ckpt.npz").is_file()
             if resume:
                 print(f"{name}: resuming from {out.with_suffix('.ckpt.npz')}", flush=True)
-            runner = Runner(case, out, base_dir=path.parent, end_time=a.end,
-                            checkpoint_interval=a.checkpoint_interval, resume=resume)
+            runner = Runner(
+                case,
+                out,
+                base_dir=path.parent,
+                end_time=a.end,
+                checkpoint_interval=a.checkpoint_interval,
+                resume=resume,
+            )
             runner.run()
             coupled = isinstance(runner.solver, CoupledSolver)
             why = runner.solver.subcycling_reason if coupled else None
             k = runner.solver.k if coupled else None
         with h5py.File(out, "r") as f:
             how = run_text(dict(f.attrs))
-        png = write_record(name, out, how + (subcycling_text(why, k) if why else "")
-                           + (f" {a.note}" if a.note else ""), record=a.record)
+        png = write_record(
+            name,
+            out,
+            how + (subcycling_text(why, k) if why else "") + (f" {a.note}" if a.note else ""),
+            record=a.record,
+        )
         print(f"{name}: {how} -> {png}")
 
 

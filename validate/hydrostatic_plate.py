@@ -31,22 +31,26 @@ class Plate:
         return self.g * (self.rho0 * self.water_depth + self.density * self.thickness)
 
     def rigidity(self) -> float:
-        return (self.youngs_modulus * self.thickness**3
-                / (12.0 * (1.0 - self.poisson_ratio**2)))
+        return self.youngs_modulus * self.thickness**3 / (12.0 * (1.0 - self.poisson_ratio**2))
 
     def deflection(self) -> float:
         """Mid-span deflection [m], negative downward."""
         return -self.load() * self.span**4 / (384.0 * self.rigidity())
 
 
-def plate_case(p: Plate, across: int, t_end: float, precision: str = "double",
-               probe_interval: float = 1e-3) -> Case:
+def plate_case(
+    p: Plate, across: int, t_end: float, precision: str = "double", probe_interval: float = 1e-3
+) -> Case:
     dp = p.thickness / across
     L, h, H = p.span, p.thickness, p.water_depth
     top = h + dp + H + 0.2 * H + 4 * dp  # walls rise above the water
     box = lambda mk, role, x0, z0, x1, z1: {  # noqa: E731  node ranges, both ends included
-        "shape": "box", "mk": mk, "role": role, "point": [x0, 0.0, z0],
-        "size": [x1 - x0, 0.0, z1 - z0]}
+        "shape": "box",
+        "mk": mk,
+        "role": role,
+        "point": [x0, 0.0, z0],
+        "size": [x1 - x0, 0.0, z1 - z0],
+    }
     half = 0.5 * dp
     geometry = [
         box(2, "boundary", -5 * dp - half, -2 * dp - half, -half, h + 3 * dp + half),
@@ -62,27 +66,46 @@ def plate_case(p: Plate, across: int, t_end: float, precision: str = "double",
     d = {
         "name": f"hydrostatic_plate_n{across}",
         "description": __doc__.split("\n\n")[0],
-        "dimension": 2, "dp": dp, "lattice_origin": [half, 0.0, half],
+        "dimension": 2,
+        "dp": dp,
+        "lattice_origin": [half, 0.0, half],
         "constants": {"gravity": [0.0, 0.0, -p.g], "rho0": p.rho0, "c0": p.c0},
         "geometry": geometry,
-        "flexible_bodies": [{"mk": 1, "clamp_mks": [2], "density": p.density,
-                             "youngs_modulus": p.youngs_modulus,
-                             "poisson_ratio": p.poisson_ratio,
-                             "constitutive_model": "plane_strain", "hourglass_factor": 0.0}],
-        "numerics": {"viscosity": {"kind": "artificial", "alpha": 0.1},
-                     "density_diffusion": {"kind": "fourtakas", "delta": 0.1},
-                     "cfl": 0.2, "precision": precision,
-                     # the plate's sound speed is ~15x the water's: single-rate would take
-                     # ~15x the steps. Sub-cycled, the deflection is held to the analytic value
-                     # (tests/test_hydrostatic_plate.py). 'on': the CI plate is as dense as
-                     # the water, where 'auto' stops at 2 sub-steps
-                     "structure_subcycling": "on"},
+        "flexible_bodies": [
+            {
+                "mk": 1,
+                "clamp_mks": [2],
+                "density": p.density,
+                "youngs_modulus": p.youngs_modulus,
+                "poisson_ratio": p.poisson_ratio,
+                "constitutive_model": "plane_strain",
+                "hourglass_factor": 0.0,
+            }
+        ],
+        "numerics": {
+            "viscosity": {"kind": "artificial", "alpha": 0.1},
+            "density_diffusion": {"kind": "fourtakas", "delta": 0.1},
+            "cfl": 0.2,
+            "precision": precision,
+            # the plate's sound speed is ~15x the water's: single-rate would take
+            # ~15x the steps. Sub-cycled, the deflection is held to the analytic value
+            # (tests/test_hydrostatic_plate.py). 'on': the CI plate is as dense as
+            # the water, where 'auto' stops at 2 sub-steps
+            "structure_subcycling": "on",
+        },
         "time": {"end": t_end, "output_interval": t_end / 4},
-        "probes": [{"kind": "body_point", "name": "mid_span",
-                    "position": [0.5 * L, 0.0, 0.5 * h + half],
-                    "body_mk": 1, "interval": probe_interval}],
+        "probes": [
+            {
+                "kind": "body_point",
+                "name": "mid_span",
+                "position": [0.5 * L, 0.0, 0.5 * h + half],
+                "body_mk": 1,
+                "interval": probe_interval,
+            }
+        ],
     }
     if H > 0:
-        d["probes"].append({"kind": "body_force", "name": "plate_load", "mk": 1,
-                            "interval": probe_interval})
+        d["probes"].append(
+            {"kind": "body_force", "name": "plate_load", "mk": 1, "interval": probe_interval}
+        )
     return Case.model_validate(d)

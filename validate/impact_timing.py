@@ -31,8 +31,9 @@ def rigid_case(cfl: float, end: float) -> Case:
     d = json.loads(CASE.read_text())
     d.pop("flexible_bodies")
     d["probes"] = [p for p in d["probes"] if p["kind"] != "body_point"]
-    d["probes"].append({"kind": "point", "name": "front_055", "position": [0.55, 0.0, 0.004],
-                        "interval": 0.0005})
+    d["probes"].append(
+        {"kind": "point", "name": "front_055", "position": [0.55, 0.0, 0.004], "interval": 0.0005}
+    )
     d["numerics"]["cfl"] = cfl
     d["time"] = {"end": end, "output_interval": 0.1}
     return Case.model_validate(d)
@@ -43,9 +44,15 @@ def timing(path: Path) -> dict[str, np.ndarray | float]:
         t, fx = f["probes/plate_force/time"][:], f["probes/plate_force/force"][:, 0]
         tf, ks = f["probes/front_055/time"][:], f["probes/front_055/kernel_sum"][:]
         steps = json.loads(f.attrs["timing"])["steps"]
-    return {"t": t, "fx": fx, "front": float(tf[np.argmax(ks > 0.5)]),
-            "first": float(t[np.argmax(fx > 5.0)]), "peak": float(fx.max()),
-            "peak_t": float(t[np.argmax(fx)]), "steps": steps}
+    return {
+        "t": t,
+        "fx": fx,
+        "front": float(tf[np.argmax(ks > 0.5)]),
+        "first": float(t[np.argmax(fx > 5.0)]),
+        "peak": float(fx.max()),
+        "peak_t": float(t[np.argmax(fx)]),
+        "steps": steps,
+    }
 
 
 def lag(a: dict, b: dict) -> float:
@@ -56,12 +63,18 @@ def lag(a: dict, b: dict) -> float:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--k", type=int, default=3, help="the finer run's CFL is the case's / k")
-    ap.add_argument("--also", default="",
-                    help="more CFLs, comma-separated (e.g. 0.19,0.21: how much a small "
-                    "change of the step moves the impact)")
+    ap.add_argument(
+        "--also",
+        default="",
+        help="more CFLs, comma-separated (e.g. 0.19,0.21: how much a small "
+        "change of the step moves the impact)",
+    )
     ap.add_argument("--end", type=float, default=0.3)
-    ap.add_argument("--from-results", action="store_true",
-                    help="report from results/validate/dambreak2d_rigid_cfl*.h5")
+    ap.add_argument(
+        "--from-results",
+        action="store_true",
+        help="report from results/validate/dambreak2d_rigid_cfl*.h5",
+    )
     a = ap.parse_args()
     WORK.mkdir(parents=True, exist_ok=True)
     cfl0 = json.loads(CASE.read_text())["numerics"]["cfl"]
@@ -72,12 +85,17 @@ def main() -> None:
         if not a.from_results:
             Runner(rigid_case(cfl, a.end), out, base_dir=CASE.parent, progress=False).run()
         res[cfl] = r = timing(out)
-        print(f"cfl {cfl:g}: {r['steps']} steps; front at x = 0.55 m at {r['front']:.4f} s; "
-              f"plate force above 5 N/m at {r['first']:.4f} s; peak {r['peak']:.0f} N/m at "
-              f"{r['peak_t']:.4f} s", flush=True)
+        print(
+            f"cfl {cfl:g}: {r['steps']} steps; front at x = 0.55 m at {r['front']:.4f} s; "
+            f"plate force above 5 N/m at {r['first']:.4f} s; peak {r['peak']:.0f} N/m at "
+            f"{r['peak_t']:.4f} s",
+            flush=True,
+        )
     for cfl in cfls[1:]:
-        print(f"force history of cfl {cfl0:g} behind cfl {cfl:g} by "
-              f"{1e3 * lag(res[cfl], res[cfl0]):+.1f} ms (best alignment)")
+        print(
+            f"force history of cfl {cfl0:g} behind cfl {cfl:g} by "
+            f"{1e3 * lag(res[cfl], res[cfl0]):+.1f} ms (best alignment)"
+        )
 
 
 if __name__ == "__main__":

@@ -62,5 +62,12 @@ def first_period(t: np.ndarray, y: np.ndarray) -> np.ndarray:
 def period_between(t: np.ndarray, y: np.ndarray, t0: float, t1: float) -> dict[str, float]:
     sel = (t >= t0) & (t <= t1)
     hi, lo = float(y[sel].max()), float(y[sel].min())
-    return {"t0": float(t0), "t1": float(t1), "min": lo, "max": hi, "mean": 0.5 * (hi + lo),
-            "amplitude": 0.5 * (hi - lo), "freq": 1.0 / float(t1 - t0)}
+    return {
+        "t0": float(t0),
+        "t1": float(t1),
+        "min": lo,
+        "max": hi,
+        "mean": 0.5 * (hi + lo),
+        "amplitude": 0.5 * (hi - lo),
+        "freq": 1.0 / float(t1 - t0),
+    }

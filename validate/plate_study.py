@@ -58,10 +58,19 @@ def run_plate(across: int, water: bool, work: Path, cached, store) -> dict:  # n
         t, w = g["time"][:], g["displacement"][:, 2]
     sel = t >= 0.5 if water else whole_periods(t, w)
     defl = float(w[sel].mean())
-    row = {"label": label, "across": across, "water": water, "particles": s.n_particles,
-           "steps": s.steps, "wall": wall, "t_end": t_end, "deflection": defl,
-           "analytic": p.deflection(), "err": defl / p.deflection() - 1,
-           "device": runner.dev_info.label}
+    row = {
+        "label": label,
+        "across": across,
+        "water": water,
+        "particles": s.n_particles,
+        "steps": s.steps,
+        "wall": wall,
+        "t_end": t_end,
+        "deflection": defl,
+        "analytic": p.deflection(),
+        "err": defl / p.deflection() - 1,
+        "device": runner.dev_info.label,
+    }
     store(label, row)
     return row
 
@@ -84,31 +93,44 @@ def _row_note(row: dict) -> str:
 def report(rows: list[dict]) -> list[str]:
     if not rows:
         return []
-    lines = ["", "## Hydrostatic plate: mid-span deflection against w = q L^4 / (384 D)", "",
-             "With water: span 1 m, 5 cm, density 2700, nu 0.3, E 5e8 Pa, 0.5 m of water, "
-             "c0 25 m/s, double precision; mean after 0.5 s. Alone: the "
-             "aluminium plate (E 67.5e9) under its own weight, run for 10 of its periods, "
-             "mean over the whole periods. Geometry: validate/hydrostatic_plate.py (clamp "
-             "faces at x = 0 and L).", "",
-             "| case | across | particles | simulated [s] | steps | wall [s] | deflection [mm] | "
-             "analytic [mm] "
-             "| error |", "|---|---|---|---|---|---|---|---|---|"]
+    lines = [
+        "",
+        "## Hydrostatic plate: mid-span deflection against w = q L^4 / (384 D)",
+        "",
+        "With water: span 1 m, 5 cm, density 2700, nu 0.3, E 5e8 Pa, 0.5 m of water, "
+        "c0 25 m/s, double precision; mean after 0.5 s. Alone: the "
+        "aluminium plate (E 67.5e9) under its own weight, run for 10 of its periods, "
+        "mean over the whole periods. Geometry: validate/hydrostatic_plate.py (clamp "
+        "faces at x = 0 and L).",
+        "",
+        "| case | across | particles | simulated [s] | steps | wall [s] | deflection [mm] | "
+        "analytic [mm] "
+        "| error |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
     for r in sorted(rows, key=lambda r: (r["water"], r["across"])):
-        lines.append(f"| {'with water' if r['water'] else 'alone'} | {r['across']} | "
-                     f"{r['particles']} | {_t_end(r):.3g} | {r['steps']} | "
-                     f"{r['wall']:.0f} | "
-                     f"{1e3 * r['deflection']:.5f} | {1e3 * r['analytic']:.5f} | "
-                     f"{100 * r['err']:+.1f}%{_row_note(r)} |")
+        lines.append(
+            f"| {'with water' if r['water'] else 'alone'} | {r['across']} | "
+            f"{r['particles']} | {_t_end(r):.3g} | {r['steps']} | "
+            f"{r['wall']:.0f} | "
+            f"{1e3 * r['deflection']:.5f} | {1e3 * r['analytic']:.5f} | "
+            f"{100 * r['err']:+.1f}%{_row_note(r)} |"
+        )
     alone = {r["across"]: r for r in rows if not r["water"]}
     if alone:
-        ex = ", ".join(f"{100 * ((n + 1) / n / (1 + r['err']) - 1):+.1f}% at {n} across"
-                       for n, r in sorted(alone.items()))
-        lines += ["", "Why the two differ at the same resolution: a plate drawn on GenCase's "
-                  "node lattice has n + 1 rows for n across, so it weighs (n + 1)/n of the "
-                  "nominal plate. Alone, its deflection is weight / stiffness, so the "
-                  f"plate's bending stiffness against the nominal D is (n + 1)/n / (1 + "
-                  f"error): {ex} (as if about 0.3 dp thicker). Under its own weight the "
-                  "two excesses nearly cancel; the water's load does not grow with the "
-                  "rows, so with water the stiffness excess is left and the plate deflects "
-                  "too little. Both shrink with resolution."]
+        ex = ", ".join(
+            f"{100 * ((n + 1) / n / (1 + r['err']) - 1):+.1f}% at {n} across"
+            for n, r in sorted(alone.items())
+        )
+        lines += [
+            "",
+            "Why the two differ at the same resolution: a plate drawn on GenCase's "
+            "node lattice has n + 1 rows for n across, so it weighs (n + 1)/n of the "
+            "nominal plate. Alone, its deflection is weight / stiffness, so the "
+            f"plate's bending stiffness against the nominal D is (n + 1)/n / (1 + "
+            f"error): {ex} (as if about 0.3 dp thicker). Under its own weight the "
+            "two excesses nearly cancel; the water's load does not grow with the "
+            "rows, so with water the stiffness excess is left and the plate deflects "
+            "too little. Both shrink with resolution.",
+        ]
     return lines

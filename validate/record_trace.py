@@ -59,8 +59,7 @@ def _marks(line: np.ndarray, lo: int, hi: int) -> np.ndarray:
     return np.array([r.mean() for r in runs])
 
 
-def _coverage(sub: np.ndarray, color: tuple[float, float, float]) -> tuple[np.ndarray,
-                                                                         np.ndarray]:
+def _coverage(sub: np.ndarray, color: tuple[float, float, float]) -> tuple[np.ndarray, np.ndarray]:
     """Each pixel as a blend of the colour over white: the colour's share, and how far the
     pixel is from any such blend."""
     d = WHITE - np.array(color)
@@ -68,8 +67,9 @@ def _coverage(sub: np.ndarray, color: tuple[float, float, float]) -> tuple[np.nd
     return alpha, np.linalg.norm(sub - (WHITE - alpha[..., None] * d), axis=2)
 
 
-def trace(png: Path, yticks: list[float], xticks: list[float],
-          color: tuple[float, float, float] = C0) -> Trace:
+def trace(
+    png: Path, yticks: list[float], xticks: list[float], color: tuple[float, float, float] = C0
+) -> Trace:
     """A column where anything else drawn (the uz line drawn over ux, the legend) touches
     this line's pixels may hide part of it, and is left out."""
     from PIL import Image
@@ -80,11 +80,13 @@ def trace(png: Path, yticks: list[float], xticks: list[float],
     yrows = _marks(dark[:, left - 2], top, bottom + 1)
     xcols = _marks(dark[lowest + 2, :], left, right + 1)
     if len(yrows) != len(yticks) or len(xcols) != len(xticks):
-        raise ValueError(f"found {len(yrows)} y and {len(xcols)} x tick marks, expected "
-                         f"{len(yticks)} and {len(xticks)}")
+        raise ValueError(
+            f"found {len(yrows)} y and {len(xcols)} x tick marks, expected "
+            f"{len(yticks)} and {len(xticks)}"
+        )
     ky, by = np.polyfit(yrows, yticks, 1)
     kx, bx = np.polyfit(xcols, xticks, 1)
-    sub = img[top + 1:bottom, left + 1:right]
+    sub = img[top + 1 : bottom, left + 1 : right]
     alpha, resid = _coverage(sub, color)
     mask = (alpha > 0.25) & (resid < 60)
     foreign = (sub.sum(axis=2) < 735) & (resid >= 60)  # not this colour over white
@@ -99,7 +101,7 @@ def trace(png: Path, yticks: list[float], xticks: list[float],
         if np.abs(run - prev).min() > 40:  # another curve, the legend: not this line
             continue
         prev = float((run * alpha[run, j]).sum() / alpha[run, j].sum())
-        if foreign[max(run.min() - 2, 0):run.max() + 3, j].any():
+        if foreign[max(run.min() - 2, 0) : run.max() + 3, j].any():
             continue  # partly hidden: its centre is not the line's
         ts.append(kx * (j + left + 1) + bx)
         ys.append(ky * (prev + top + 1) + by)
@@ -133,10 +135,12 @@ def compare(tr: Trace, t: np.ndarray, y_mm: np.ndarray) -> str:
     if not ok.any():
         return "no traced column inside the series' span"
     k = int(np.nanargmax(g))
-    text = (f"{ok.sum()} traced columns over t = {tr.t[ok][0]:.3f} to {tr.t[ok][-1]:.3f} s "
-            f"({tr.mm_per_px:.2f} mm, {tr.s_per_px * 1e3:.1f} ms per pixel): difference "
-            f"median {np.nanmedian(g):.2f} mm, 95th percentile {np.nanpercentile(g, 95):.2f}, "
-            f"largest {g[k]:.2f} mm at t = {tr.t[k]:.3f} s")
+    text = (
+        f"{ok.sum()} traced columns over t = {tr.t[ok][0]:.3f} to {tr.t[ok][-1]:.3f} s "
+        f"({tr.mm_per_px:.2f} mm, {tr.s_per_px * 1e3:.1f} ms per pixel): difference "
+        f"median {np.nanmedian(g):.2f} mm, 95th percentile {np.nanpercentile(g, 95):.2f}, "
+        f"largest {g[k]:.2f} mm at t = {tr.t[k]:.3f} s"
+    )
     pts = []
     for i in turning_points(t, y_mm, 10.0):
         near = ok & (np.abs(tr.t - t[i]) <= 0.02)
@@ -147,16 +151,18 @@ def compare(tr: Trace, t: np.ndarray, y_mm: np.ndarray) -> str:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("png", type=Path)
     ap.add_argument("results", type=Path, help="a results file with the tip probe")
     ap.add_argument("--probe", default="flap_tip")
     ap.add_argument("--yticks", required=True, help="the plot's y tick values, top first [mm]")
     ap.add_argument("--xticks", required=True, help="the plot's x tick values [s]")
     a = ap.parse_args()
-    tr = trace(a.png, [float(v) for v in a.yticks.split(",")],
-               [float(v) for v in a.xticks.split(",")])
+    tr = trace(
+        a.png, [float(v) for v in a.yticks.split(",")], [float(v) for v in a.xticks.split(",")]
+    )
     with h5py.File(a.results, "r") as f:
         g = f["probes"][a.probe]
         t, ux = g["time"][:], g["displacement"][:, 0] * 1e3

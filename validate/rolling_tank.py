@@ -30,15 +30,25 @@ def tank_walls(mk: int, side: float, floor: float) -> list[dict]:
     w, hgt = INTERIOR
 
     def box(point: tuple[float, float], size: tuple[float, float]) -> dict:
-        return {"shape": "box", "mk": mk, "role": "boundary",
-                "point": [point[0], 0.0, point[1]], "size": [size[0], 0.0, size[1]]}
+        return {
+            "shape": "box",
+            "mk": mk,
+            "role": "boundary",
+            "point": [point[0], 0.0, point[1]],
+            "size": [size[0], 0.0, size[1]],
+        }
 
-    return [box((-side, -floor), (w + 2 * side, floor)), box((-side, hgt), (w + 2 * side, floor)),
-            box((-side, 0.0), (side, hgt)), box((w, 0.0), (side, hgt))]
+    return [
+        box((-side, -floor), (w + 2 * side, floor)),
+        box((-side, hgt), (w + 2 * side, floor)),
+        box((-side, 0.0), (side, hgt)),
+        box((w, 0.0), (side, hgt)),
+    ]
 
 
-def coarse_rolling_tank(name: str, dp: float = 0.004, t_end: float = 1.0,
-                        probe_interval: float = 0.005) -> Case:
+def coarse_rolling_tank(
+    name: str, dp: float = 0.004, t_end: float = 1.0, probe_interval: float = 0.005
+) -> Case:
     """cases/rolling_tank_{deep,hanging}.json at dp: walls 3 dp thick (3 or 4 layers, as the
     interior's sides fall on the lattice or not), flap 4 across."""
     d = json.loads((ROOT / "cases" / f"rolling_tank_{name}.json").read_text())
@@ -66,8 +76,15 @@ def coarse_rolling_tank(name: str, dp: float = 0.004, t_end: float = 1.0,
     for p in d["probes"]:
         p["interval"] = probe_interval
     for pname, mk in (("tank_load", tank_mk), ("flap_load", flap["mk"])):
-        d["probes"].append({"kind": "body_force", "name": pname, "mk": mk,
-                            "moment_point": [0.5 * w, 0.0, 0.0], "interval": probe_interval})
+        d["probes"].append(
+            {
+                "kind": "body_force",
+                "name": pname,
+                "mk": mk,
+                "moment_point": [0.5 * w, 0.0, 0.0],
+                "interval": probe_interval,
+            }
+        )
     d["name"] = f"rolling_tank_{name}_dp{dp:g}"
     return Case.model_validate(d)
 
@@ -94,8 +111,13 @@ def start_up_bound(case: Case) -> float:
     return abs(case.constants.gravity[2]) * flap.size[2] / c
 
 
-def tip_deflection(t: np.ndarray, pos: np.ndarray, ref: np.ndarray, series: Path,
-                   axis: tuple[float, float] = (0.3045, 0.0)) -> np.ndarray:
+def tip_deflection(
+    t: np.ndarray,
+    pos: np.ndarray,
+    ref: np.ndarray,
+    series: Path,
+    axis: tuple[float, float] = (0.3045, 0.0),
+) -> np.ndarray:
     """The tip's x offset from where the undeformed flap, rolled rigidly with the tank by the
     angle series (degrees, right-hand about +y), would put it: the flap's own bending."""
     data = np.loadtxt(series, delimiter=",", comments="#", skiprows=5)

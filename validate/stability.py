@@ -58,8 +58,9 @@ def _cached(group: str, label: str) -> dict[str, Any] | None:
 
 
 def _store(r: dict[str, Any]) -> None:
-    _key(r["group"], r["row"]).write_text(json.dumps(
-        {k: v for k, v in r.items() if k != "out"}, default=str))
+    _key(r["group"], r["row"]).write_text(
+        json.dumps({k: v for k, v in r.items() if k != "out"}, default=str)
+    )
 
 
 def beam_case(**kw: Any) -> dict:
@@ -100,29 +101,46 @@ def _run(d: dict, end: float, name: str) -> dict[str, Any]:
         runner = Runner(case, out, progress=False)
         s = runner.run()
     except CaseError as exc:
-        return {"outcome": "refused", "reason": str(exc).splitlines()[0][:300],
-                "wall": time.perf_counter() - t0}
+        return {
+            "outcome": "refused",
+            "reason": str(exc).splitlines()[0][:300],
+            "wall": time.perf_counter() - t0,
+        }
     except ValidationError as exc:
-        return {"outcome": "refused",
-                "reason": validation_lines(exc, "").strip().splitlines()[0][:400],
-                "wall": time.perf_counter() - t0}
+        return {
+            "outcome": "refused",
+            "reason": validation_lines(exc, "").strip().splitlines()[0][:400],
+            "wall": time.perf_counter() - t0,
+        }
     except RunStopped as exc:
-        return {"outcome": "stopped", "reason": str(exc)[:300],
-                "wall": time.perf_counter() - t0, "out": out}
-    return {"outcome": "finished", "wall": time.perf_counter() - t0, "steps": s.steps,
-            "out": out, "particles": s.n_particles}
+        return {
+            "outcome": "stopped",
+            "reason": str(exc)[:300],
+            "wall": time.perf_counter() - t0,
+            "out": out,
+        }
+    return {
+        "outcome": "finished",
+        "wall": time.perf_counter() - t0,
+        "steps": s.steps,
+        "out": out,
+        "particles": s.n_particles,
+    }
 
 
-def _structure_metrics(res: dict[str, Any], E: float, nu: float, rho: float,
-                       featflow: bool) -> dict[str, Any]:
+def _structure_metrics(
+    res: dict[str, Any], E: float, nu: float, rho: float, featflow: bool
+) -> dict[str, Any]:
     with h5py.File(res["out"], "r") as f:
         g = f["probes/point_A"]
         t, u, x = g["time"][:], g["displacement"][:] * 1e3, g["position"][:]
         detf = f["VTKHDF/PointData/det_F"][:]
         typ = f["VTKHDF/PointData/type"][:]
     body = typ == 3
-    m: dict[str, Any] = {"min_det_F": float(detf[body].min()),
-                         "nan": bool(not np.isfinite(u).all())}
+    m: dict[str, Any] = {
+        "min_det_F": float(detf[body].min()),
+        "nan": bool(not np.isfinite(u).all()),
+    }
     ang = np.degrees(np.arctan2(-(x[:, 2] - 0.2), x[:, 0] - CLAMP_X))
     m["max_tip_angle_deg"] = float(ang.max())
     try:
@@ -221,8 +239,7 @@ def fluid_rows() -> list[dict[str, Any]]:
         res = _run_fluid(d, label)
         _store(res)
         rows.append(res)
-        print(json.dumps({k: v for k, v in res.items() if k != "out"}, default=str),
-              flush=True)
+        print(json.dumps({k: v for k, v in res.items() if k != "out"}, default=str), flush=True)
 
     for cs in (10, 20, 40):
         row(f"c0 = {cs} sqrt(g H)", coefsound=cs)
@@ -247,8 +264,7 @@ def _run_fluid(d: dict, label: str) -> dict[str, Any]:
         rho = f["VTKHDF/PointData/density"][:]
         typ = f["VTKHDF/PointData/type"][:]
     r["front_max_err_pct"] = float(100 * np.abs(err).max())
-    r["max_density_dev_pct"] = float(100 * np.abs(rho[typ == 0] / d["constants"]["rho0"] - 1)
-                                     .max())
+    r["max_density_dev_pct"] = float(100 * np.abs(rho[typ == 0] / d["constants"]["rho0"] - 1).max())
     r["lost"] = nf[0] - nf[-1]
     return r
 
@@ -280,8 +296,9 @@ def precision_rows() -> list[dict[str, Any]]:
                 v = f["VTKHDF/PointData/velocity"][:]
                 typ = f["VTKHDF/PointData/type"][:]
                 n = int(f["VTKHDF/NumberOfPoints"][-1])
-            r["max_fluid_speed_last_step"] = float(np.linalg.norm(v[-n:][typ[-n:] == 0],
-                                                                  axis=1).max())
+            r["max_fluid_speed_last_step"] = float(
+                np.linalg.norm(v[-n:][typ[-n:] == 0], axis=1).max()
+            )
         _store(r)
         rows.append(r)
         print(json.dumps({k: v for k, v in r.items() if k != "out"}, default=str), flush=True)
@@ -296,19 +313,24 @@ def _fmt(r: dict[str, Any]) -> str:
         if r["max_tip_angle_deg"] > 45:
             parts.append("large deflection (linear theory does not apply)")
         elif "mean" in r:
-            parts.append(f"uy mean {r['mean']:.2f} mm ({r['mean_err']:+.1f}% vs "
-                         f"{r['ref'][0]} {r['ref'][1]:.2f}), freq {r['freq']:.3f} Hz "
-                         f"({r['freq_err']:+.1f}%)")
+            parts.append(
+                f"uy mean {r['mean']:.2f} mm ({r['mean_err']:+.1f}% vs "
+                f"{r['ref'][0]} {r['ref'][1]:.2f}), freq {r['freq']:.3f} Hz "
+                f"({r['freq_err']:+.1f}%)"
+            )
         else:
             parts.append("no full period in the window")
         parts.append(f"min det F {r['min_det_F']:.3f}")
         parts.append(f"tip angle up to {r['max_tip_angle_deg']:.0f} deg")
         if "amplitude_decay_pct" in r:
-            parts.append(f"amplitude decay {r['amplitude_decay_pct']:.1f}% over "
-                         f"{r['periods']} periods")
+            parts.append(
+                f"amplitude decay {r['amplitude_decay_pct']:.1f}% over {r['periods']} periods"
+            )
     elif r["group"] == "fluid":
-        parts.append(f"front max err {r['front_max_err_pct']:.1f}%, max |rho/rho0 - 1| "
-                     f"{r['max_density_dev_pct']:.2f}%, {r['lost']} lost")
+        parts.append(
+            f"front max err {r['front_max_err_pct']:.1f}%, max |rho/rho0 - 1| "
+            f"{r['max_density_dev_pct']:.2f}%, {r['lost']} lost"
+        )
     else:
         parts.append(f"max fluid speed at the end {r['max_fluid_speed_last_step']:.2e} m/s")
     return "stable: " + "; ".join(parts)
@@ -324,17 +346,23 @@ def main() -> None:
     WORK.mkdir(parents=True, exist_ok=True)
     rows = structure_rows() + fluid_rows() + precision_rows()
     dev = select_device()[1].label  # the device Runner picks by default, as the rows ran
-    lines = ["# Stability at the extremes", "",
-             "Regenerated by `make stability` (validate/stability.py; its docstring gives the "
-             "base cases and references). Each row: stable with its error, stopped by the "
-             "solver with its reason, or refused up front by `check` and `run`. Wall times "
-             f"on {dev}, nothing else running.{yardstick(dev)}", "",
-             "| group | row | simulated [s] | steps | wall [s] | result |",
-             "|---|---|---|---|---|---|"]
+    lines = [
+        "# Stability at the extremes",
+        "",
+        "Regenerated by `make stability` (validate/stability.py; its docstring gives the "
+        "base cases and references). Each row: stable with its error, stopped by the "
+        "solver with its reason, or refused up front by `check` and `run`. Wall times "
+        f"on {dev}, nothing else running.{yardstick(dev)}",
+        "",
+        "| group | row | simulated [s] | steps | wall [s] | result |",
+        "|---|---|---|---|---|---|",
+    ]
     for r in rows:
         end = r.get("end", "")
-        lines.append(f"| {r['group']} | {r['row']} | {end if end == '' else f'{end:.3g}'} | "
-                     f"{r.get('steps', '')} | {r['wall']:.1f} | {_fmt(r)} |")
+        lines.append(
+            f"| {r['group']} | {r['row']} | {end if end == '' else f'{end:.3g}'} | "
+            f"{r.get('steps', '')} | {r['wall']:.1f} | {_fmt(r)} |"
+        )
     (ROOT / "docs" / "stability.md").write_text("\n".join(lines) + "\n")
     print("wrote docs/stability.md")
 

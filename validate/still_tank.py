@@ -32,21 +32,30 @@ def measure(integrator: str, subcycling: str, stiffer: float) -> dict[str, float
         runner = Runner(case, Path(d) / "still.h5", base_dir=ROOT / "cases", progress=False)
         summary = runner.run()
         v = np.linalg.norm(runner.solver.struct.snapshot()["vel"], axis=1)
-    return {"k": runner.solver.k, "steps": summary.steps, "median": float(np.median(v)),
-            "max": float(v.max()), "bound": start_up_bound(case),
-            "wall_s": time.perf_counter() - t0}
+    return {
+        "k": runner.solver.k,
+        "steps": summary.steps,
+        "median": float(np.median(v)),
+        "max": float(v.max()),
+        "bound": start_up_bound(case),
+        "wall_s": time.perf_counter() - t0,
+    }
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("runs", nargs="+", help="INTEGRATOR:SUBCYCLING:E_FACTOR")
     for spec in ap.parse_args().runs:
         integrator, subcycling, stiffer = spec.split(":")
         r = measure(integrator, subcycling, float(stiffer))
-        print(f"{integrator} {subcycling} E x {stiffer}: k {r['k']}, {r['steps']} steps, "
-              f"median {r['median']:.5f} m/s, largest {r['max']:.4f}, bound {r['bound']:.4f}, "
-              f"{r['wall_s']:.0f} s", flush=True)
+        print(
+            f"{integrator} {subcycling} E x {stiffer}: k {r['k']}, {r['steps']} steps, "
+            f"median {r['median']:.5f} m/s, largest {r['max']:.4f}, bound {r['bound']:.4f}, "
+            f"{r['wall_s']:.0f} s",
+            flush=True,
+        )
 
 
 if __name__ == "__main__":

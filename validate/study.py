@@ -93,9 +93,17 @@ def store(label: str, row: dict) -> None:
     (WORK / f"{label}.json").write_text(json.dumps(row, indent=1))
 
 
-def run_csm3(across: int, precision: str, kernel: str, integrator: str, hourglass: float,
-             end: float, fresh: bool = False, coefh: float = 1.0,
-             drawing: str = "xml") -> Csm3Run:
+def run_csm3(
+    across: int,
+    precision: str,
+    kernel: str,
+    integrator: str,
+    hourglass: float,
+    end: float,
+    fresh: bool = False,
+    coefh: float = 1.0,
+    drawing: str = "xml",
+) -> Csm3Run:
     """drawing: "xml" (cases/turek_hron_csm3.json, n + 1 node rows for n across), "cell"
     (the cell-centred beam with a rigid root, quadratic gradients and the cell quadrature:
     cases/turek_hron_csm3_quadratic.json) or "quadratic" (the same with the point
@@ -122,15 +130,30 @@ def run_csm3(across: int, precision: str, kernel: str, integrator: str, hourglas
         g = f["probes/point_A"]
         t, uy = g["time"][:], g["displacement"][:, 2] * 1e3
     m = last_period(t, uy)
-    run = Csm3Run(label, across, precision, kernel, integrator, hourglass, wall, s.steps,
-                  s.n_particles, m["mean"], m["amplitude"], m["freq"], runner.dev_info.label,
-                  coefh, drawing)
+    run = Csm3Run(
+        label,
+        across,
+        precision,
+        kernel,
+        integrator,
+        hourglass,
+        wall,
+        s.steps,
+        s.n_particles,
+        m["mean"],
+        m["amplitude"],
+        m["freq"],
+        runner.dev_info.label,
+        coefh,
+        drawing,
+    )
     store(f"{label}_end{end:g}", run.__dict__)
     return run
 
 
-def front_error(dp_frac: int, precision: str, integrator: str = "symplectic",
-                fresh: bool = False) -> dict[str, float]:
+def front_error(
+    dp_frac: int, precision: str, integrator: str = "symplectic", fresh: bool = False
+) -> dict[str, float]:
     label = f"dambreak_L{dp_frac}_{precision}_{integrator}"
     hit = cached(label, fresh)
     if hit:
@@ -144,10 +167,17 @@ def front_error(dp_frac: int, precision: str, integrator: str = "symplectic",
     wall_s = time.perf_counter() - t0
     t, z, _ = front(out)
     rel = front_errors(t, z, 2.5)
-    row = {"dp_frac": dp_frac, "precision": precision, "integrator": integrator,
-           "wall": wall_s, "steps": s.steps, "particles": s.n_particles,
-           "mean_err": float(np.mean(np.abs(rel))), "max_err": float(np.max(np.abs(rel))),
-           "device": runner.dev_info.label}
+    row = {
+        "dp_frac": dp_frac,
+        "precision": precision,
+        "integrator": integrator,
+        "wall": wall_s,
+        "steps": s.steps,
+        "particles": s.n_particles,
+        "mean_err": float(np.mean(np.abs(rel))),
+        "max_err": float(np.max(np.abs(rel))),
+        "device": runner.dev_info.label,
+    }
     store(label, row)
     return row
 
@@ -162,22 +192,38 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--csm3-end", type=float, default=2.5)
     ap.add_argument("--across", default="4,6,8,12")
-    ap.add_argument("--double-across", default="4,6,8",
-                    help="the double-precision sweep (12 across in double: about 15 min more)")
+    ap.add_argument(
+        "--double-across",
+        default="4,6,8",
+        help="the double-precision sweep (12 across in double: about 15 min more)",
+    )
     ap.add_argument("--factors-at", default="4,8")
-    ap.add_argument("--cell-across", default="4,6,8",
-                    help="the convergent drawing with the cell quadrature, particles across")
-    ap.add_argument("--quadratic-across", default="4,8",
-                    help="the convergent drawing with the point quadrature, particles across")
+    ap.add_argument(
+        "--cell-across",
+        default="4,6,8",
+        help="the convergent drawing with the cell quadrature, particles across",
+    )
+    ap.add_argument(
+        "--quadratic-across",
+        default="4,8",
+        help="the convergent drawing with the point quadrature, particles across",
+    )
     ap.add_argument("--dambreak", default="20,30,40")
-    ap.add_argument("--plate", default="5,10,20",
-                    help="hydrostatic plate with water, particles across (20: 38 min to "
-                         "1.6 h on 2 cores here, by machine)")
-    ap.add_argument("--plate-alone", default="5,10,20",
-                    help="the plate under its own weight, particles across")
-    ap.add_argument("--plate-carried", default="",
-                    help="with-water sizes not run but carried over from an earlier study "
-                         f"({CARRIED.name}, each row saying when and why)")
+    ap.add_argument(
+        "--plate",
+        default="5,10,20",
+        help="hydrostatic plate with water, particles across (20: 38 min to "
+        "1.6 h on 2 cores here, by machine)",
+    )
+    ap.add_argument(
+        "--plate-alone", default="5,10,20", help="the plate under its own weight, particles across"
+    )
+    ap.add_argument(
+        "--plate-carried",
+        default="",
+        help="with-water sizes not run but carried over from an earlier study "
+        f"({CARRIED.name}, each row saying when and why)",
+    )
     ap.add_argument("--fresh", action="store_true", help="rerun what results/study holds")
     a = ap.parse_args()
     carried_n = [int(x) for x in a.plate_carried.split(",") if x]
@@ -188,8 +234,9 @@ def main() -> None:
     missing = [n for n in carried_n if f"plate_water_n{n}" not in carried]
     if missing:
         ap.error(f"--plate-carried {missing}: {CARRIED.name} holds no such row")
-    command = ("make study" if len(sys.argv) == 1
-               else "python -m validate.study " + " ".join(sys.argv[1:]))
+    command = (
+        "make study" if len(sys.argv) == 1 else "python -m validate.study " + " ".join(sys.argv[1:])
+    )
     WORK.mkdir(parents=True, exist_ok=True)
     DOCS.mkdir(exist_ok=True)
     ff = featflow_window(a.csm3_end)
@@ -203,15 +250,16 @@ def main() -> None:
     # (no Verlet here: flexible bodies always advance symplectically; Verlet is a fluid
     # setting and is measured on the dam break below)
     for n in (int(x) for x in a.factors_at.split(",") if x):
-        for kernel, hg, ch in (("cubic", 0.0, 1.0), ("wendland", 0.1, 1.0),
-                               ("wendland", 0.0, 1.2)):
-            runs.append(run_csm3(n, "single", kernel, "symplectic", hg, a.csm3_end, a.fresh,
-                                 ch))
+        for kernel, hg, ch in (("cubic", 0.0, 1.0), ("wendland", 0.1, 1.0), ("wendland", 0.0, 1.2)):
+            runs.append(run_csm3(n, "single", kernel, "symplectic", hg, a.csm3_end, a.fresh, ch))
             print(runs[-1], flush=True)
     for drawing, spec in (("cell", a.cell_across), ("quadratic", a.quadratic_across)):
         for n in (int(x) for x in spec.split(",") if x):
-            runs.append(run_csm3(n, "single", "wendland", "symplectic", 0.0, a.csm3_end,
-                                 a.fresh, drawing=drawing))
+            runs.append(
+                run_csm3(
+                    n, "single", "wendland", "symplectic", 0.0, a.csm3_end, a.fresh, drawing=drawing
+                )
+            )
             print(runs[-1], flush=True)
     dam = []
     fracs = [int(x) for x in a.dambreak.split(",") if x]
@@ -235,25 +283,35 @@ def _pct(x: float, ref: float) -> float:
     return 100 * (x / ref - 1)
 
 
-def write_report(runs: list[Csm3Run], dam: list[dict], ff: dict[str, float],
-                 end: float, plates: list[dict] | None = None,
-                 command: str = "make study") -> None:
+def write_report(
+    runs: list[Csm3Run],
+    dam: list[dict],
+    ff: dict[str, float],
+    end: float,
+    plates: list[dict] | None = None,
+    command: str = "make study",
+) -> None:
     dev = runs[0].device if runs else (dam[0]["device"] if dam else "?")
-    lines = ["# Speed for accuracy: what each setting buys", "",
-             f"Regenerated by `{command}` on {dev}, nothing else running. "
-             f"Turek-Hron CSM3 to {end} s, point A's uy over the last full period in that "
-             f"window, against FEATFLOW level 4 measured over the same window (mean "
-             f"{ff['mean']:.3f} mm, amplitude {ff['amplitude']:.3f} mm, frequency "
-             f"{ff['freq']:.4f} Hz).{yardstick(dev)}", "",
-             "Drawings: xml is DualSPHysics' CaseTurekHronCSM3 as its XML draws it (node "
-             "lattice, n + 1 rows for n across, linear kernel correction, the point sum); "
-             "cell is cases/turek_hron_csm3_quadratic.json (cell-centred beam, n rows, rigid "
-             "root, quadratic gradient correction, the strain energy integrated over each "
-             "particle's cell); quadratic is the same with the point sum "
-             "(docs/validation/csm3.md has both to 5 s).", "",
-             "| run | drawing | across | precision | kernel | coefh | integrator | hourglass | "
-             "particles | steps | wall [s] | mean err | amplitude err | frequency err |",
-             "|" + "---|" * 14]
+    lines = [
+        "# Speed for accuracy: what each setting buys",
+        "",
+        f"Regenerated by `{command}` on {dev}, nothing else running. "
+        f"Turek-Hron CSM3 to {end} s, point A's uy over the last full period in that "
+        f"window, against FEATFLOW level 4 measured over the same window (mean "
+        f"{ff['mean']:.3f} mm, amplitude {ff['amplitude']:.3f} mm, frequency "
+        f"{ff['freq']:.4f} Hz).{yardstick(dev)}",
+        "",
+        "Drawings: xml is DualSPHysics' CaseTurekHronCSM3 as its XML draws it (node "
+        "lattice, n + 1 rows for n across, linear kernel correction, the point sum); "
+        "cell is cases/turek_hron_csm3_quadratic.json (cell-centred beam, n rows, rigid "
+        "root, quadratic gradient correction, the strain energy integrated over each "
+        "particle's cell); quadratic is the same with the point sum "
+        "(docs/validation/csm3.md has both to 5 s).",
+        "",
+        "| run | drawing | across | precision | kernel | coefh | integrator | hourglass | "
+        "particles | steps | wall [s] | mean err | amplitude err | frequency err |",
+        "|" + "---|" * 14,
+    ]
     for r in runs:
         lines.append(
             f"| {r.label} | {r.drawing} | {r.across} | {r.precision} | {r.kernel} | "
@@ -261,19 +319,37 @@ def write_report(runs: list[Csm3Run], dam: list[dict], ff: dict[str, float],
             f"{r.integrator} | "
             f"{r.hourglass} | {r.particles} | {r.steps} | {r.wall:.1f} | "
             f"{_pct(r.mean, ff['mean']):+.2f}% | {_pct(r.amplitude, ff['amplitude']):+.2f}% | "
-            f"{_pct(r.freq, ff['freq']):+.2f}% |")
-    base = [r for r in runs if r.kernel == "wendland" and r.integrator == "symplectic"
-            and r.hourglass == 0.0 and r.coefh == 1.0]
-    lines += ["", "## Observed order of convergence (base settings)", "",
-              "Slope of log|error| against log(dp) over the resolution sweep: against "
-              "FEATFLOW (which includes FEATFLOW's own and the window's error), and against "
-              "the finest flexsph run (self-convergence, finest run excluded).", "",
-              "| drawing | precision | quantity | order vs FEATFLOW | order vs finest |",
-              "|---|---|---|---|---|"]
-    for drawing, prec in (("xml", "single"), ("xml", "double"), ("cell", "single"),
-                          ("quadratic", "single")):
-        rs = sorted((r for r in base if r.precision == prec and r.drawing == drawing),
-                    key=lambda r: r.across)
+            f"{_pct(r.freq, ff['freq']):+.2f}% |"
+        )
+    base = [
+        r
+        for r in runs
+        if r.kernel == "wendland"
+        and r.integrator == "symplectic"
+        and r.hourglass == 0.0
+        and r.coefh == 1.0
+    ]
+    lines += [
+        "",
+        "## Observed order of convergence (base settings)",
+        "",
+        "Slope of log|error| against log(dp) over the resolution sweep: against "
+        "FEATFLOW (which includes FEATFLOW's own and the window's error), and against "
+        "the finest flexsph run (self-convergence, finest run excluded).",
+        "",
+        "| drawing | precision | quantity | order vs FEATFLOW | order vs finest |",
+        "|---|---|---|---|---|",
+    ]
+    for drawing, prec in (
+        ("xml", "single"),
+        ("xml", "double"),
+        ("cell", "single"),
+        ("quadratic", "single"),
+    ):
+        rs = sorted(
+            (r for r in base if r.precision == prec and r.drawing == drawing),
+            key=lambda r: r.across,
+        )
         if len(rs) < 3:
             continue
         hs = [THICKNESS / r.across for r in rs]
@@ -285,24 +361,36 @@ def write_report(runs: list[Csm3Run], dam: list[dict], ff: dict[str, float],
             o2 = order(vs_fin, hs[:-1]) if all(vs_fin) and len(vs_fin) >= 2 else math.nan
             lines.append(f"| {drawing} | {prec} | {q} | {o1:.2f} | {o2:.2f} |")
     if dam:
-        lines += ["", "## Dam break: surge front against Koshizuka & Oka (1996)", "",
-                  "Front = max x of the fluid + dp/2, over the experiment's points up to "
-                  "T = 2.5 (T = t sqrt(2g/L)).", "",
-                  "| dp | precision | integrator | particles | steps | wall [s] | mean abs err "
-                  "| max abs err |", "|---|---|---|---|---|---|---|---|"]
+        lines += [
+            "",
+            "## Dam break: surge front against Koshizuka & Oka (1996)",
+            "",
+            "Front = max x of the fluid + dp/2, over the experiment's points up to "
+            "T = 2.5 (T = t sqrt(2g/L)).",
+            "",
+            "| dp | precision | integrator | particles | steps | wall [s] | mean abs err "
+            "| max abs err |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
         for r in dam:
-            lines.append(f"| L/{r['dp_frac']} | {r['precision']} | {r['integrator']} | "
-                         f"{r['particles']} | "
-                         f"{r['steps']} | {r['wall']:.1f} | {100 * r['mean_err']:.1f}% | "
-                         f"{100 * r['max_err']:.1f}% |")
+            lines.append(
+                f"| L/{r['dp_frac']} | {r['precision']} | {r['integrator']} | "
+                f"{r['particles']} | "
+                f"{r['steps']} | {r['wall']:.1f} | {100 * r['mean_err']:.1f}% | "
+                f"{100 * r['max_err']:.1f}% |"
+            )
     lines += plate_report(plates or [])
-    lines += ["", "## Guide", "",
-              "Read off the tables above (generated, not written by hand). One small error is "
-              "not a converged one: where a setting is far better at one resolution only, the "
-              "errors are cancelling; compare its rows across resolutions before choosing it. "
-              "Flexible bodies always advance symplectically (numerics.integrator is the "
-              "fluid's), so Verlet is measured on the dam break only.", ""] + guide(runs, dam,
-                                                                               ff)
+    lines += [
+        "",
+        "## Guide",
+        "",
+        "Read off the tables above (generated, not written by hand). One small error is "
+        "not a converged one: where a setting is far better at one resolution only, the "
+        "errors are cancelling; compare its rows across resolutions before choosing it. "
+        "Flexible bodies always advance symplectically (numerics.integrator is the "
+        "fluid's), so Verlet is measured on the dam break only.",
+        "",
+    ] + guide(runs, dam, ff)
     lines += ["", "![error against wall time](accuracy_pareto.png)", ""]
     (DOCS / "accuracy.md").write_text("\n".join(lines) + "\n")
     plot(runs, ff)
@@ -314,8 +402,11 @@ def guide(runs: list[Csm3Run], dam: list[dict], ff: dict[str, float]) -> list[st
     out = []
 
     def err(r: Csm3Run) -> float:
-        return max(abs(_pct(r.mean, ff["mean"])), abs(_pct(r.amplitude, ff["amplitude"])),
-                   abs(_pct(r.freq, ff["freq"])))
+        return max(
+            abs(_pct(r.mean, ff["mean"])),
+            abs(_pct(r.amplitude, ff["amplitude"])),
+            abs(_pct(r.freq, ff["freq"])),
+        )
 
     def find(**kw: object) -> Csm3Run | None:
         for r in runs:
@@ -324,58 +415,102 @@ def guide(runs: list[Csm3Run], dam: list[dict], ff: dict[str, float]) -> list[st
         return None
 
     for n in sorted({r.across for r in runs}):
-        s = find(across=n, precision="single", kernel="wendland", integrator="symplectic",
-                 hourglass=0.0, coefh=1.0, drawing="xml")
-        d = find(across=n, precision="double", kernel="wendland", integrator="symplectic",
-                 hourglass=0.0, coefh=1.0, drawing="xml")
+        s = find(
+            across=n,
+            precision="single",
+            kernel="wendland",
+            integrator="symplectic",
+            hourglass=0.0,
+            coefh=1.0,
+            drawing="xml",
+        )
+        d = find(
+            across=n,
+            precision="double",
+            kernel="wendland",
+            integrator="symplectic",
+            hourglass=0.0,
+            coefh=1.0,
+            drawing="xml",
+        )
         if s and d:
-            out.append(f"- Double precision at {n} across: worst error {err(d):.2f}% against "
-                       f"{err(s):.2f}% in single, for {d.wall / s.wall:.2f}x the wall time.")
-        for lab, kw in (("the cubic kernel", {"kernel": "cubic"}),
-                        ("Verlet", {"integrator": "verlet"}),
-                        ("hourglass 0.1", {"hourglass": 0.1}),
-                        ("coefh 1.2 (h = 1.70 dp)", {"coefh": 1.2})):
-            base = {"across": n, "precision": "single", "kernel": "wendland",
-                    "integrator": "symplectic", "hourglass": 0.0, "coefh": 1.0,
-                    "drawing": "xml"}
+            out.append(
+                f"- Double precision at {n} across: worst error {err(d):.2f}% against "
+                f"{err(s):.2f}% in single, for {d.wall / s.wall:.2f}x the wall time."
+            )
+        for lab, kw in (
+            ("the cubic kernel", {"kernel": "cubic"}),
+            ("Verlet", {"integrator": "verlet"}),
+            ("hourglass 0.1", {"hourglass": 0.1}),
+            ("coefh 1.2 (h = 1.70 dp)", {"coefh": 1.2}),
+        ):
+            base = {
+                "across": n,
+                "precision": "single",
+                "kernel": "wendland",
+                "integrator": "symplectic",
+                "hourglass": 0.0,
+                "coefh": 1.0,
+                "drawing": "xml",
+            }
             v = find(**{**base, **kw})
             if s and v:
-                out.append(f"- {lab.capitalize()} at {n} across: worst error {err(v):.2f}% "
-                           f"(base {err(s):.2f}%), wall time x{v.wall / s.wall:.2f}.")
+                out.append(
+                    f"- {lab.capitalize()} at {n} across: worst error {err(v):.2f}% "
+                    f"(base {err(s):.2f}%), wall time x{v.wall / s.wall:.2f}."
+                )
         for drawing, what in (
-                ("cell", "The cell drawing (quadratic gradients, cell quadrature)"),
-                ("quadratic", "The cell-centred drawing with quadratic gradients and the "
-                              "point sum")):
-            v = find(across=n, precision="single", kernel="wendland", hourglass=0.0,
-                     coefh=1.0, drawing=drawing)
+            ("cell", "The cell drawing (quadratic gradients, cell quadrature)"),
+            ("quadratic", "The cell-centred drawing with quadratic gradients and the point sum"),
+        ):
+            v = find(
+                across=n,
+                precision="single",
+                kernel="wendland",
+                hourglass=0.0,
+                coefh=1.0,
+                drawing=drawing,
+            )
             if s and v:
-                out.append(f"- {what} at {n} across: worst error "
-                           f"{err(v):.2f}% (xml drawing {err(s):.2f}%), wall time "
-                           f"x{v.wall / s.wall:.2f}.")
+                out.append(
+                    f"- {what} at {n} across: worst error "
+                    f"{err(v):.2f}% (xml drawing {err(s):.2f}%), wall time "
+                    f"x{v.wall / s.wall:.2f}."
+                )
     pareto = sorted(runs, key=lambda r: r.wall)
     front, best = [], math.inf
     for r in pareto:
         if err(r) < best:
             front.append(r)
             best = err(r)
-    out.append("- Pareto front (each run more accurate than every faster one): "
-               + ", ".join(f"{r.label} ({err(r):.2f}% in {r.wall:.0f} s)" for r in front)
-               + ".")
+    out.append(
+        "- Pareto front (each run more accurate than every faster one): "
+        + ", ".join(f"{r.label} ({err(r):.2f}% in {r.wall:.0f} s)" for r in front)
+        + "."
+    )
     if dam:
-        by = {(r["dp_frac"], r["precision"]): r for r in dam
-              if r.get("integrator", "symplectic") == "symplectic"}
+        by = {
+            (r["dp_frac"], r["precision"]): r
+            for r in dam
+            if r.get("integrator", "symplectic") == "symplectic"
+        }
         fr = sorted({r["dp_frac"] for r in dam})
-        s_d = [f"L/{f}: {100 * by[(f, 'single')]['max_err']:.1f}% single, "
-               f"{100 * by[(f, 'double')]['max_err']:.1f}% double"
-               for f in fr if (f, "single") in by and (f, "double") in by]
+        s_d = [
+            f"L/{f}: {100 * by[(f, 'single')]['max_err']:.1f}% single, "
+            f"{100 * by[(f, 'double')]['max_err']:.1f}% double"
+            for f in fr
+            if (f, "single") in by and (f, "double") in by
+        ]
         if s_d:
             out.append("- Dam break, largest front error: " + "; ".join(s_d) + ".")
         for r in dam:
             if r.get("integrator") == "verlet" and (r["dp_frac"], "single") in by:
                 b = by[(r["dp_frac"], "single")]
-                out.append(f"- Verlet (fluid) at L/{r['dp_frac']}: largest front error "
-                           f"{100 * r['max_err']:.1f}% against {100 * b['max_err']:.1f}% "
-                           f"symplectic, wall time x{r['wall'] / b['wall']:.2f}.")
+                out.append(
+                    f"- Verlet (fluid) at L/{r['dp_frac']}: largest front error "
+                    f"{100 * r['max_err']:.1f}% against {100 * b['max_err']:.1f}% "
+                    f"symplectic, wall time x{r['wall'] / b['wall']:.2f}."
+                )
     return out
 
 
@@ -390,8 +525,11 @@ def plot(runs: list[Csm3Run], ff: dict[str, float]) -> None:
         return
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for r in runs:
-        e = max(abs(_pct(r.mean, ff["mean"])), abs(_pct(r.amplitude, ff["amplitude"])),
-                abs(_pct(r.freq, ff["freq"])))
+        e = max(
+            abs(_pct(r.mean, ff["mean"])),
+            abs(_pct(r.amplitude, ff["amplitude"])),
+            abs(_pct(r.freq, ff["freq"])),
+        )
         mark = {"wendland": "o", "cubic": "s"}[r.kernel]
         col = "C0" if r.precision == "single" else "C1"
         if r.integrator == "verlet":
@@ -403,8 +541,9 @@ def plot(runs: list[Csm3Run], ff: dict[str, float]) -> None:
         if r.drawing != "xml":
             col, mark = ("C5", "^") if r.drawing == "cell" else ("C6", "D")
         ax.scatter(r.wall, e, marker=mark, color=col)
-        ax.annotate(str(r.across), (r.wall, e), textcoords="offset points", xytext=(4, 2),
-                    fontsize=7)
+        ax.annotate(
+            str(r.across), (r.wall, e), textcoords="offset points", xytext=(4, 2), fontsize=7
+        )
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("wall time [s]")
@@ -412,14 +551,23 @@ def plot(runs: list[Csm3Run], ff: dict[str, float]) -> None:
     ax.set_title("CSM3: error against wall time (numbers: particles across)")
     from matplotlib.lines import Line2D
 
-    ax.legend(handles=[Line2D([], [], color=c, marker="o", ls="", label=lab) for c, lab in
-                       (("C0", "single"), ("C1", "double"), ("C3", "hourglass 0.1"),
-                        ("C4", "coefh 1.2"))] +
-              [Line2D([], [], color="k", marker="s", ls="", label="cubic kernel"),
-               Line2D([], [], color="C5", marker="^", ls="", label="cell drawing"),
-               Line2D([], [], color="C6", marker="D", ls="",
-                      label="cell-centred, point sum")],
-              fontsize=8)
+    ax.legend(
+        handles=[
+            Line2D([], [], color=c, marker="o", ls="", label=lab)
+            for c, lab in (
+                ("C0", "single"),
+                ("C1", "double"),
+                ("C3", "hourglass 0.1"),
+                ("C4", "coefh 1.2"),
+            )
+        ]
+        + [
+            Line2D([], [], color="k", marker="s", ls="", label="cubic kernel"),
+            Line2D([], [], color="C5", marker="^", ls="", label="cell drawing"),
+            Line2D([], [], color="C6", marker="D", ls="", label="cell-centred, point sum"),
+        ],
+        fontsize=8,
+    )
     fig.tight_layout()
     fig.savefig(DOCS / "accuracy_pareto.png", dpi=120)
 

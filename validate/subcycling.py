@@ -38,8 +38,11 @@ from validate.yardstick import yardstick
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "docs" / "validation"
-TIP = {"rolling_tank_deep": "flap_tip", "rolling_tank_hanging": "flap_tip",
-       "dambreak2d_fsi": "plate_tip"}
+TIP = {
+    "rolling_tank_deep": "flap_tip",
+    "rolling_tank_hanging": "flap_tip",
+    "dambreak2d_fsi": "plate_tip",
+}
 TOLERANCE = 0.05  # largest history difference, as a fraction of the largest tip bending
 
 
@@ -50,9 +53,16 @@ def hold_fluid_step(solver: CoupledSolver, k: int) -> None:
     solver.choose_substeps = lambda dt_fluid, dt_struct: k  # type: ignore[method-assign]
 
 
-def run_mode(name: str, mode: str, end: float, work: Path, cfl: float | None = None,
-             tag: str = "", control_k: int = 0,
-             precision: str | None = None) -> dict[str, object]:
+def run_mode(
+    name: str,
+    mode: str,
+    end: float,
+    work: Path,
+    cfl: float | None = None,
+    tag: str = "",
+    control_k: int = 0,
+    precision: str | None = None,
+) -> dict[str, object]:
     path = ROOT / "cases" / f"{name}.json"
     d = json.loads(path.read_text())
     d["numerics"]["structure_subcycling"] = "off" if mode == "control" else mode
@@ -71,8 +81,9 @@ def run_mode(name: str, mode: str, end: float, work: Path, cfl: float | None = N
     return load_mode(name, mode, work, int(getattr(runner.solver, "k", 1)), tag)
 
 
-def load_mode(name: str, mode: str, work: Path, k: int | None = None,
-              tag: str = "") -> dict[str, object]:
+def load_mode(
+    name: str, mode: str, work: Path, k: int | None = None, tag: str = ""
+) -> dict[str, object]:
     """A finished run's figures from its results file (--from-results rebuilds the record
     without running again; k, the last sub-step count, is then read from the step ratio)."""
     path = ROOT / "cases" / f"{name}.json"
@@ -87,11 +98,20 @@ def load_mode(name: str, mode: str, work: Path, k: int | None = None,
         bend = flap_bending(case, t, pos, disp)
     else:
         bend = disp[:, 0]
-    return {"mode": mode, "steps": tm["steps"], "sim_time": tm["sim_time"],
-            "wall_s": tm["wall_time"], "k_last": k, "excluded": tm["n_excluded"],
-            "stopped": tm["stopped"], "particles": tm["n_particles"], "t": t, "bend": bend,
-            "device": device,
-            **interior}
+    return {
+        "mode": mode,
+        "steps": tm["steps"],
+        "sim_time": tm["sim_time"],
+        "wall_s": tm["wall_time"],
+        "k_last": k,
+        "excluded": tm["n_excluded"],
+        "stopped": tm["stopped"],
+        "particles": tm["n_particles"],
+        "t": t,
+        "bend": bend,
+        "device": device,
+        **interior,
+    }
 
 
 def structure_interior(f: h5py.File) -> dict[str, float]:
@@ -100,14 +120,19 @@ def structure_interior(f: h5py.File) -> dict[str, float]:
     rattles (particle-scale modes); these say whether it does."""
     g = f["VTKHDF"]
     st = g["Steps"]
-    out = {"median_speed": 0.0, "median_speed_t": 0.0, "max_speed": 0.0,
-           "det_f_min": 1.0, "det_f_max": 1.0}
+    out = {
+        "median_speed": 0.0,
+        "median_speed_t": 0.0,
+        "max_speed": 0.0,
+        "det_f_min": 1.0,
+        "det_f_max": 1.0,
+    }
     for k in range(1, int(st.attrs["NSteps"])):
         m = int(g["NumberOfPoints"][k])
 
         def col(name: str, k: int = k, m: int = m) -> np.ndarray:
             o = int(st["PointDataOffsets"][name][k])
-            return g["PointData"][name][o:o + m]
+            return g["PointData"][name][o : o + m]
 
         body = col("type") == T_STRUCTURE
         v = np.linalg.norm(col("velocity")[body], axis=1)
@@ -123,11 +148,16 @@ def structure_interior(f: h5py.File) -> dict[str, float]:
 
 def interior_text(runs: list[tuple[str, dict]]) -> str:
     """The bodies' interior, per run, for the record."""
-    parts = [f"{label}: median speed at most {r['median_speed']:.4f} m/s (t = "
-             f"{r['median_speed_t']:.2f} s), largest {r['max_speed']:.3f} m/s, det F "
-             f"{r['det_f_min']:.4f}..{r['det_f_max']:.4f}" for label, r in runs]
-    return ("The bodies' particles at the outputs after t = 0 (the tip can agree while the "
-            "interior rattles): " + "; ".join(parts) + ".")
+    parts = [
+        f"{label}: median speed at most {r['median_speed']:.4f} m/s (t = "
+        f"{r['median_speed_t']:.2f} s), largest {r['max_speed']:.3f} m/s, det F "
+        f"{r['det_f_min']:.4f}..{r['det_f_max']:.4f}"
+        for label, r in runs
+    ]
+    return (
+        "The bodies' particles at the outputs after t = 0 (the tip can agree while the "
+        "interior rattles): " + "; ".join(parts) + "."
+    )
 
 
 def bend_text(name: str) -> str:
@@ -137,8 +167,9 @@ def bend_text(name: str) -> str:
     return "Tip displacement along x"
 
 
-def best_lag(ta: np.ndarray, ya: np.ndarray, tb: np.ndarray, yb: np.ndarray,
-             span: float, t0: float = -np.inf) -> tuple[float, float]:
+def best_lag(
+    ta: np.ndarray, ya: np.ndarray, tb: np.ndarray, yb: np.ndarray, span: float, t0: float = -np.inf
+) -> tuple[float, float]:
     """(largest difference, lag): the lag of b behind a, within +-span in 0.5 ms steps, that
     best aligns the two histories over a's samples from t0 on."""
     best = (np.inf, 0.0)
@@ -158,20 +189,33 @@ def compare(a: dict, b: dict) -> dict[str, float]:
     diff = float(np.abs(ub - a["bend"]).max())
     ia, ib = int(np.argmax(np.abs(a["bend"]))), int(np.argmax(np.abs(b["bend"])))
     best = min((diff, 0.0), best_lag(a["t"], a["bend"], b["t"], b["bend"], 0.02))
-    return {"peak_mm": peak * 1e3, "max_diff_mm": diff * 1e3,
-            "max_diff_rel_peak": diff / peak if peak > 0 else float("nan"),
-            "peak_a_mm": float(a["bend"][ia]) * 1e3, "peak_a_t": float(a["t"][ia]),
-            "peak_b_mm": float(b["bend"][ib]) * 1e3, "peak_b_t": float(b["t"][ib]),
-            "lag_ms": best[1] * 1e3, "aligned_diff_mm": best[0] * 1e3,
-            "wall_ratio": b["wall_s"] / a["wall_s"], "step_ratio": b["steps"] / a["steps"]}
+    return {
+        "peak_mm": peak * 1e3,
+        "max_diff_mm": diff * 1e3,
+        "max_diff_rel_peak": diff / peak if peak > 0 else float("nan"),
+        "peak_a_mm": float(a["bend"][ia]) * 1e3,
+        "peak_a_t": float(a["t"][ia]),
+        "peak_b_mm": float(b["bend"][ib]) * 1e3,
+        "peak_b_t": float(b["t"][ib]),
+        "lag_ms": best[1] * 1e3,
+        "aligned_diff_mm": best[0] * 1e3,
+        "wall_ratio": b["wall_s"] / a["wall_s"],
+        "step_ratio": b["steps"] / a["steps"],
+    }
 
 
 def _within(x: float, limit: float) -> str:
     return "within" if abs(x) <= abs(limit) else "outside"
 
 
-def plot(a: dict, b: dict, name: str, tag: str = "", control: dict | None = None,
-         floor: dict | None = None) -> Path:
+def plot(
+    a: dict,
+    b: dict,
+    name: str,
+    tag: str = "",
+    control: dict | None = None,
+    floor: dict | None = None,
+) -> Path:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -179,15 +223,25 @@ def plot(a: dict, b: dict, name: str, tag: str = "", control: dict | None = None
 
     fig, ax = plt.subplots(figsize=(8, 3.5))
     ax.plot(a["t"], a["bend"] * 1e3, label=f"single-rate ({a['steps']} steps)")
-    ax.plot(b["t"], b["bend"] * 1e3, "--",
-            label=f"sub-cycled, k = {b['k_last']} ({b['steps']} steps)")
+    ax.plot(
+        b["t"], b["bend"] * 1e3, "--", label=f"sub-cycled, k = {b['k_last']} ({b['steps']} steps)"
+    )
     if control:
-        ax.plot(control["t"], control["bend"] * 1e3, ":",
-                label=f"control: k = {control['k_last']} at the single-rate step "
-                f"({control['steps']} steps)")
+        ax.plot(
+            control["t"],
+            control["bend"] * 1e3,
+            ":",
+            label=f"control: k = {control['k_last']} at the single-rate step "
+            f"({control['steps']} steps)",
+        )
     if floor:
-        ax.plot(floor["t"], floor["bend"] * 1e3, "-.", lw=1,
-                label=f"single-rate in double precision ({floor['steps']} steps)")
+        ax.plot(
+            floor["t"],
+            floor["bend"] * 1e3,
+            "-.",
+            lw=1,
+            label=f"single-rate in double precision ({floor['steps']} steps)",
+        )
     ax.set_xlabel("t [s]")
     ax.set_ylabel("tip bending [mm]")
     ax.set_title(f"{name}: structure sub-cycling against single-rate")
@@ -204,33 +258,61 @@ def main() -> None:
     ap.add_argument("--end", type=float, default=0.4, help="simulated time [s]")
     ap.add_argument("--no-record", action="store_true", help="print only")
     ap.add_argument("--cfl", type=float, help="the case's numerics.cfl replaced (both runs)")
-    ap.add_argument("--mode", choices=("on", "auto"), default="on",
-                    help="the sub-cycled run's structure_subcycling: 'on' (k from the two "
-                    "limits) or 'auto' (the default's capped k; its record gets _auto)")
-    ap.add_argument("--from-results", action="store_true",
-                    help="rebuild the record from results/validate/<case>_{off,MODE}.h5 "
-                    "(and _control.h5 with --control)")
-    ap.add_argument("--keep-single", action="store_true",
-                    help="reuse results/validate/<case>_off.h5 and rerun the sub-cycled runs "
-                    "(after a change to the sub-cycled scheme only: single-rate is untouched)")
-    ap.add_argument("--control", action="store_true",
-                    help="a third run: the sub-cycled coupling at the single-rate fluid step")
-    ap.add_argument("--floor", action="store_true",
-                    help="a third run: the single-rate scheme in double precision, the "
-                    "reference's sensitivity to rounding (reused from its results file with "
-                    "--from-results)")
-    ap.add_argument("--keep-floor", action="store_true",
-                    help="with --floor: reuse results/validate/<case>_off_double.h5 (after a "
-                    "change that touches single precision only)")
-    ap.add_argument("--precision", choices=("single", "double"), default="single",
-                    help="both runs' precision; double gets its own results files and record "
-                    "(_double), away from the single-precision rounding floor")
-    ap.add_argument("--note", default="",
-                    help="how the runs were made, for the record (e.g. what shared the cores)")
+    ap.add_argument(
+        "--mode",
+        choices=("on", "auto"),
+        default="on",
+        help="the sub-cycled run's structure_subcycling: 'on' (k from the two "
+        "limits) or 'auto' (the default's capped k; its record gets _auto)",
+    )
+    ap.add_argument(
+        "--from-results",
+        action="store_true",
+        help="rebuild the record from results/validate/<case>_{off,MODE}.h5 "
+        "(and _control.h5 with --control)",
+    )
+    ap.add_argument(
+        "--keep-single",
+        action="store_true",
+        help="reuse results/validate/<case>_off.h5 and rerun the sub-cycled runs "
+        "(after a change to the sub-cycled scheme only: single-rate is untouched)",
+    )
+    ap.add_argument(
+        "--control",
+        action="store_true",
+        help="a third run: the sub-cycled coupling at the single-rate fluid step",
+    )
+    ap.add_argument(
+        "--floor",
+        action="store_true",
+        help="a third run: the single-rate scheme in double precision, the "
+        "reference's sensitivity to rounding (reused from its results file with "
+        "--from-results)",
+    )
+    ap.add_argument(
+        "--keep-floor",
+        action="store_true",
+        help="with --floor: reuse results/validate/<case>_off_double.h5 (after a "
+        "change that touches single precision only)",
+    )
+    ap.add_argument(
+        "--precision",
+        choices=("single", "double"),
+        default="single",
+        help="both runs' precision; double gets its own results files and record "
+        "(_double), away from the single-precision rounding floor",
+    )
+    ap.add_argument(
+        "--note",
+        default="",
+        help="how the runs were made, for the record (e.g. what shared the cores)",
+    )
     a = ap.parse_args()
     if a.floor and a.precision == "double":
-        ap.error("--floor is the single-rate scheme in double against single precision: "
-                 "drop it with --precision double")
+        ap.error(
+            "--floor is the single-rate scheme in double against single precision: "
+            "drop it with --precision double"
+        )
     prec = a.precision if a.precision == "double" else None
     work = ROOT / "results" / "validate"
     work.mkdir(parents=True, exist_ok=True)
@@ -241,8 +323,11 @@ def main() -> None:
         sub = load_mode(a.case, a.mode, work, None, tag)
         sub["k_last"] = round(single["steps"] / sub["steps"])
     else:
-        single = (load_mode(a.case, "off", work, 1, tag) if a.keep_single
-                  else run_mode(a.case, "off", a.end, work, a.cfl, tag, precision=prec))
+        single = (
+            load_mode(a.case, "off", work, 1, tag)
+            if a.keep_single
+            else run_mode(a.case, "off", a.end, work, a.cfl, tag, precision=prec)
+        )
         sub = run_mode(a.case, a.mode, a.end, work, a.cfl, tag, precision=prec)
     control = None
     if a.control:
@@ -250,8 +335,9 @@ def main() -> None:
         if a.from_results and (work / f"{a.case}_control{tag}.h5").is_file():
             control = load_mode(a.case, "control", work, k, tag)
         else:
-            control = run_mode(a.case, "control", a.end, work, a.cfl, tag, control_k=k,
-                               precision=prec)
+            control = run_mode(
+                a.case, "control", a.end, work, a.cfl, tag, control_k=k, precision=prec
+            )
     floor = None
     if a.floor:
         ftag = tag + "_double"
@@ -281,8 +367,10 @@ def main() -> None:
         cfl_arg += " --floor" + (" --keep-floor" if a.keep_floor else "")
         cf = compare(single, floor)
         print(json.dumps({"floor_vs_single": cf}))
-        floor_row = (f"| floor: single-rate in double precision | {floor['steps']:,} | 1 | "
-                     f"{floor['wall_s']:.0f} |\n")
+        floor_row = (
+            f"| floor: single-rate in double precision | {floor['steps']:,} | 1 | "
+            f"{floor['wall_s']:.0f} |\n"
+        )
         floor_text = (
             "\n\nThe reference's sensitivity to rounding (the floor run: the single-rate scheme "
             "in double precision, nothing else changed), against single-rate in single: at "
@@ -295,14 +383,17 @@ def main() -> None:
             f"{abs(cf['lag_ms']):.1f} ms) and "
             f"{_within(c['aligned_diff_mm'], cf['aligned_diff_mm'])} it aligned "
             f"({c['aligned_diff_mm']:.2f} against {cf['aligned_diff_mm']:.2f} mm). The floor "
-            f"run's excluded particles: {floor['excluded']}.")
+            f"run's excluded particles: {floor['excluded']}."
+        )
     if a.keep_single:
         cfl_arg += " --keep-single"
     if control and cc and cs:
         cfl_arg += " --control"
-        control_row = (f"| control: sub-cycled coupling at the single-rate step | "
-                       f"{control['steps']:,} | {control['k_last']} | "
-                       f"{control['wall_s']:.0f} |\n")
+        control_row = (
+            f"| control: sub-cycled coupling at the single-rate step | "
+            f"{control['steps']:,} | {control['k_last']} | "
+            f"{control['wall_s']:.0f} |\n"
+        )
         control_text = (
             "\n\nThe two causes apart (the control run: the sub-cycled coupling, the fluid "
             "held at the single-rate step). The coupling's own error, control against "
@@ -313,17 +404,24 @@ def main() -> None:
             f"{cc['lag_ms']:+.1f} ms. The fluid's {control['k_last']} times larger step, "
             f"sub-cycled against control: at most {cs['max_diff_mm']:.3f} mm "
             f"({100 * cs['max_diff_rel_peak']:.1f}%), best lag {cs['lag_ms']:+.1f} ms "
-            f"(aligned: {cs['aligned_diff_mm']:.2f} mm).")
+            f"(aligned: {cs['aligned_diff_mm']:.2f} mm)."
+        )
     (OUT / f"{a.case}_subcycling{rtag}.md").write_text(
         f"# {a.case}: structure sub-cycling against single-rate\n\n"
         f"{single['particles']:,} particles, {a.end:g} s simulated, {a.precision} precision"
-        + (" (the floor run double)" if floor else "") + f", on {single['device']}; "
+        + (" (the floor run double)" if floor else "")
+        + f", on {single['device']}; "
         f"`python -m validate.subcycling --case {a.case} "
         f"--end {a.end:g}{cfl_arg}` "
-        + ("(this record from one such run)" if not a.from_results else
-           "(this record rebuilt with --from-results from the runs' results files)")
+        + (
+            "(this record from one such run)"
+            if not a.from_results
+            else "(this record rebuilt with --from-results from the runs' results files)"
+        )
         + ("; the single-rate run reused from its results file" if a.keep_single else "")
-        + (f"; {a.note}" if a.note else "") + "." + yardstick(str(single["device"]))
+        + (f"; {a.note}" if a.note else "")
+        + "."
+        + yardstick(str(single["device"]))
         + "\n\n"
         "| scheme | fluid steps | structure sub-steps per fluid step | wall [s] |\n"
         "|---|---|---|---|\n"
@@ -343,11 +441,14 @@ def main() -> None:
         f"at most {c['aligned_diff_mm']:.2f} mm "
         f"({100 * c['aligned_diff_mm'] / c['peak_mm']:.1f}% of the peak). "
         f"Excluded particles: {single['excluded']} and {sub['excluded']}.\n\n"
-        + interior_text([("single-rate", single), ("sub-cycled", sub)]
-                        + ([("control", control)] if control else [])
-                        + ([("floor", floor)] if floor else []))
+        + interior_text(
+            [("single-rate", single), ("sub-cycled", sub)]
+            + ([("control", control)] if control else [])
+            + ([("floor", floor)] if floor else [])
+        )
         + f"{control_text}{floor_text}\n\n"
-        f"![{a.case}]({png.name})\n")
+        f"![{a.case}]({png.name})\n"
+    )
     print(f"-> {OUT / f'{a.case}_subcycling{rtag}.md'}")
 
 

@@ -13,5 +13,7 @@ def yardstick(dev: str) -> str:
     r = calibration.rate(dev, "single", "symplectic")
     if r is None:
         return ""
-    return (f" On this device `make bench` last measured the 2D dam break at {r / 1e6:.2f} M "
-            "particle-steps/s (symplectic, single): a yardstick for these wall times.")
+    return (
+        f" On this device `make bench` last measured the 2D dam break at {r / 1e6:.2f} M "
+        "particle-steps/s (symplectic, single): a yardstick for these wall times."
+    )
