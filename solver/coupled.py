@@ -16,7 +16,7 @@ import numpy as np
 import pyopencl as cl
 
 from solver.device_layout import S_DTCV, S_DTF, S_LEN
-from solver.engine import Engine, StepLoop, bound_kernel, snapshot_bytes
+from solver.engine import Engine, StepLoop, bound_kernel, set_arg_named, snapshot_bytes
 from solver.fluid import RED_GROUPS, RED_WG, DeviceState, FluidSolver, _round_up
 from solver.layout import unpack
 from solver.programs import build_spec
@@ -126,7 +126,7 @@ def coupling_buffer_bytes(scene: Scene, model: StructureModel, real: type) -> di
     state a sub-cycled trial starts from). check's memory estimate sums it too."""
     rs = np.dtype(real).itemsize
     vs = rs * (2 if scene.dim == 2 else 4) * model.ns
-    b = {"sstate": 8 * rs, "slot": 4 * scene.n}
+    b = {"sstate": S_LEN * rs, "slot": np.dtype(np.uint32).itemsize * scene.n}
     if scene.case.numerics.integrator == "verlet":
         b["afluid_prev"] = vs
     else:
@@ -374,7 +374,7 @@ class CoupledSolver(StepLoop):
         self._go(self.k_kick, self.g_s)
         if not self._kick_pending:
             self._kick_pending = True
-            self.k_kick.set_arg(6, np.uint32(0))
+            set_arg_named(self.spec, self.k_kick, "first", np.uint32(0))
 
     def choose_substeps(self, dt_fluid: float, dt_struct: float) -> int:
         """k from the two limits (substeps_for), at most k_max (subcycling_limit)."""
@@ -386,7 +386,7 @@ class CoupledSolver(StepLoop):
                 warnings.warn(msg, stacklevel=2)
         if k != self.k:
             self.k = k
-            self.k_dtf.set_arg(2, np.uint32(k))
+            set_arg_named(self.spec, self.k_dtf, "ksub", np.uint32(k))
         return k
 
     # ------------------------------------------------------------------ checkpoints
@@ -401,7 +401,7 @@ class CoupledSolver(StepLoop):
         if self.fluid.verlet and "coupled/afluid_prev" in data:
             cl.enqueue_copy(self.queue, self.afluid_prev, data["coupled/afluid_prev"])
             self._kick_pending = True
-            self.k_kick.set_arg(6, np.uint32(0))
+            set_arg_named(self.spec, self.k_kick, "first", np.uint32(0))
         f = self.fluid
         p = f.parity
         f.load_state(data)  # sorts from set p into set 1 - p

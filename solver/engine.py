@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import functools
+import re
 from dataclasses import dataclass
+from importlib import resources
 
 import numpy as np
 import pyopencl as cl
@@ -53,6 +56,53 @@ def bound_kernel(program: cl.Program, name: str, *args: object) -> cl.Kernel:
     k = cl.Kernel(program, name)
     k.set_args(*args)
     return k
+
+
+_KERNEL_HEAD = re.compile(r"__kernel\s+void\s+(\w+)\s*\(")
+_COMMENT = re.compile(r"/\*.*?\*/|//[^\n]*", re.S)
+
+
+def kernel_arg_names(source: str) -> dict[str, tuple[str, ...]]:
+    """Each kernel's parameter names as its source writes them, up to the first parameter
+    that a macro or a preprocessor line supplies (those are not named)."""
+    text = _COMMENT.sub(" ", source)
+    out: dict[str, tuple[str, ...]] = {}
+    for m in _KERNEL_HEAD.finditer(text):
+        end = text.index(")", m.end())
+        names: list[str] = []
+        for piece in text[m.end() : end].split(","):
+            if "#" in piece:
+                break
+            ids = re.findall(r"[A-Za-z_]\w*", piece)
+            macro = next((i for i, t in enumerate(ids) if t.isupper() and len(t) > 1), None)
+            if macro is not None:
+                if macro > 1:  # "type name MACRO": the name is still written
+                    names.append(ids[macro - 1])
+                break
+            names.append(ids[-1])
+        name, got = m.group(1), tuple(names)
+        if name in out:  # variants under #if: only the parameters they share are named
+            k = next(
+                (i for i, (a, b) in enumerate(zip(out[name], got, strict=False)) if a != b), None
+            )
+            got = got[: min(len(got), len(out[name]))] if k is None else got[:k]
+        out[name] = got
+    return out
+
+
+@functools.cache
+def _names_of(spec_sources: tuple[str, ...]) -> dict[str, tuple[str, ...]]:
+    pkg = resources.files("solver") / "cl"
+    return kernel_arg_names("\n".join((pkg / n).read_text() for n in spec_sources))
+
+
+def set_arg_named(spec: BuildSpec, kernel: cl.Kernel, arg: str, value: object) -> None:
+    """Set one argument of a bound kernel by the name its source gives it, so that a
+    parameter added or moved in the kernel cannot silently take another's value."""
+    names = _names_of(spec.sources)[kernel.function_name]
+    if arg not in names:
+        raise KeyError(f"kernel {kernel.function_name} has no named parameter {arg!r}")
+    kernel.set_arg(names.index(arg), value)
 
 
 def snapshot_bytes(

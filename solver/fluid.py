@@ -22,20 +22,21 @@ from solver.device_layout import (
     C_STEP,
     CODE_SHIFT,
     F_LOAD,
+    MOTION_STATE,
     NAN_INVERTED,
     NAN_STATE,
     S_DT,
     S_LEN,
     S_T,
     S_TC,
+    T_BODY,
     T_BOUND,
     T_FLUID,
     T_MOVING,
-    T_SOLID,
 )
-from solver.engine import Engine, StepLoop, bound_kernel, snapshot_bytes
+from solver.engine import Engine, StepLoop, bound_kernel, set_arg_named, snapshot_bytes
 from solver.layout import pack, unpack
-from solver.motion import MS_STRIDE, MotionTable, build_motions
+from solver.motion import MotionTable, build_motions
 from solver.programs import BuildSpec, build_spec, rigid_force_mks
 from solver.scene import Scene
 
@@ -98,8 +99,8 @@ def fluid_buffers(
         "pcell": n * 4,
         "count": (ncells + 1) * 4,
         "begin": (ncells + 2) * 4,
-        "state": 8 * rs,
-        "counters": 8 * 4,
+        "state": S_LEN * rs,
+        "counters": C_LEN * np.dtype(np.uint32).itemsize,
         "partial": dt_groups * rs,
         "block_sum": scan_blocks * 4,
     }
@@ -119,7 +120,7 @@ def fluid_buffers(
         b["x0_by_id"] = pack(scene.particles.pos, dim, real)
         b["mtab"] = motions.table.astype(real)
         b["mser"] = motions.series.astype(real)
-        b["mstate"] = MS_STRIDE * motions.table.shape[0] * rs
+        b["mstate"] = MOTION_STATE.row_length * motions.table.shape[0] * rs
     return [dict(one), dict(one)], b
 
 
@@ -215,7 +216,7 @@ class FluidSolver(StepLoop):
         if self.solid_body is not None:
             sb = self.solid_body >= 0
             body = self.solid_body[sb].astype(np.uint32)
-            code[sb] = (T_SOLID | (body << CODE_SHIFT)).astype(np.uint32)
+            code[sb] = (T_BODY | (body << CODE_SHIFT)).astype(np.uint32)
         s = self.sets[0]
         cl.enqueue_copy(q, s["pos"], self._vec(ps.pos))
         v0 = self._vec(sc.initial_velocity())
@@ -574,9 +575,9 @@ class FluidSolver(StepLoop):
         point, from the last interaction pass (reduced on the device; per unit depth in 2D)."""
         r = self.real
         k = self._load_kernels[self.parity]
-        k.set_arg(3, np.uint32(self.force_mks.index(mk)))
-        for i, x in enumerate(point[:3]):
-            k.set_arg(6 + i, r(x))
+        set_arg_named(self.spec, k, "group", np.uint32(self.force_mks.index(mk)))
+        for name, x in zip(("px", "py", "pz"), point[:3], strict=False):
+            set_arg_named(self.spec, k, name, r(x))
         cl.enqueue_nd_range_kernel(self.queue, k, (RED_WG,), (RED_WG,))
         out = np.empty(6, dtype=r)
         cl.enqueue_copy(self.queue, out, self.b["group_load"], is_blocking=True)

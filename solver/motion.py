@@ -16,22 +16,13 @@ from schemas.case import (
     SinusoidalRotation,
     TranslationSeries,
 )
+from solver.device_layout import MOTION, MOTION_KIND
 from solver.errors import CaseError
-
-MO_STRIDE = 16  # reals per motion in the table (passed to motion.cl as a define)
-MS_STRIDE = 10  # reals per motion's transform at one time (motion.cl's mstate, a define)
-KIND = {
-    "linear": 1,
-    "rotation": 2,
-    "rotation_sinusoidal": 3,
-    "translation_series": 4,
-    "rotation_series": 5,
-}
 
 
 @dataclass(frozen=True)
 class MotionTable:
-    table: np.ndarray  # (nmotions, MO_STRIDE)
+    table: np.ndarray  # (nmotions, MOTION.row_length), columns device_layout.MOTION
     series: np.ndarray  # concatenated series rows
     motion_of_mk: dict[int, int]
 
@@ -74,38 +65,42 @@ def build_motions(case: Case, base_dir: Path | None = None) -> MotionTable:
     rows, series, index = [], [], {}
     offset = 0
     for k, mo in enumerate(case.motions):
-        row = np.zeros(MO_STRIDE)
-        row[0] = KIND[mo.kind]
-        row[1] = mo.start
-        row[2] = mo.end if mo.end is not None else 1e30
+        row = MOTION.row(
+            kind=MOTION_KIND[mo.kind][1],
+            start=mo.start,
+            end=mo.end if mo.end is not None else 1e30,
+        )
         if hasattr(mo, "axis"):
             ax = np.asarray(mo.axis, dtype=float)
-            row[3:6] = mo.axis_point
-            row[6:9] = ax / np.linalg.norm(ax)
+            row[MOTION.col("c")] = mo.axis_point
+            row[MOTION.col("k")] = ax / np.linalg.norm(ax)
+        p = MOTION.offset("p")
         if isinstance(mo, LinearMotion):
-            row[9:12] = mo.velocity
+            row[MOTION.col("p")] = mo.velocity
         elif isinstance(mo, RotationMotion):
-            row[9] = mo.rate
+            row[p] = mo.rate
         elif isinstance(mo, SinusoidalRotation):
-            row[9:12] = (mo.amplitude, mo.frequency, mo.phase)
+            row[MOTION.col("p")] = (mo.amplitude, mo.frequency, mo.phase)
         elif isinstance(mo, TranslationSeries):
             s = _load_series(mo, k, base_dir, len(mo.columns))
             full = np.zeros((len(s), 4))
             full[:, 0] = s[:, 0]
             for c, name in enumerate(mo.columns):
                 full[:, 1 + "xyz".index(name)] = s[:, 1 + c]
-            row[12:15] = (offset, len(full), 4)
+            row[MOTION.col("ser_off")], row[MOTION.col("ser_len")] = offset, len(full)
+            row[MOTION.col("ser_stride")] = 4
             series.append(full.ravel())
             offset += full.size
         elif isinstance(mo, RotationSeries):
             s = _load_series(mo, k, base_dir, 1)
             if mo.angle_units == "degrees":
                 s[:, 1] *= math.pi / 180.0
-            row[12:15] = (offset, len(s), 2)
+            row[MOTION.col("ser_off")], row[MOTION.col("ser_len")] = offset, len(s)
+            row[MOTION.col("ser_stride")] = 2
             series.append(s.ravel())
             offset += s.size
         rows.append(row)
         index[mo.mk] = k
-    table = np.stack(rows) if rows else np.zeros((1, MO_STRIDE))
+    table = np.stack(rows) if rows else np.zeros((1, MOTION.row_length))
     ser = np.concatenate(series) if series else np.zeros(4)
     return MotionTable(table=table, series=ser, motion_of_mk=index)

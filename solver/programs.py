@@ -16,7 +16,6 @@ import pyopencl as cl
 
 from schemas.case import Case
 from solver.device_layout import layout_defines
-from solver.motion import MO_STRIDE, MS_STRIDE
 from solver.scene import Scene
 
 
@@ -157,7 +156,6 @@ def build_spec(
     if fluid_motion or clamp_motion:
         feats.add("motion")
         sources.append("motion.cl")
-        d["MO_STRIDE"], d["MS_STRIDE"] = str(MO_STRIDE), str(MS_STRIDE)
     sources.append("reduce.cl")
     if has_fluid:
         sources.append("probes.cl")

@@ -23,7 +23,7 @@ from schemas.case import Case
 from solver.check import fluid_cfl_warning, precision_guard
 from solver.coupled import CoupledSolver
 from solver.device import select_device
-from solver.device_layout import OUT_MASK
+from solver.device_layout import OUT_MASK, T_BODY, T_BOUND, T_FLUID, TYPE_MASK
 from solver.errors import CaseError, RunStopped
 from solver.fluid import DeviceState, FluidSolver
 from solver.live import LiveFiles
@@ -141,9 +141,6 @@ def point_arrays(real: type, fluid: bool, structure: bool = False) -> dict[str, 
     }
 
 
-T_STRUCTURE = 3  # particle type code of flexible-body particles in the results
-
-
 class Runner:
     def __init__(
         self,
@@ -231,7 +228,7 @@ class Runner:
             "pressure": self.solver.pressure(s["rho"][keep]).astype(real),
             "mk": self.mk_of_id[pid].astype(np.int32),
             "id": pid.astype(np.int64),
-            "type": (s["code"][keep] & 3).astype(np.int8),
+            "type": (s["code"][keep] & TYPE_MASK).astype(np.int8),
         }
         if "structure" in s:
             # structure fields by scene particle id (clamps first so that bodies win)
@@ -256,13 +253,13 @@ class Runner:
         disp = np.zeros((n, 3))
         vm = np.zeros(n)
         jd = np.ones(n)
-        typ = np.where(ps.fluid, 0, 1).astype(np.int8)
+        typ = np.where(ps.fluid, T_FLUID, T_BOUND).astype(np.int8)
         # Clamp particles first, then bodies, so that a body particle wins where both apply.
         order = np.argsort(~m.clamp, kind="stable")
         ids = m.ids[order]
         pos[ids], vel[ids], disp[ids] = s["pos"][order], s["vel"][order], s["displacement"][order]
         vm[ids], jd[ids] = s["von_mises"][order], s["det_F"][order]
-        typ[m.ids[~m.clamp]] = T_STRUCTURE
+        typ[m.ids[~m.clamp]] = T_BODY
         data = {
             "velocity": vel.astype(real),
             "displacement": disp.astype(real),

@@ -16,15 +16,16 @@ from solver.device_layout import (
     C_NACTIVE,
     C_NAN,
     C_STEP,
-    CODE_SHIFT,
     NAN_INVERTED,
     NAN_STATE,
     S_DT,
     S_LEN,
     S_T,
     S_TC,
+    SF_BODY_SHIFT,
+    SF_CLAMP,
 )
-from solver.engine import Engine, StepLoop, bound_kernel, snapshot_bytes
+from solver.engine import Engine, StepLoop, bound_kernel, set_arg_named, snapshot_bytes
 from solver.fluid import (
     RED_GROUPS,
     RED_WG,
@@ -64,7 +65,8 @@ def structure_buffers(
     rs = np.dtype(real).itemsize
     vw = vec_width(d)
     vs, ms = rs * vw, rs * (4 if d == 2 else 16)
-    sflag = (m.clamp.astype(np.uint32) | (m.body.astype(np.uint32) << CODE_SHIFT)).astype(np.uint32)
+    sflag = np.where(m.clamp, SF_CLAMP, 0).astype(np.uint32)
+    sflag |= m.body.astype(np.uint32) << np.uint32(SF_BODY_SHIFT)
     b: dict[str, np.ndarray | int] = {
         "x0": pack(m.x0, d, real),
         "x": pack(m.x0, d, real),
@@ -370,7 +372,7 @@ class StructureSolver(StepLoop):
         if not self.fused:
             super().steps(n)
             return
-        self.k_steps.set_arg(0, np.uint32(n))
+        set_arg_named(self.spec, self.k_steps, "nsteps", np.uint32(n))
         self._go(self.k_steps, (self.fused_wg,), (self.fused_wg,))
 
     def step(self) -> None:

@@ -18,10 +18,10 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from schemas.case import FlexibleBody
+from solver.device_layout import MATERIAL, MODEL_CODE
 from solver.errors import CaseError
 from solver.scene import Scene
 
-MODEL_CODE = {"plane_strain": 0, "plane_stress": 1, "svk": 2}
 MIN_ACROSS = 4
 
 
@@ -36,7 +36,7 @@ class StructureModel:
     pgw: np.ndarray  # (npairs, 3) grad W0_ab
     phg: np.ndarray  # (npairs,) V0^2 E_Y W0_ab / |X_ab|^2 (hourglass)
     lcorr: np.ndarray  # (ns, 3, 3) kernel correction (identity out of plane in 2D)
-    materials: np.ndarray  # (nbodies, 9) see structure.cl (M_*)
+    materials: np.ndarray  # (nbodies, MATERIAL.row_length), columns device_layout.MATERIAL
     across: list[int]  # particles across the thinnest direction, per body
     clamp_counts: list[int]
     body_counts: list[int]
@@ -51,11 +51,13 @@ class StructureModel:
 
     def solid_dt(self, h: float, cfl: float) -> float:
         """cfl * h / c_s for the stiffest body, in the reference state."""
-        cs = np.sqrt(self.materials[:, 7] / self.materials[:, 4])
+        m = self.materials
+        cs = np.sqrt(m[:, MATERIAL.col("pwave")] / m[:, MATERIAL.col("rho")])
         return cfl * h / float(cs.max())
 
 
-def material_row(b: FlexibleBody) -> np.ndarray:
+def material_row(b: FlexibleBody, dp: float) -> np.ndarray:
+    """A body's row of the material table (device_layout.MATERIAL)."""
     e, nu = b.youngs_modulus, b.poisson_ratio
     mu = e / (2 * (1 + nu))
     lam = e * nu / ((1 + nu) * (1 - 2 * nu)) if nu < 0.5 else math.inf
@@ -64,8 +66,17 @@ def material_row(b: FlexibleBody) -> np.ndarray:
         lam = 0.0 if not math.isfinite(lam) else lam  # unused by plane stress
     else:
         pwave = e * (1 - nu) / ((1 + nu) * (1 - 2 * nu))
-    return np.array(
-        [lam, mu, e, nu, b.density, MODEL_CODE[b.constitutive_model], b.hourglass_factor, pwave]
+    return MATERIAL.row(
+        **{"lambda": lam},
+        mu=mu,
+        ey=e,
+        nu=nu,
+        rho=b.density,
+        model=MODEL_CODE[b.constitutive_model],
+        hg=b.hourglass_factor,
+        pwave=pwave,
+        # the cell quadrature's dp^2 / 12 (structure.cl, strain_gradient_at); 0: point sum
+        cellq=dp * dp / 12 if b.energy_quadrature == "cell" else 0.0,
     )
 
 
@@ -183,11 +194,8 @@ def build_structure(scene: Scene) -> StructureModel:
     r = np.linalg.norm(xab, axis=1)
     w, fk = kernel_w_fk(r, h, dim, case.numerics.kernel)
     gw = fk[:, None] * xab
-    mats = np.stack([material_row(b) for b in case.flexible_bodies])
-    # M_CELLQ: the cell quadrature's dp^2 / 12 (structure.cl, strain_gradient_at), 0 at point
-    cellq = [dp * dp / 12 if b.energy_quadrature == "cell" else 0.0 for b in case.flexible_bodies]
-    mats = np.concatenate([mats, np.asarray(cellq)[:, None]], axis=1)
-    phg = vol0 * vol0 * mats[body[a], 2] * w / (r * r)
+    mats = np.stack([material_row(b, dp) for b in case.flexible_bodies])
+    phg = vol0 * vol0 * mats[body[a], MATERIAL.col("ey")] * w / (r * r)
     # M_a = - sum_b V0 X_ab (x) grad W0_ab; L_a = M_a^-1 (in-plane block in 2D).
     m = -vol0 * np.einsum("pi,pj->pij", xab, gw)
     msum = np.zeros((ns, 3, 3))

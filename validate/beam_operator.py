@@ -32,6 +32,7 @@ from scipy.spatial import cKDTree
 
 from schemas.case import Case
 from solver.device import select_device
+from solver.device_layout import MATERIAL
 from solver.probes import nearest_body_particle
 from solver.scene import build_scene
 from solver.structure import StructureSolver
@@ -140,7 +141,7 @@ def linear_operator(
 
 def lumped_mass(sol: StructureSolver, dp: float) -> np.ndarray:
     """rho0 V0 of every structure particle, as tl_forces takes it."""
-    return sol.model.materials[sol.model.body, 4] * dp**sol.dim
+    return sol.model.materials[sol.model.body, MATERIAL.col("rho")] * dp**sol.dim
 
 
 def beam_response(case: Case, device: cl.Device) -> dict[str, float]:

@@ -32,7 +32,8 @@ import numpy as np
 
 from schemas.case import Case
 from solver.coupled import CoupledSolver
-from solver.run import T_STRUCTURE, Runner
+from solver.device_layout import T_BODY
+from solver.run import Runner
 from validate.rolling_tank import flap_bending
 from validate.yardstick import yardstick
 
@@ -134,7 +135,7 @@ def structure_interior(f: h5py.File) -> dict[str, float]:
             o = int(st["PointDataOffsets"][name][k])
             return g["PointData"][name][o : o + m]
 
-        body = col("type") == T_STRUCTURE
+        body = col("type") == T_BODY
         v = np.linalg.norm(col("velocity")[body], axis=1)
         jd = col("det_F")[body]
         med = float(np.median(v))

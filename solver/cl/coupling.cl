@@ -12,7 +12,7 @@ __kernel void sync_solid(const uint ns, __global const uint *sid, __global const
                          __global const uint *slot, __global const vec *xs,
                          __global const vec *vs, __global vec *pos, __global vec *vel) {
   const uint s = get_global_id(0);
-  if (s >= ns || (sflag[s] & S_CLAMP)) return;
+  if (s >= ns || (sflag[s] & SF_CLAMP)) return;
   const uint i = slot[sid[s]];
   pos[i] = xs[s];
   vel[i] = vs[s];
@@ -26,7 +26,7 @@ __kernel void sync_solid_mean(const uint ns, __global const uint *sid, __global 
                               __global const uint *slot, __global const vec *xs,
                               __global vec *pos, __global vec *vel, __global const real *state) {
   const uint s = get_global_id(0);
-  if (s >= ns || (sflag[s] & S_CLAMP)) return;
+  if (s >= ns || (sflag[s] & SF_CLAMP)) return;
   const uint i = slot[sid[s]];
   const vec x0 = pos[i];
   pos[i] = (real)0.5 * (x0 + xs[s]);
@@ -38,7 +38,7 @@ __kernel void gather_solid_force(const uint ns, __global const uint *sid,
                                  __global const vec *ace, __global vec *afluid) {
   const uint s = get_global_id(0);
   if (s >= ns) return;
-  afluid[s] = (sflag[s] & S_CLAMP) ? (vec)(0) : ace[slot[sid[s]]];
+  afluid[s] = (sflag[s] & SF_CLAMP) ? (vec)(0) : ace[slot[sid[s]]];
 }
 
 /* The structure's clock for sub-step j of k inside the fluid step just sized by
@@ -69,6 +69,6 @@ __kernel void complete_fluid_kick(const uint ns, __global const uint *sflag,
   const uint s = get_global_id(0);
   if (s >= ns) return;
   const vec a = afluid[s];
-  if (!first && !(sflag[s] & S_CLAMP)) v[s] += ((real)0.5 * state[S_DT]) * (a - afluid_prev[s]);
+  if (!first && !(sflag[s] & SF_CLAMP)) v[s] += ((real)0.5 * state[S_DT]) * (a - afluid_prev[s]);
   afluid_prev[s] = a;
 }

@@ -136,7 +136,7 @@ inline void interact(INTERACT_PARAMS, const bool with_dt) {
   const bool fa = (codea & TYPE_MASK) == T_FLUID;
   /* A structure particle takes the fluid's pressure and viscous force on it (the exact
    * reaction of what the fluid feels from it), from its fluid neighbours only. */
-  const bool sa = COUPLED && (codea & TYPE_MASK) == T_SOLID;
+  const bool sa = COUPLED && (codea & TYPE_MASK) == T_BODY;
   /* The boundary particles of a body_force probe's rigid mk take that sum too: the load the
    * probe adds up (only those particles, only in such scenes). */
   const bool ba = BOUND_FORCE && (codea & F_LOAD);

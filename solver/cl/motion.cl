@@ -1,14 +1,9 @@
 /* Prescribed motion of boundary particles (DualSPHysics' mvrect, mvrot, mvrotsinu, mvfile,
  * mvrotfile), evaluated on the device from the simulated time: a motion is a displacement
  * d(t) plus a rotation by theta(t) about an axis through c, applied to the reference
- * position X0; velocities are the exact time derivatives. Table layout per motion (MO_STRIDE
- * reals): kind, start, end, c(3), k(3), p(3), series offset, series length, series stride. */
-
-#define MO_LINEAR 1
-#define MO_ROT 2
-#define MO_ROTSIN 3
-#define MO_TSERIES 4
-#define MO_RSERIES 5
+ * position X0; velocities are the exact time derivatives. The table's columns per motion (MO_*,
+ * MO_STRIDE reals a row: kind, start, end, c(3), k(3), p(3), series offset, length and
+ * stride) and the kind codes (MO_LINEAR ...) are build defines from solver/device_layout.py. */
 
 /* Linear interpolation in a series (t_k, v_k[0..nv)), with its slope; held outside. */
 inline real series_at(__global const real *ser, uint off, uint len, uint stride, uint comp,
@@ -30,8 +25,8 @@ inline real series_at(__global const real *ser, uint off, uint len, uint stride,
 
 /* A motion at one time, as the rigid transform every particle it moves shares: the rotation
  * (cos, sin of theta and its rate) and the displacement with its rate. Packed per motion in
- * MS_STRIDE reals: cos, sin, thd, d(3), dd(3), started (1 or 0). MO_STRIDE and MS_STRIDE
- * come from solver/motion.py as build defines. */
+ * MS_STRIDE reals (MS_* columns, from solver/device_layout.py): cos, sin, thd, d(3), dd(3),
+ * started (1 or 0). */
 
 /* Motion m at time t as its transform; active: whether t is past its start (before it, the
  * particles rest at X0 and the transform is not used). */
@@ -39,8 +34,8 @@ inline void motion_eval(__global const real *tab, __global const real *ser, uint
                         real *cs, real *sn, real *thd_out, real4 *d_out, real4 *dd_out,
                         bool *active) {
   __global const real *mo = tab + m * MO_STRIDE;
-  const int kind = (int)mo[0];
-  const real start = mo[1], end = mo[2];
+  const int kind = (int)mo[MO_KIND];
+  const real start = mo[MO_START], end = mo[MO_END];
   *active = t > start;
   *cs = 1;
   *sn = 0;
@@ -50,7 +45,7 @@ inline void motion_eval(__global const real *tab, __global const real *ser, uint
   if (!*active) return;
   const bool moving = t < end;
   const real te = moving ? t : end;
-  const real4 p = (real4)(mo[9], mo[10], mo[11], 0);
+  const real4 p = (real4)(mo[MO_P], mo[MO_P + 1], mo[MO_P + 2], 0);
   real4 d = (real4)(0), dd = (real4)(0);
   real th = 0, thd = 0;
   if (kind == MO_LINEAR) {
@@ -64,7 +59,8 @@ inline void motion_eval(__global const real *tab, __global const real *ser, uint
     th = p.x * sin(w * (te - start) + p.z) - p.x * sin(p.z);
     thd = p.x * w * cos(w * (te - start) + p.z);
   } else {
-    const uint off = (uint)mo[12], len = (uint)mo[13], st = (uint)mo[14];
+    const uint off = (uint)mo[MO_SER_OFF], len = (uint)mo[MO_SER_LEN];
+    const uint st = (uint)mo[MO_SER_STRIDE];
     if (kind == MO_TSERIES) {
       real sx, sy, sz;
       d = (real4)(series_at(ser, off, len, st, 0, te, &sx), series_at(ser, off, len, st, 1, te, &sy),
@@ -90,7 +86,8 @@ inline void motion_eval(__global const real *tab, __global const real *ser, uint
 inline void motion_transform(__global const real *tab, uint m, real cs, real sn, real thd,
                              real4 d, real4 dd, real4 x0, real4 *x, real4 *v) {
   __global const real *mo = tab + m * MO_STRIDE;
-  const real4 c = (real4)(mo[3], mo[4], mo[5], 0), k = (real4)(mo[6], mo[7], mo[8], 0);
+  const real4 c = (real4)(mo[MO_C], mo[MO_C + 1], mo[MO_C + 2], 0);
+  const real4 k = (real4)(mo[MO_K], mo[MO_K + 1], mo[MO_K + 2], 0);
   /* Rodrigues: R r = r cos + (k x r) sin + k (k.r)(1 - cos) */
   const real4 r = x0 - c;
   const real4 kr = cross(k, r);
@@ -139,7 +136,7 @@ inline real motion_time(__global const real *state, uint which) {
 #if HAS_FLUID_MOTION
 /* One work-item per motion: its transform at the step's middle (1) or end (2), once, so that
  * the particles share one series lookup and one cos and sin instead of each taking its own.
- * Slot 9 marks a motion that has started; before that its particles rest at X0. */
+ * MS_STARTED marks a motion that has started; before that its particles rest at X0. */
 __kernel void fluid_motion_eval(const uint nmotions, __global const real *state,
                                 const uint which, __global const real *mtab,
                                 __global const real *mser, __global real *mstate) {
@@ -150,16 +147,16 @@ __kernel void fluid_motion_eval(const uint nmotions, __global const real *state,
   bool active;
   motion_eval(mtab, mser, m, motion_time(state, which), &cs, &sn, &thd, &d, &dd, &active);
   __global real *o = mstate + m * MS_STRIDE;
-  o[0] = cs;
-  o[1] = sn;
-  o[2] = thd;
-  o[3] = d.x;
-  o[4] = d.y;
-  o[5] = d.z;
-  o[6] = dd.x;
-  o[7] = dd.y;
-  o[8] = dd.z;
-  o[9] = active ? (real)1 : (real)0;
+  o[MS_COS] = cs;
+  o[MS_SIN] = sn;
+  o[MS_THD] = thd;
+  o[MS_D] = d.x;
+  o[MS_D + 1] = d.y;
+  o[MS_D + 2] = d.z;
+  o[MS_DD] = dd.x;
+  o[MS_DD + 1] = dd.y;
+  o[MS_DD + 2] = dd.z;
+  o[MS_STARTED] = active ? (real)1 : (real)0;
 }
 
 __kernel void fluid_motion(__global const uint *counters, __global const uint *code,
@@ -173,14 +170,15 @@ __kernel void fluid_motion(__global const uint *counters, __global const uint *c
   const uint m = c >> CODE_SHIFT;
   __global const real *o = mstate + m * MS_STRIDE;
   const vec x0 = x0_by_id[id[i]];
-  if (o[9] == (real)0) {
+  if (o[MS_STARTED] == (real)0) {
     pos[i] = x0;
     vel[i] = (vec)(0);
     return;
   }
   real4 x, v;
-  motion_transform(mtab, m, o[0], o[1], o[2], (real4)(o[3], o[4], o[5], 0),
-                   (real4)(o[6], o[7], o[8], 0), to3(x0), &x, &v);
+  motion_transform(mtab, m, o[MS_COS], o[MS_SIN], o[MS_THD],
+                   (real4)(o[MS_D], o[MS_D + 1], o[MS_D + 2], 0),
+                   (real4)(o[MS_DD], o[MS_DD + 1], o[MS_DD + 2], 0), to3(x0), &x, &v);
   pos[i] = from3(x);
   vel[i] = from3(v);
 }

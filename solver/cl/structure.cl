@@ -12,22 +12,8 @@
  * hanging in air: kinetic energy 8 times the gravity load's whole budget by 0.3 s). Pair
  * offsets take both parts, so F sees the displacement to the last bit of xlo. */
 
-#define S_CLAMP 1u
-#define S_BODY_SHIFT 8
-/* material table, per body */
-#define M_LAMBDA 0
-#define M_MU 1
-#define M_EY 2
-#define M_NU 3
-#define M_RHO 4
-#define M_MODEL 5
-#define M_HG 6
-#define M_PWAVE 7
-#define M_CELLQ 8 /* dp^2 / 12 with energy_quadrature cell, else 0 */
-#define M_STRIDE 9
-#define MODEL_PLANE_STRAIN 0
-#define MODEL_PLANE_STRESS 1
-#define MODEL_SVK 2
+/* The flag word (SF_*), the material table's columns (M_*, M_STRIDE a row) and the model
+ * codes (MODEL_*) are build defines from solver/device_layout.py. */
 
 #if DIM == 2
 typedef real4 mat; /* row-major 2x2 in the x-z plane: (xx, xz, zx, zz) */
@@ -158,7 +144,7 @@ inline void deformation_at(const uint a, DEFORMATION_PARAMS) {
   const mat la = lcorr[a];
   const mat f = mmul((real)(-VOL0) * fr, la);
 #endif
-  __global const real *m = mats + (sflag[a] >> S_BODY_SHIFT) * M_STRIDE;
+  __global const real *m = mats + (sflag[a] >> SF_BODY_SHIFT) * M_STRIDE;
   const mat s = pk2_stress(green_lagrange(f), m);
   const real rho0 = m[M_RHO];
   fdef[a] = f;
@@ -194,7 +180,7 @@ inline mat msym(mat a) { return (real)0.5 * (a + mtrans(a)); }
 #define GRADIENT_PASS pstart, pj, pgw, sflag, mats, fdef, pl, qgrad
 /* dF/dX_k, T^k; adds c sum_k dF/dX_k T^k / rho0^2 to pl; stores Q^k c V0 / rho0^2. */
 inline void strain_gradient_at(const uint a, GRADIENT_PARAMS) {
-  __global const real *m = mats + (sflag[a] >> S_BODY_SHIFT) * M_STRIDE;
+  __global const real *m = mats + (sflag[a] >> SF_BODY_SHIFT) * M_STRIDE;
   const real c = m[M_CELLQ];
   if (c == 0) { /* a point-quadrature body in a scene with cell ones: no term, Q = 0 */
     for (uint k = 0; k < DIM; k++) qgrad[DIM * a + k] = (mat)(0);
@@ -285,11 +271,11 @@ __kernel void tl_cell_stress(const uint ns, CELL_STRESS_PARAMS) {
   x0, x, xlo, pstart, pj, pgw, phg, sflag, mats, fdef, pl, acc PSHIFT_PASS PGR_PASS AFLUID_PASS
 inline real forces_at(const uint a, FORCES_PARAMS) {
   const uint fl = sflag[a];
-  if (fl & S_CLAMP) {
+  if (fl & SF_CLAMP) {
     acc[a] = (vec)(0);
     return DT_HUGE;
   }
-  __global const real *m = mats + (fl >> S_BODY_SHIFT) * M_STRIDE;
+  __global const real *m = mats + (fl >> SF_BODY_SHIFT) * M_STRIDE;
   const mat pla = pl[a];
   const vec xa = x[a];
 #if HOURGLASS
@@ -345,7 +331,7 @@ __kernel void tl_forces(const uint ns, FORCES_PARAMS, __global real *dtlim) {
 inline void predict_at(const uint a, const real hdt, __global const uint *sflag, POS_ARGS,
                        __global vec *v, __global const vec *acc, PRE_ARGS,
                        __global vec *v_pre) {
-  if (sflag[a] & S_CLAMP) return;
+  if (sflag[a] & SF_CLAMP) return;
   const vec x0 = x[a], l0 = xlo[a], v0 = v[a];
   x_pre[a] = x0;
   xlo_pre[a] = l0;
@@ -366,7 +352,7 @@ inline void correct_at(const uint a, const real dt, __global const uint *sflag, 
                        __global vec *v, __global const vec *acc, PRE_ARGS,
                        __global const vec *v_pre, __global const mat *fdef,
                        __global uint *counters) {
-  if (sflag[a] & S_CLAMP) return;
+  if (sflag[a] & SF_CLAMP) return;
   const vec v0 = v_pre[a];
   const vec vn = v0 + dt * acc[a];
   v[a] = vn;
@@ -392,7 +378,7 @@ __kernel void tl_stress_output(const uint ns, __global const uint *sflag,
                                __global real *von_mises, __global real *det_f) {
   const uint a = get_global_id(0);
   if (a >= ns) return;
-  __global const real *m = mats + (sflag[a] >> S_BODY_SHIFT) * M_STRIDE;
+  __global const real *m = mats + (sflag[a] >> SF_BODY_SHIFT) * M_STRIDE;
   const mat f = fdef[a];
   const mat e = green_lagrange(f);
   const mat s = pk2_stress(e, m);
