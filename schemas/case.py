@@ -9,6 +9,7 @@ validators at the bottom and name the offending field.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import Annotated, Literal
 
 import numpy as np
@@ -544,6 +545,35 @@ class Case(Strict):
     def h(self) -> float:
         return self.coefh * math.sqrt(self.dimension) * self.dp
 
+    # The derived quantities every layer needs, computed here once (the scene derives the
+    # rest, solver/scene.py).
+    @property
+    def axes(self) -> tuple[int, ...]:
+        """The coordinates particles move along: x and z in 2D (y is out of the plane)."""
+        return (0, 2) if self.dimension == 2 else (0, 1, 2)
+
+    @property
+    def particle_volume(self) -> float:
+        """dp^dim, every particle's volume: a fluid particle's mass is rho0 times it."""
+        return self.dp**self.dimension
+
+    def probe_outside(self, lo: Sequence[float], hi: Sequence[float]) -> str | None:
+        """Why a point or water-level probe lies outside the box [lo, hi] (its in-plane
+        axes), or None where every one is inside."""
+        for i, p in enumerate(self.probes):
+            if p.kind == "body_force":
+                continue
+            pts = [p.point0, p.point1] if p.kind == "water_level" else [p.position]
+            for pt in pts:
+                if any(not lo[a] <= pt[a] <= hi[a] for a in self.axes):
+                    box = f"{tuple(round(float(x), 6) for x in lo)}.."
+                    box += f"{tuple(round(float(x), 6) for x in hi)}"
+                    return (
+                        f"probes[{i}] ('{p.name}'): position {tuple(pt)} lies outside the "
+                        f"domain {box}"
+                    )
+        return None
+
     @model_validator(mode="after")
     def _cross_field(self) -> Case:
         roles: dict[int, str] = {}
@@ -661,16 +691,7 @@ class Case(Strict):
         if self.time.output_interval > self.time.end:
             raise ValueError("time.output_interval must be <= time.end")
         if self.domain is not None:
-            lo, hi = self.domain.min, self.domain.max
-            axes = (0, 2) if self.dimension == 2 else (0, 1, 2)
-            for i, p in enumerate(self.probes):
-                if p.kind == "body_force":
-                    continue
-                pts = [p.point0, p.point1] if p.kind == "water_level" else [p.position]
-                for pt in pts:
-                    if any(not lo[a] <= pt[a] <= hi[a] for a in axes):
-                        raise ValueError(
-                            f"probes[{i}] ('{p.name}'): position {tuple(pt)} lies outside the "
-                            f"domain {tuple(lo)}..{tuple(hi)}"
-                        )
+            why = self.probe_outside(self.domain.min, self.domain.max)
+            if why:
+                raise ValueError(why)
         return self

@@ -42,7 +42,7 @@ def particle_upper_bound(case: Case) -> int:
     """Nodes each entry could draw, summed (overlaps counted twice): a cheap bound that keeps
     an absurd case from being drawn at all."""
     dp, dim = case.dp, case.dimension
-    axes = (0, 2) if dim == 2 else (0, 1, 2)
+    axes = case.axes
     total = 0.0
     for g in case.geometry:
         if isinstance(g, Box):

@@ -102,7 +102,7 @@ STIFF_SINGLE_RATIO = 0.2
 def _too_stiff(scene: Scene, precision: str) -> None:
     if precision != "single" or not scene.case.flexible_bodies:
         return
-    g = float(np.linalg.norm(scene.gravity()[list(scene.axes())]))
+    g = scene.gravity_in_plane()
     if g <= 0:
         return
     eps = float(np.finfo(np.float32).eps)
@@ -128,7 +128,7 @@ def precision_guard(scene: Scene, precision: str) -> None:
 def fluid_limit(scene: Scene) -> str:
     """Which fluid bound sets the first dt: the sound speed (h / c0) or the forces
     (sqrt(h / |a|), gravity at t = 0)."""
-    g = float(np.linalg.norm(scene.gravity()[list(scene.axes())]))
+    g = scene.gravity_in_plane()
     dtf = math.sqrt(scene.h / g) if g > 0 else math.inf
     dtcv = scene.h / scene.c0 if scene.c0 > 0 else math.inf
     return "fluid sound speed (h / c0)" if dtcv <= dtf else "forces (sqrt(h / |g|))"

@@ -431,7 +431,7 @@ class CoupledSolver(StepLoop):
         cl.enqueue_copy(self.queue, af, st.b["afluid"], is_blocking=False)
         cl.enqueue_copy(self.queue, x, st.b["x"], is_blocking=True)
         sel = (self.model.body == body) & ~self.model.clamp
-        mass = self.scene.case.flexible_bodies[body].density * self.scene.case.dp**self.dim
+        mass = self.scene.case.flexible_bodies[body].density * self.scene.case.particle_volume
         f3 = unpack(af[sel], self.dim).astype(np.float64) * mass
         r3 = unpack(x[sel], self.dim).astype(np.float64) - point
         return f3.sum(axis=0), np.cross(r3, f3).sum(axis=0)

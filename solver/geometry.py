@@ -39,10 +39,6 @@ class ParticleSet:
         return {int(m): int(c) for m, c in zip(mks, counts, strict=True)}
 
 
-def _axes(dim: int) -> tuple[int, ...]:
-    return (0, 2) if dim == 2 else (0, 1, 2)
-
-
 def _index_range(lo: float, hi: float, origin: float, dp: float) -> np.ndarray:
     i0 = int(np.ceil((lo - origin) / dp - EPS))
     i1 = int(np.floor((hi - origin) / dp + EPS))

@@ -73,7 +73,7 @@ class ProbeSet:
                 assert structure is not None
                 idx = nearest_body_particle(case, structure, spec)
                 near, w, shifts = material_point(
-                    structure, idx, np.asarray(spec.position), case.dp**case.dimension
+                    structure, idx, np.asarray(spec.position), case.particle_volume
                 )
                 self.probes.append(
                     _Probe(

@@ -12,11 +12,13 @@ import math
 from dataclasses import dataclass, field, replace
 from importlib import resources
 
+import numpy as np
 import pyopencl as cl
 
 from schemas.case import Case
 from solver.device_layout import layout_defines
 from solver.scene import Scene
+from solver.smoothing import w_fk
 
 
 def _lit(x: float, double: bool) -> str:
@@ -73,7 +75,7 @@ def build_spec(
     case, num = scene.case, scene.case.numerics
     double = (precision or num.precision) == "double"
     r = lambda x: _lit(x, double)  # noqa: E731
-    h, dp = scene.h, case.dp
+    h = scene.h
     ad = scene.kernel_ad()
     g = scene.gravity()
     has_fluid = scene.n_fluid > 0
@@ -133,7 +135,7 @@ def build_spec(
     d["COUPLED"] = "1" if coupled else "0"
     if has_structure:
         feats.add("structure")
-        d["VOL0"] = r(dp**case.dimension)
+        d["VOL0"] = r(case.particle_volume)
         hg = any(b.hourglass_factor > 0 for b in case.flexible_bodies)
         d["HOURGLASS"] = "1" if hg else "0"
         d["PERIODIC_Y"] = "1" if case.periodicity.y is not None else "0"
@@ -184,7 +186,6 @@ def rigid_force_mks(case: Case) -> list[int]:
 def _fluid_defines(scene: Scene, r) -> dict[str, str]:  # noqa: ANN001
     case, num = scene.case, scene.case.numerics
     h, dp = scene.h, case.dp
-    ad = scene.kernel_ad()
     nx, ny, nz = scene.ncells
     rho0, gamma = case.constants.rho0, case.constants.gamma
     d = {
@@ -218,9 +219,8 @@ def _fluid_defines(scene: Scene, r) -> dict[str, str]:  # noqa: ANN001
     else:
         d["GAMMA_REAL"] = r(gamma)
     if num.kernel == "cubic":
-        q = dp / h  # tensile correction needs W(dp)
-        wdp = ad * (1 - 1.5 * q * q + 0.75 * q**3) if q < 1 else ad * 0.25 * (2 - q) ** 3
-        d["INV_W_DP"] = r(1.0 / wdp)
+        wdp = float(w_fk(np.array([dp]), h, case.dimension, "cubic")[0][0])
+        d["INV_W_DP"] = r(1.0 / wdp)  # the tensile correction needs W(dp)
     visc = num.viscosity
     if visc.kind == "artificial":
         d["VISCO_ARTIFICIAL"] = "1"

@@ -15,6 +15,7 @@ import numpy as np
 from schemas.case import Case
 from solver.errors import CaseError
 from solver.geometry import GeometryError, ParticleSet, generate
+from solver.smoothing import normalisation
 
 
 @dataclass(frozen=True)
@@ -48,17 +49,15 @@ class Scene:
         return int(self.particles.fluid.sum())
 
     def kernel_ad(self) -> float:
-        h, d = self.h, self.dim
-        if self.case.numerics.kernel == "wendland":
-            return 7.0 / (4.0 * math.pi * h * h) if d == 2 else 21.0 / (16.0 * math.pi * h**3)
-        return 10.0 / (7.0 * math.pi * h * h) if d == 2 else 1.0 / (math.pi * h**3)
+        """The smoothing kernel's normalisation alpha_D (KERNEL_AD in the kernels)."""
+        return normalisation(self.case.numerics.kernel, self.h, self.dim)
 
     def gravity(self) -> np.ndarray:
         return np.asarray(self.case.constants.gravity, dtype=float)
 
     def first_dt(self) -> float:
         """dt at t = 0 from gravity alone and the sound speed (the run's first step)."""
-        g = float(np.linalg.norm(self.gravity()[list(self.axes())]))
+        g = self.gravity_in_plane()
         dtf = math.sqrt(self.h / g) if g > 0 else math.inf
         dtcv = self.h / self.c0 if self.c0 > 0 else math.inf
         return self.case.numerics.cfl * min(dtf, dtcv)
@@ -73,7 +72,11 @@ class Scene:
         return v
 
     def axes(self) -> tuple[int, ...]:
-        return (0, 2) if self.dim == 2 else (0, 1, 2)
+        return self.case.axes
+
+    def gravity_in_plane(self) -> float:
+        """|g| along the axes particles move on (2D: y, out of the plane, is left out)."""
+        return float(np.linalg.norm(self.gravity()[list(self.axes())]))
 
 
 def _derived_domain(case: Case, pos: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
@@ -97,9 +100,9 @@ def build_scene(case: Case, base_dir: Path | None = None, cells_per_support: int
         ps = generate(case, base_dir)
     except GeometryError as exc:
         raise CaseError(f"geometry: {exc}") from exc
-    const, d = case.constants, case.dimension
+    const = case.constants
     h = case.h
-    axes = (0, 2) if d == 2 else (0, 1, 2)
+    axes = case.axes
     g_vec = np.asarray(const.gravity, dtype=float)
     g = float(np.linalg.norm(g_vec[list(axes)]))
     fz = ps.pos[ps.fluid][:, 2]
@@ -117,7 +120,7 @@ def build_scene(case: Case, base_dir: Path | None = None, cells_per_support: int
             raise CaseError("constants.c0: required when gravity is zero (coefsound needs |g|)")
         c0 = const.coefsound * math.sqrt(g * hswl)
     b_eos = max(c0 * c0 * const.rho0 / const.gamma, 1e-30)
-    mass = const.rho0 * case.dp**d
+    mass = const.rho0 * case.particle_volume
 
     if case.domain is not None:
         dmin = np.asarray(case.domain.min, dtype=float)
@@ -132,16 +135,9 @@ def build_scene(case: Case, base_dir: Path | None = None, cells_per_support: int
             )
     else:
         dmin, dmax = _derived_domain(case, ps.pos, h)
-    for i, p in enumerate(case.probes):
-        if p.kind == "body_force":
-            continue
-        pts = [p.point0, p.point1] if p.kind == "water_level" else [p.position]
-        for pt in pts:
-            if any(not dmin[a] <= pt[a] <= dmax[a] for a in axes):
-                raise CaseError(
-                    f"probes[{i}] ('{p.name}'): position {tuple(pt)} lies outside the domain "
-                    f"{tuple(np.round(dmin, 6))}..{tuple(np.round(dmax, 6))}"
-                )
+    why = case.probe_outside(dmin, dmax)
+    if why:
+        raise CaseError(why)
     cell = 2.0 * h / cells_per_support
     nc = [1, 1, 1]
     for a in axes:

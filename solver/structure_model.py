@@ -21,6 +21,7 @@ from schemas.case import FlexibleBody
 from solver.device_layout import MATERIAL, MODEL_CODE
 from solver.errors import CaseError
 from solver.scene import Scene
+from solver.smoothing import w_fk
 
 MIN_ACROSS = 4
 
@@ -90,35 +91,12 @@ def _particles_across(x: np.ndarray, axes: list[int], dp: float) -> int:
     return int(round((proj.max() - proj.min()) / dp)) + 1
 
 
-def kernel_w_fk(r: np.ndarray, h: float, dim: int, kernel: str) -> tuple[np.ndarray, np.ndarray]:
-    """W(r) and Fk(r) (grad W = Fk x), as in solver/cl/common.cl, in double precision."""
-    q = r / h
-    if kernel == "wendland":
-        ad = 7 / (4 * math.pi * h * h) if dim == 2 else 21 / (16 * math.pi * h**3)
-        w = np.where(q < 2, ad * (1 - q / 2) ** 4 * (2 * q + 1), 0.0)
-        fk = np.where(q < 2, -5 * ad * (1 - q / 2) ** 3 / (h * h), 0.0)
-    else:
-        ad = 10 / (7 * math.pi * h * h) if dim == 2 else 1 / (math.pi * h**3)
-        w = np.where(
-            q < 1,
-            ad * (1 - 1.5 * q**2 + 0.75 * q**3),
-            np.where(q < 2, ad * 0.25 * (2 - q) ** 3, 0.0),
-        )
-        with np.errstate(divide="ignore", invalid="ignore"):
-            fk = np.where(
-                q < 1,
-                ad * (-3 + 2.25 * q) / (h * h),
-                np.where(q < 2, -0.75 * ad * (2 - q) ** 2 / (h * h * q), 0.0),
-            )
-    return w, fk
-
-
 def build_structure(scene: Scene) -> StructureModel:
     case = scene.case
     ps = scene.particles
     dim, dp, h = case.dimension, case.dp, scene.h
-    axes = [0, 2] if dim == 2 else [0, 1, 2]
-    vol0 = dp**dim
+    axes = list(case.axes)
+    vol0 = case.particle_volume
     ids_l, body_l, clamp_l = [], [], []
     across, ccounts, bcounts = [], [], []
     for k, b in enumerate(case.flexible_bodies):
@@ -192,7 +170,7 @@ def build_structure(scene: Scene) -> StructureModel:
     xab = x0[a] - x0[bb]
     xab[:, 1] += bshift
     r = np.linalg.norm(xab, axis=1)
-    w, fk = kernel_w_fk(r, h, dim, case.numerics.kernel)
+    w, fk = w_fk(r, h, dim, case.numerics.kernel)
     gw = fk[:, None] * xab
     mats = np.stack([material_row(b, dp) for b in case.flexible_bodies])
     phg = vol0 * vol0 * mats[body[a], MATERIAL.col("ey")] * w / (r * r)

@@ -141,7 +141,7 @@ def linear_operator(
 
 def lumped_mass(sol: StructureSolver, dp: float) -> np.ndarray:
     """rho0 V0 of every structure particle, as tl_forces takes it."""
-    return sol.model.materials[sol.model.body, MATERIAL.col("rho")] * dp**sol.dim
+    return sol.model.materials[sol.model.body, MATERIAL.col("rho")] * sol.scene.case.particle_volume
 
 
 def beam_response(case: Case, device: cl.Device) -> dict[str, float]:
