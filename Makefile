@@ -32,6 +32,7 @@ format: $(VENV)/.installed
 
 schema: $(VENV)/.installed
 	$(PY) -m schemas.export
+	$(PY) -m service.openapi
 
 bench: $(VENV)/.installed
 	$(PY) -m solver.bench

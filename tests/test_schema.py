@@ -10,7 +10,8 @@ import pytest
 from pydantic import ValidationError
 
 from schemas.case import Case
-from schemas.export import OPENAPI_PATH, SCHEMA_PATH, case_schema_text, openapi_text
+from schemas.export import SCHEMA_PATH, case_schema_text
+from service.openapi import OPENAPI_PATH, openapi_text
 
 from .conftest import CASES, load_case_dict
 
