@@ -35,8 +35,8 @@ schema: $(VENV)/.installed
 	$(PY) -m service.openapi
 
 bench: $(VENV)/.installed
-	$(PY) -m solver.bench
-	$(PY) -m solver.bench_ceiling
+	$(PY) -m solver.tools.bench
+	$(PY) -m solver.tools.bench_ceiling
 
 validate: $(VENV)/.installed
 	$(PY) -m validate.csm3

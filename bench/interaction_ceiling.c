@@ -1,5 +1,5 @@
 /* The practical ceiling for one fluid interaction pass on this CPU: the same pairs, the same
- * arithmetic as solver/cl/fluid.cl's interact_fluid (2D, Wendland, artificial viscosity,
+ * arithmetic as solver/fluid/kernels/fluid.cl's interact_fluid (2D, Wendland, artificial viscosity,
  * Fourtakas density diffusion: the dam-break bench configuration), as a plain C loop over
  * the sorted particles and their contiguous cell ranges, OpenMP over particles. Built by
  * solver/bench_ceiling.py with gcc -O3 -march=native -fopenmp and the very build defines the

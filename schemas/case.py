@@ -327,7 +327,7 @@ class FlexibleBody(Strict):
         "stable step: cfl_max 0.070 holding, 0.278 complete. On 2D CSM3 (cell drawing) both "
         "converge at first order to the same first minimum of point A (-129.0 and -128.8 mm "
         "extrapolated), complete with about 1.5 times holding's error at each dp "
-        "(solver/structure_stability.py).",
+        "(solver/structure/stability.py).",
     )
 
     @model_validator(mode="after")
@@ -546,7 +546,7 @@ class Case(Strict):
         return self.coefh * math.sqrt(self.dimension) * self.dp
 
     # The derived quantities every layer needs, computed here once (the scene derives the
-    # rest, solver/scene.py).
+    # rest, solver/setup/scene.py).
     @property
     def axes(self) -> tuple[int, ...]:
         """The coordinates particles move along: x and z in 2D (y is out of the plane)."""

@@ -78,8 +78,8 @@ def admit(case: Case, settings: Settings) -> dict[str, Any]:
                 )
             ],
         )
-    from solver.check import report
-    from solver.scene import build_scene
+    from solver.setup.check import report
+    from solver.setup.scene import build_scene
 
     try:
         rep = report(build_scene(case))

@@ -422,7 +422,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         def load() -> list[Device]:
             with devices_lock:
                 if not devices_cache:
-                    from solver.device import list_devices
+                    from solver.device.opencl import list_devices
 
                     devices_cache.extend(
                         Device(

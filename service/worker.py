@@ -19,7 +19,7 @@ log = logging.getLogger("flexsph.worker")
 
 
 def local_devices() -> list[tuple[int, str]]:
-    from solver.device import list_devices
+    from solver.device.opencl import list_devices
 
     def kind(k: str) -> str:
         k = k.upper()

@@ -46,7 +46,7 @@ def _interrupt(signum: int, frame: object) -> None:
 
 
 def _cmd_run(a: argparse.Namespace) -> int:
-    from solver.run import Runner
+    from solver.run.runner import Runner
 
     case = _load(a.case)
     # a case from stdin is named by its own name, reduced to what is safe in a file name
@@ -81,14 +81,14 @@ def _cmd_run(a: argparse.Namespace) -> int:
 
 
 def _cmd_check(a: argparse.Namespace) -> int:
-    from solver.check import report
-    from solver.device import select_device
-    from solver.scene import build_scene
+    from solver.device.opencl import select_device
+    from solver.setup.check import report
+    from solver.setup.scene import build_scene
 
     case = _load(a.case)
     base = _base_dir(a.case)
     if case.flexible_bodies:
-        from solver.run import Runner
+        from solver.run.runner import Runner
 
         # the structure's stable step is measured on its device operator (and an unstable
         # cfl refused), as `run` does: this builds the solver but takes no step; the report
@@ -106,7 +106,7 @@ def _cmd_check(a: argparse.Namespace) -> int:
 
 
 def _cmd_devices(a: argparse.Namespace) -> int:
-    from solver.device import list_devices
+    from solver.device.opencl import list_devices
 
     for d in list_devices():
         print(
@@ -117,7 +117,7 @@ def _cmd_devices(a: argparse.Namespace) -> int:
 
 
 def _cmd_probes(a: argparse.Namespace) -> int:
-    from solver.probe_export import export_csv
+    from solver.run.probe_export import export_csv
 
     for path in export_csv(Path(a.results), Path(a.csv)):
         print(path)
@@ -125,7 +125,7 @@ def _cmd_probes(a: argparse.Namespace) -> int:
 
 
 def _cmd_import_dsph(a: argparse.Namespace) -> int:
-    from solver.dsph_import import import_dsph
+    from solver.tools.dsph_import import import_dsph
 
     res = import_dsph(Path(a.xml))
     out = Path(a.output) if a.output else Path(a.xml).with_suffix(".json")

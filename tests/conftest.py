@@ -38,7 +38,7 @@ def load_case_dict(name: str) -> dict:
 def point_a_trace(d: dict, out: Path) -> tuple[np.ndarray, np.ndarray]:
     """Run a case dict and return its body_point probe point_A: time [s], displacement [m]."""
     from schemas.case import Case
-    from solver.run import Runner
+    from solver.run.runner import Runner
 
     Runner(Case.model_validate(d), out, base_dir=CASES, progress=False).run()
     with h5py.File(out, "r") as f:

@@ -1,11 +1,11 @@
-"""`python -m solver.bench --profile`: each kernel's device time per step adds up to about the
+"""`python -m solver.tools.bench --profile`: each kernel's device time per step adds up to about the
 step's wall time (the loop does not wait on the host), and names the kernels a step runs."""
 
 from __future__ import annotations
 
 import pytest
 
-from solver.bench import dambreak, profile
+from solver.tools.bench import dambreak, profile
 
 
 @pytest.mark.parametrize("integrator", ["symplectic", "verlet"])

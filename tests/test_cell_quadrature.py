@@ -14,9 +14,9 @@ import pytest
 from pydantic import ValidationError
 
 from schemas.case import Case
-from solver.programs import build_spec
-from solver.scene import build_scene
-from solver.structure import StructureSolver
+from solver.device.programs import build_spec
+from solver.setup.scene import build_scene
+from solver.structure.solver import StructureSolver
 from validate.reference import featflow_csm3
 
 from .conftest import load_case_dict, minimum_between, point_a_trace

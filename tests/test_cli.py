@@ -141,8 +141,8 @@ def test_check_estimates_wall_time_from_the_bench_calibration(tmp_path) -> None:
     rep = check()
     assert rep["estimated_wall_s"] is None and "make bench" in rep["estimated_wall_note"]
     assert rep["dt_limited_by"] == "fluid sound speed (h / c0)"
-    from solver import calibration
-    from solver.device import select_device
+    from solver.device import calibration
+    from solver.device.opencl import select_device
 
     os.environ["FLEXSPH_CALIBRATION"] = env["FLEXSPH_CALIBRATION"]
     label = select_device(None)[1].label

@@ -50,7 +50,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from solver.run import Runner
+from solver.run.runner import Runner
 from validate.rolling_tank import ROOT, start_up_bound, still_twin
 
 

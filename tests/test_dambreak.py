@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from schemas.case import Case
-from solver.run import Runner
+from solver.run.runner import Runner
 from validate.dambreak import dambreak_case, front, front_errors
 
 T_END = 2.5

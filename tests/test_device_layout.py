@@ -1,4 +1,4 @@
-"""The host/kernel contract: every layout in solver/device_layout.py reaches the kernels as
+"""The host/kernel contract: every layout in solver/device/layout.py reaches the kernels as
 build defines and is written nowhere else, and the parameter names the host binds by
 (engine.set_arg_named) are the kernels' own."""
 
@@ -11,16 +11,16 @@ import pyopencl as cl
 import pytest
 
 from schemas.case import Case
-from solver import device_layout as L
-from solver.device import select_device
-from solver.engine import kernel_arg_names
-from solver.programs import build_spec
-from solver.scene import build_scene
-from solver.structure_model import build_structure
+from solver.device import layout as L
+from solver.device.engine import kernel_arg_names
+from solver.device.opencl import select_device
+from solver.device.programs import build_spec
+from solver.setup.scene import build_scene
+from solver.structure.model import build_structure
 
 from .conftest import CASES, load_case_dict
 
-CL = Path(__file__).resolve().parent.parent / "solver" / "cl"
+SOLVER = Path(__file__).resolve().parent.parent / "solver"
 # the arguments the solvers re-set by name in the time loop
 SET_BY_NAME = {
     "tl_steps": ("nsteps",),
@@ -46,7 +46,7 @@ def test_columns_name_every_field_once() -> None:
 def test_no_kernel_source_defines_a_layout_name() -> None:
     names = set(L.layout_defines())
     hits = []
-    for f in sorted(CL.glob("*.cl")):
+    for f in sorted(SOLVER.glob("*/kernels/*.cl")):
         for n, line in enumerate(f.read_text().splitlines(), 1):
             m = re.match(r"\s*#\s*define\s+(\w+)", line)
             if m and m.group(1) in names:

@@ -10,7 +10,7 @@ import h5py
 import numpy as np
 
 from schemas.case import Case
-from solver.run import Runner
+from solver.run.runner import Runner
 
 from .conftest import ROOT, load_case_dict
 

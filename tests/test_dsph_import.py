@@ -16,10 +16,10 @@ import pytest
 
 from schemas.case import Case
 from solver.cli import main
-from solver.dsph_import import ImportFailure, import_dsph
 from solver.errors import CaseError
-from solver.geometry import generate
-from solver.run import Runner
+from solver.run.runner import Runner
+from solver.setup.geometry import generate
+from solver.tools.dsph_import import ImportFailure, import_dsph
 from validate.reference import gate_lift
 
 from .conftest import CASES, load_case_dict
@@ -71,7 +71,7 @@ def test_dambreak_counts_and_mapping() -> None:
     # GenCase draws 27,946 (the slides); flexsph draws 27,956. The 10 are the top rows of the
     # gate (5) and of the plate (5): 0.5/0.002 = 249.99998 and 0.09/0.002 = 44.999996 in
     # single precision, so a float end point without tolerance drops them; flexsph computes
-    # end points in double with a 1e-6 dp tolerance (solver/geometry.py) and keeps them.
+    # end points in double with a 1e-6 dp tolerance (solver/setup/geometry.py) and keeps them.
     assert ps.n == 27_956
     assert ps.counts_per_mk() == {0: 1250, 1: 3566, 2: 250, 3: 3090, 240: 19800}
     assert _float32_gencase_count(case) == 27_946

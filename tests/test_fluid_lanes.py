@@ -1,7 +1,7 @@
 """The fluid interaction taken 8 neighbours at a time (SIMD lanes, what CPU devices build)
 equals the one taking them one at a time (what GPUs build), on the same state.
 
-Reference: the two builds of solver/cl/fluid.cl compute the same sums; only the order in
+Reference: the two builds of solver/fluid/kernels/fluid.cl compute the same sums; only the order in
 which each particle adds its neighbours' terms differs (8 partial sums, added at the end).
 So they agree to the round-off of that reordering: measured on PoCL at most 2.5e-6 (single,
 the 3D scene) and 3.2e-15 (double) of the largest acceleration or density rate over these
@@ -21,11 +21,11 @@ import pyopencl as cl
 import pytest
 
 from schemas.case import Case
-from solver.coupled import CoupledSolver
-from solver.fluid import FluidSolver
-from solver.programs import build_program
-from solver.scene import build_scene
-from solver.structure_model import build_structure
+from solver.coupling.solver import CoupledSolver
+from solver.device.programs import build_program
+from solver.fluid.solver import FluidSolver
+from solver.setup.scene import build_scene
+from solver.structure.model import build_structure
 
 from .conftest import CASES, load_case_dict
 

@@ -25,7 +25,7 @@ from __future__ import annotations
 import h5py
 import pytest
 
-from solver.run import Runner
+from solver.run.runner import Runner
 from validate.hydrostatic_plate import Plate, plate_case
 from validate.periodic import first_period
 

@@ -13,9 +13,9 @@ import pyopencl as cl
 import pytest
 
 from schemas.case import Case
-from solver.check import estimate_memory
-from solver.fluid import SCAN_BLOCKS_CPU, SCAN_BLOCKS_GPU
-from solver.run import Runner
+from solver.fluid.solver import SCAN_BLOCKS_CPU, SCAN_BLOCKS_GPU
+from solver.run.runner import Runner
+from solver.setup.check import estimate_memory
 
 from .conftest import CASES, load_case_dict
 

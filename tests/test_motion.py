@@ -12,9 +12,9 @@ import math
 import numpy as np
 
 from schemas.case import Case
-from solver.fluid import FluidSolver
-from solver.scene import build_scene
-from solver.structure import StructureSolver
+from solver.fluid.solver import FluidSolver
+from solver.setup.scene import build_scene
+from solver.structure.solver import StructureSolver
 
 from .conftest import clamp_block_dict, load_case_dict
 

@@ -7,8 +7,8 @@ import pyopencl as cl
 import pytest
 
 from schemas.case import Case
-from solver.fluid import FluidSolver, _round_up
-from solver.scene import build_scene
+from solver.fluid.solver import FluidSolver, _round_up
+from solver.setup.scene import build_scene
 
 TEST_CL = (__import__("pathlib").Path(__file__).parent / "cl" / "neighbour_sums.cl").read_text()
 

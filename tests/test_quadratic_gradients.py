@@ -18,11 +18,11 @@ import numpy as np
 import pytest
 
 from schemas.case import Case
-from solver.probes import ProbeSet
-from solver.programs import build_spec
-from solver.scene import build_scene
-from solver.structure import StructureSolver
-from solver.structure_model import build_structure
+from solver.device.programs import build_spec
+from solver.run.probes import ProbeSet
+from solver.setup.scene import build_scene
+from solver.structure.model import build_structure
+from solver.structure.solver import StructureSolver
 
 from .conftest import load_case_dict
 

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from schemas.case import Case
-from solver.probe_export import export_csv
-from solver.run import Runner
+from solver.run.probe_export import export_csv
+from solver.run.runner import Runner
 
 from .conftest import load_case_dict
 
@@ -68,7 +68,7 @@ def test_an_event_on_time_is_not_scheduled_again() -> None:
     """Outputs, probes and checkpoints fire at t >= due - tol; the next due time must count a
     clock within tol below a multiple as on it (the float32 clock read 0.0799999982 s, and
     the old rule scheduled 0.08 again: a second output one step later)."""
-    from solver.probes import next_multiple
+    from solver.run.probes import next_multiple
 
     tol = 5e-9
     t = float(np.float32(0.08))

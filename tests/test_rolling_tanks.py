@@ -23,8 +23,8 @@ import numpy as np
 import pytest
 
 from schemas.case import Case
-from solver.geometry import generate
-from solver.run import Runner
+from solver.run.runner import Runner
+from solver.setup.geometry import generate
 from validate.rolling_tank import ROOT, coarse_rolling_tank, tip_deflection
 
 

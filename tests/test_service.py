@@ -19,8 +19,8 @@ import numpy as np
 import pytest
 
 from schemas.case import Case
-from solver.probe_export import read_probes
-from solver.run import Runner
+from solver.run.probe_export import read_probes
+from solver.run.runner import Runner
 
 from .service_util import WAIT_S, free_port, running, small_dambreak, solver_pids, wait_for
 
@@ -379,7 +379,7 @@ def test_device_kind_nobody_offers_is_refused(server) -> None:
 def test_unstable_structure_step_is_refused_at_submission(server) -> None:
     """A case `run` would refuse for its flexible bodies' stable step is refused up front,
     with `check`'s figures, and never queued; a stable one's validation reports the limit.
-    CSM3 as the XML draws it: cfl_max 0.966 (solver/structure_stability.py's table)."""
+    CSM3 as the XML draws it: cfl_max 0.966 (solver/structure/stability.py's table)."""
     case = json.loads((ROOT / "cases" / "turek_hron_csm3.json").read_text())
     with server.client() as c:
         v = c.post("/v1/cases:validate", json=case)

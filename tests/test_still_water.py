@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from schemas.case import Case
-from solver.run import Runner
+from solver.run.runner import Runner
 
 from .conftest import load_case_dict
 

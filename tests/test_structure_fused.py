@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 from schemas.case import Case
-from solver.scene import build_scene
-from solver.structure import FUSED_MAX_PARTICLES, StructureSolver
+from solver.setup.scene import build_scene
+from solver.structure.solver import FUSED_MAX_PARTICLES, StructureSolver
 
 from .conftest import clamp_block_dict, load_case_dict
 

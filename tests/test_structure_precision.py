@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 from schemas.case import Case
-from solver.run import Runner
+from solver.run.runner import Runner
 
 from .conftest import CASES, load_case_dict
 

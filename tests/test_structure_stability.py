@@ -1,5 +1,5 @@
 """The structure's stable Courant number, measured on its discrete operator
-(solver/structure_stability.py), against runs on either side of it.
+(solver/structure/stability.py), against runs on either side of it.
 
 Reference: the symplectic (drift-kick-drift) scheme is stable for dt omega_max < 2 (e.g.
 Hairer, Lubich & Wanner, Geometric Numerical Integration, the Stormer-Verlet method on a
@@ -18,12 +18,12 @@ import numpy as np
 import pytest
 
 from schemas.case import Case
-from solver.device import select_device
+from solver.device.opencl import select_device
 from solver.errors import CaseError, RunStopped
-from solver.run import Runner
-from solver.scene import build_scene
-from solver.structure import StructureSolver
-from solver.structure_stability import STABLE_FRACTION, measure
+from solver.run.runner import Runner
+from solver.setup.scene import build_scene
+from solver.structure.solver import StructureSolver
+from solver.structure.stability import STABLE_FRACTION, measure
 
 from .conftest import CASES, ROOT, load_case_dict, minimum_between, point_a_trace
 
@@ -126,9 +126,9 @@ def test_a_run_past_the_limit_stops_when_the_body_folds(cfl_max, tmp_path, monke
     body particle's det F goes non-positive, rather than finishing on a noisy state: such a
     state need not reach a NaN (cfl 0.34, 1.06 cfl_max, ran to 0.3 s before this check, with
     det F down to -5.7 and speeds of 377 m/s at 0.02 s). What it wrote stays readable."""
-    import solver.run
+    import solver.run.runner
 
-    monkeypatch.setattr(solver.run, "refuse_unstable", lambda st, cfl: None)
+    monkeypatch.setattr(solver.run.runner, "refuse_unstable", lambda st, cfl: None)
     d = load_case_dict("turek_hron_csm3_quadratic.json")
     d["numerics"]["cfl"] = round(1.06 * cfl_max, 3)
     d["time"] = {"end": 0.05, "output_interval": 0.01}

@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 from schemas.case import Case
-from solver.run import Runner
+from solver.run.runner import Runner
 
 from .conftest import load_case_dict
 
@@ -87,8 +87,8 @@ def test_floor_moment_vanishes_by_symmetry(loads) -> None:
 
 
 def test_rigid_force_code_only_where_asked() -> None:
-    from solver.programs import build_spec
-    from solver.scene import build_scene
+    from solver.device.programs import build_spec
+    from solver.setup.scene import build_scene
 
     assert "bound_force" in build_spec(build_scene(wall_case())).features
     plain = Case.model_validate(load_case_dict("still_water2d.json"))

@@ -31,11 +31,11 @@ import scipy.sparse.linalg as sla
 from scipy.spatial import cKDTree
 
 from schemas.case import Case
-from solver.device import select_device
-from solver.device_layout import MATERIAL
-from solver.probes import nearest_body_particle
-from solver.scene import build_scene
-from solver.structure import StructureSolver
+from solver.device.layout import MATERIAL
+from solver.device.opencl import select_device
+from solver.run.probes import nearest_body_particle
+from solver.setup.scene import build_scene
+from solver.structure.solver import StructureSolver
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "docs" / "validation"

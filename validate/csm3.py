@@ -26,7 +26,7 @@ import h5py
 import numpy as np
 
 from schemas.case import Case
-from solver.run import Runner
+from solver.run.runner import Runner
 from validate.beam_operator import cell_centred
 from validate.periodic import deep_minima, last_period, period_at, period_between
 from validate.reference import featflow_csm3, featflow_csm3_values

@@ -109,7 +109,7 @@ def linear_ratios(across: tuple[int, ...]) -> tuple[float, dict[int, float]]:
     """f2/f1 about the reference state: finite elements (validate.beam_fem) and the cell
     drawing's linearised kernel (validate.beam_operator) at each number across."""
     from schemas.case import Case
-    from solver.device import select_device
+    from solver.device.opencl import select_device
     from validate.beam_fem import beam_fem
     from validate.beam_operator import BEAM_T, beam_response
     from validate.csm3 import case_dict

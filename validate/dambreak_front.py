@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from schemas.case import Case
-from solver.run import Runner
+from solver.run.runner import Runner
 from validate.dambreak import dambreak_case, experiment, front, front_errors
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -21,10 +21,10 @@ import h5py
 import numpy as np
 
 from schemas.case import Case
-from solver.coupled import CoupledSolver, subcycling_limit
-from solver.probe_export import export_csv
-from solver.run import Runner
-from solver.scene import build_scene
+from solver.coupling.solver import CoupledSolver, subcycling_limit
+from solver.run.probe_export import export_csv
+from solver.run.runner import Runner
+from solver.setup.scene import build_scene
 from validate.rolling_tank import flap_bending
 from validate.subcycling import structure_interior
 from validate.yardstick import yardstick

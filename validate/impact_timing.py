@@ -19,7 +19,7 @@ import h5py
 import numpy as np
 
 from schemas.case import Case
-from solver.run import Runner
+from solver.run.runner import Runner
 from validate.subcycling import best_lag
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import h5py
 
-from solver.run import Runner
+from solver.run.runner import Runner
 from validate.hydrostatic_plate import Plate, plate_case
 from validate.periodic import whole_periods
 

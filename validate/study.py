@@ -39,7 +39,7 @@ import h5py
 import numpy as np
 
 from schemas.case import Case
-from solver.run import Runner
+from solver.run.runner import Runner
 from validate.csm3 import case_dict as csm3_case_dict
 from validate.dambreak import dambreak_case, front, front_errors
 from validate.periodic import last_period

@@ -31,9 +31,9 @@ import h5py
 import numpy as np
 
 from schemas.case import Case
-from solver.coupled import CoupledSolver
-from solver.device_layout import T_BODY
-from solver.run import Runner
+from solver.coupling.solver import CoupledSolver
+from solver.device.layout import T_BODY
+from solver.run.runner import Runner
 from validate.rolling_tank import flap_bending
 from validate.yardstick import yardstick
 

@@ -4,7 +4,7 @@ report, so a record rebuilt later elsewhere quotes that machine's rate."""
 
 from __future__ import annotations
 
-from solver import calibration
+from solver.device import calibration
 
 
 def yardstick(dev: str) -> str:

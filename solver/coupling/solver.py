@@ -1,0 +1,454 @@
+"""Fluid and flexible structures in one scene, coupled through the dynamic boundary condition.
+
+One engine (context, queue, program) serves both solvers; they share the time state, so one
+dt (the smaller of the fluid and structure limits) advances both. Each force evaluation:
+the structure's positions and velocities are copied into the sorted fluid arrays, the fluid
+interaction runs (giving structure particles the reaction of the fluid's force on them),
+the force is brought back and the Total Lagrangian forces are added.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pyopencl as cl
+
+from solver.device.engine import Engine, StepLoop, bound_kernel, set_arg_named, snapshot_bytes
+from solver.device.layout import S_DTCV, S_DTF, S_LEN
+from solver.device.packing import unpack
+from solver.device.programs import build_spec
+from solver.fluid.solver import RED_GROUPS, RED_WG, DeviceState, FluidSolver, _round_up
+from solver.setup.scene import Scene
+from solver.structure.model import StructureModel
+from solver.structure.solver import StructureSolver
+
+MAX_SUBSTEPS = 64
+
+
+def substeps_for(dt_fluid: float, dt_struct: float, k_max: int = MAX_SUBSTEPS) -> int:
+    """Structure sub-steps per fluid step from the two time-step limits: the fewest that keep
+    each sub-step within the structure's limit while the fluid takes its own, k =
+    ceil(dt_fluid / dt_struct), at most k_max (the cap subcycling_limit sets). The fluid step
+    is min(dt_fluid, k dt_struct), as dt_finish_coupled applies it: the fluid's own limit
+    unless the cap holds k below the ratio. Rounding the ratio down instead held the fluid to
+    k structure steps, which for a ratio between 1 and 2 is the single-rate step (the hanging
+    rolling tank at rest: 1.5, a third more fluid steps)."""
+    if dt_struct <= 0:
+        return 1
+    ratio = dt_fluid / dt_struct
+    return max(1, min(k_max, math.ceil(ratio * (1 - 1e-9))))
+
+
+# Sub-cycling with 3 or more sub-steps fed a light flap's particle-scale modes (the deep tank's
+# CI twin held still, tests/test_coupling_stability.py: remeasured with the compensated
+# positions, 42 and 140 times the single-rate speeds at k = 3 and 4); 2 did not, nor did 4
+# with a flap five times heavier than the fluid. The rule is wider than the evidence: the dam
+# break's plate (0.86, k = 4) and the CI hydrostatic plate (1.0, k = 16) stayed smooth under it.
+RISKY_SUBSTEPS = 3
+RISKY_DENSITY_RATIO = 0.5
+
+
+def _light_bodies(scene: Scene) -> list[tuple[int, float]]:
+    """(mk, rho0 / density) of the bodies in the density range where sub-cycling at
+    RISKY_SUBSTEPS or more rattled a structure."""
+    rho_f = scene.case.constants.rho0
+    return [
+        (b.mk, rho_f / b.density)
+        for b in scene.case.flexible_bodies
+        if rho_f / b.density >= RISKY_DENSITY_RATIO
+    ]
+
+
+def _bodies_text(light: list[tuple[int, float]]) -> str:
+    return ", ".join(f"mk {mk} (rho0 / density = {r:.2f})" for mk, r in light)
+
+
+def subcycling_limit(scene: Scene) -> tuple[int, str]:
+    """The most structure sub-steps per fluid step that numerics.structure_subcycling allows
+    in this scene, and why. 'auto' stays inside what was measured stable: a symplectic fluid;
+    at most RISKY_SUBSTEPS - 1 sub-steps when a body is light. A Verlet fluid sub-cycled at
+    k = 2 left the still flap's particles 6 times faster than single-rate (median 0.014
+    against 0.0023 m/s at 0.3 s; symplectic 0.0035 against 0.0028: 1.3 times;
+    tests/test_coupling_stability.py, E x 4), so 'auto' keeps it single-rate."""
+    num = scene.case.numerics
+    if not scene.n_fluid or not scene.case.flexible_bodies:
+        return 1, "single-rate: the scene is not coupled"
+    if num.structure_subcycling == "off":
+        return 1, "single-rate: structure_subcycling off"
+    if num.structure_subcycling == "on":
+        return MAX_SUBSTEPS, f"structure_subcycling on: up to {MAX_SUBSTEPS} sub-steps"
+    if num.integrator == "verlet":
+        return 1, (
+            "single-rate: structure_subcycling auto does not sub-cycle a Verlet fluid "
+            "(measured to feed a flap's particle-scale modes; 'on' forces it)"
+        )
+    light = _light_bodies(scene)
+    if light:
+        kmax = RISKY_SUBSTEPS - 1
+        return kmax, (
+            f"structure_subcycling auto: at most {kmax} sub-steps, for the bodies "
+            f"less than {1 / RISKY_DENSITY_RATIO:g} times as dense as the fluid "
+            f"{_bodies_text(light)} ('on' allows more, with a warning)"
+        )
+    return MAX_SUBSTEPS, (
+        f"structure_subcycling auto: up to {MAX_SUBSTEPS} sub-steps (every "
+        f"body at least {1 / RISKY_DENSITY_RATIO:g} times as dense as the "
+        "fluid)"
+    )
+
+
+def subcycling_warning(scene: Scene, k: int) -> str | None:
+    """A warning when k sub-steps run under a body whose fluid/structure density ratio is in
+    the range where sub-cycling was measured to rattle the structure ('on' only: 'auto'
+    stays out of it); None otherwise."""
+    light = _light_bodies(scene)
+    if k < RISKY_SUBSTEPS or not light:
+        return None
+    return (
+        f"numerics.structure_subcycling: on takes k = {k} structure sub-steps per fluid "
+        f"step with the light bodies {_bodies_text(light)}; with k >= {RISKY_SUBSTEPS} and "
+        f"rho0 / density >= {RISKY_DENSITY_RATIO} sub-cycling was measured to feed the "
+        "structure's particle-scale modes of a flap standing in a still tank (42 times "
+        "the single-rate particle speeds at k = 3, 140 times at k = 4, in 0.3 s); with a "
+        "symplectic fluid, not "
+        "those of the dam break's plate (k = 4) or of a plate under a water column (k = "
+        "16), which a Verlet fluid rattles at k = 15; compare with structure_subcycling "
+        "'auto' or 'off' before trusting the structure's history"
+    )
+
+
+def coupling_buffer_bytes(scene: Scene, model: StructureModel, real: type) -> dict[str, int]:
+    """The buffers CoupledSolver adds to the fluid's and the structure's (bytes): the
+    structure's clock, each particle id's slot in the sorted set, and what a step keeps to
+    start again from (Verlet: the last step's fluid force; symplectic: the step-start
+    state a sub-cycled trial starts from). check's memory estimate sums it too."""
+    rs = np.dtype(real).itemsize
+    vs = rs * (2 if scene.dim == 2 else 4) * model.ns
+    b = {"sstate": S_LEN * rs, "slot": np.dtype(np.uint32).itemsize * scene.n}
+    if scene.case.numerics.integrator == "verlet":
+        b["afluid_prev"] = vs
+    else:
+        b.update(x_save=vs, xlo_save=vs, v_save=vs)
+    return b
+
+
+class CoupledSolver(StepLoop):
+    def __init__(
+        self, scene: Scene, device: cl.Device, precision: str | None, model: StructureModel
+    ) -> None:
+        self.scene, self.model = scene, model
+        spec = build_spec(
+            scene, precision, solid_dt=model.solid_dt(scene.h, scene.case.numerics.cfl)
+        )
+        eng = Engine.create(device, spec)
+        self.engine, self.queue, self.spec = eng, eng.queue, spec
+        body_of = np.full(scene.n, -1, dtype=np.int64)
+        free = ~model.clamp
+        body_of[model.ids[free]] = model.body[free]
+        self.fluid = FluidSolver(
+            scene, device, precision, engine=eng, solid_body=body_of, dt_groups=2 * RED_GROUPS
+        )
+        f = self.fluid
+        # The structure keeps its own clock (sub_clock sets it from the fluid's each step).
+        extra = coupling_buffer_bytes(scene, model, f.real)
+        rw = cl.mem_flags.READ_WRITE
+        self.sstate = cl.Buffer(
+            eng.ctx,
+            rw | cl.mem_flags.COPY_HOST_PTR,
+            hostbuf=np.zeros(extra["sstate"] // np.dtype(f.real).itemsize, dtype=f.real),
+        )
+        self.struct = StructureSolver(
+            scene,
+            device,
+            precision,
+            model,
+            engine=eng,
+            state=self.sstate,
+            counters=f.b["counters"],
+            partial=f.b["partial"],
+        )
+        s = self.struct
+        self.real, self.dim = f.real, f.dim
+        self.slot = cl.Buffer(eng.ctx, rw, size=extra["slot"])
+        ns, n = np.uint32(model.ns), np.uint32(scene.n)
+        self.k_slots, self.k_sync, self.k_sync_mean = [], [], []
+        for p in (0, 1):
+            z = f.sets[1 - p]  # the set a step of parity p sorts into and advances
+            self.k_slots.append(bound_kernel(eng.program, "id_slots", n, z["id"], self.slot))
+            self.k_sync.append(
+                bound_kernel(
+                    eng.program,
+                    "sync_solid",
+                    ns,
+                    s.b["sid"],
+                    s.b["sflag"],
+                    self.slot,
+                    s.b["x"],
+                    s.b["v"],
+                    z["pos"],
+                    z["vel"],
+                )
+            )
+            self.k_sync_mean.append(
+                bound_kernel(
+                    eng.program,
+                    "sync_solid_mean",
+                    ns,
+                    s.b["sid"],
+                    s.b["sflag"],
+                    self.slot,
+                    s.b["x"],
+                    z["pos"],
+                    z["vel"],
+                    f.b["state"],
+                )
+            )
+        self.k_force = bound_kernel(
+            eng.program,
+            "gather_solid_force",
+            ns,
+            s.b["sid"],
+            s.b["sflag"],
+            self.slot,
+            f.b["ace"],
+            s.b["afluid"],
+        )
+        self.g_n = (_round_up(scene.n, f.wg),)
+        self.g_s = (_round_up(model.ns, f.wg),)
+        self._kick_pending = False
+        if f.verlet:  # the fluid force of the last step, for complete_fluid_kick
+            self.afluid_prev = cl.Buffer(eng.ctx, rw, size=extra["afluid_prev"])
+            self.k_kick = bound_kernel(
+                eng.program,
+                "complete_fluid_kick",
+                ns,
+                s.b["sflag"],
+                f.b["state"],
+                s.b["v"],
+                s.b["afluid"],
+                self.afluid_prev,
+                np.uint32(1),
+            )
+        else:  # the step-start state a symplectic sub-cycled step's trial starts from
+            self.x_save, self.xlo_save, self.v_save = (
+                cl.Buffer(eng.ctx, rw, size=extra[k]) for k in ("x_save", "xlo_save", "v_save")
+            )
+        self.l = (f.wg,)
+        self._slots(after_sort_parity=0)  # the fluid constructor sorted into set 1
+        self.k_max, self.subcycling_reason = subcycling_limit(scene)  # k_max 1: single-rate
+        self.k = 1
+        self._warned = False  # subcycling_warning depends on k only through k >= 3
+        rs = np.dtype(f.real).itemsize
+        self.k_dtf = bound_kernel(
+            eng.program,
+            "dt_finish_coupled",
+            np.uint32(RED_GROUPS),
+            np.uint32(RED_GROUPS),
+            np.uint32(1),
+            f.b["partial"],
+            f.b["state"],
+            f.b["counters"],
+            cl.LocalMemory(rs * RED_WG),
+        )
+        self.red_wg = RED_WG
+        self._clocks: dict[tuple[int, int], cl.Kernel] = {}
+        self.struct.forces()  # its dt limit before the first step
+
+    def _go(self, k: cl.Kernel, g: tuple[int, ...]) -> None:
+        cl.enqueue_nd_range_kernel(self.queue, k, g, self.l)
+
+    def _slots(self, after_sort_parity: int) -> None:
+        self._go(self.k_slots[after_sort_parity], self.g_n)
+
+    def _sync(self) -> None:
+        # During a step of parity p the advanced set is sets[1 - p].
+        self._go(self.k_sync[self.fluid.parity], self.g_s)
+
+    def _forces(self, with_dt: bool = True) -> None:
+        self._sync()
+        self.fluid.interact(with_dt)
+        self._go(self.k_force, self.g_s)
+        self.struct.forces()
+
+    def _clock(self, k: int, j: int) -> None:
+        kern = self._clocks.get((k, j))
+        if kern is None:
+            kern = bound_kernel(
+                self.engine.program,
+                "sub_clock",
+                self.fluid.b["state"],
+                self.sstate,
+                np.uint32(k),
+                np.uint32(j),
+            )
+            self._clocks[(k, j)] = kern
+        cl.enqueue_nd_range_kernel(self.queue, kern, (1,), (1,))
+
+    def _dt(self) -> None:
+        self.fluid.dt_partial()
+        self.struct.dt_partial()
+        cl.enqueue_nd_range_kernel(self.queue, self.k_dtf, (self.red_wg,), (self.red_wg,))
+
+    def step(self) -> None:
+        if self.k > 1 or self.fluid.verlet:
+            # a Verlet fluid step carries symplectic structure sub-steps (k >= 1): the
+            # structure never takes Verlet steps
+            self._step_subcycled()
+            return
+        f, s = self.fluid, self.struct
+        f.sort()
+        self._slots(f.parity)
+        self._forces()
+        self._dt()
+        self._clock(1, 0)
+        f.integrate("predictor")
+        s.integrate("predictor")
+        f.move(1)
+        s.move(1)
+        self._forces(with_dt=False)
+        f.integrate("corrector")
+        s.integrate("corrector")
+        f.move(2)
+        s.move(2)
+        f.parity = 1 - f.parity
+
+    def _step_subcycled(self) -> None:
+        """One fluid step and k structure sub-steps. Verlet: the sub-steps run under the
+        step-start fluid force F^n, and the next step completes their velocity kick to the mean
+        of F^n and F^(n+1) (complete_fluid_kick). Symplectic: a trial of the sub-steps under
+        F^n gives the structure's mean position and velocity over the step, which the
+        corrector's interaction sees (sync_solid_mean); the sub-steps then run again from the
+        step's start under the corrector's force, so the structure takes the exact reaction of
+        the fluid's impulse. Holding the corrector's force with the structure seen at the
+        step's start instead fed the flap's particle-scale modes (the deep rolling tank's twin,
+        k = 2: median speed 2.09 m/s against 0.0023 single-rate and 0.0035 now;
+        tests/test_coupling_stability.py)."""
+        f, k = self.fluid, self.k
+        f.sort()
+        self._slots(f.parity)
+        self._sync()
+        f.interact()
+        self._go(self.k_force, self.g_s)  # F^n
+        if f.verlet:
+            self._complete_kick()  # before the dt reduction: it uses the last step's dt
+        self._dt()  # the structure's limit is that of its last sub-step
+        if f.verlet:
+            f.integrate("verlet")
+            f.move(2)
+            self._substeps(k)
+        else:
+            f.integrate("predictor")
+            f.move(1)
+            q, st = self.queue, self.struct.b
+            cl.enqueue_copy(q, self.x_save, st["x"])
+            cl.enqueue_copy(q, self.xlo_save, st["xlo"])
+            cl.enqueue_copy(q, self.v_save, st["v"])
+            self._substeps(k)  # the trial, under F^n
+            self._go(self.k_sync_mean[f.parity], self.g_s)
+            f.interact(with_dt=False)
+            self._go(self.k_force, self.g_s)  # the corrector's force
+            cl.enqueue_copy(q, st["x"], self.x_save)
+            cl.enqueue_copy(q, st["xlo"], self.xlo_save)
+            cl.enqueue_copy(q, st["v"], self.v_save)
+            self._substeps(k)
+            f.integrate("corrector")
+            f.move(2)
+        f.parity = 1 - f.parity
+
+    def _substeps(self, k: int) -> None:
+        """k structure sub-steps. No force pass at a sub-step's start: the structure's forces
+        depend on its positions only, so the step-start acceleration feeds nothing but the
+        predictor's half-step velocity, which no pass inside the sub-step reads (the fluid
+        saw the state at the step's start, or the trial's mean position), and the time-step
+        limit comes from the last mid-step pass either way. The same positions and
+        velocities bit for bit (tests/test_fsi.py) for two launches fewer per sub-step."""
+        for j in range(k):
+            self._clock(k, j)
+            self.struct.substep()
+
+    def _complete_kick(self) -> None:
+        """Add dt^n/2 (F^(n+1) - F^n) to the structure's velocity (from the second step on)
+        and keep F^(n+1) for the next step's kick."""
+        self._go(self.k_kick, self.g_s)
+        if not self._kick_pending:
+            self._kick_pending = True
+            set_arg_named(self.spec, self.k_kick, "first", np.uint32(0))
+
+    def choose_substeps(self, dt_fluid: float, dt_struct: float) -> int:
+        """k from the two limits (substeps_for), at most k_max (subcycling_limit)."""
+        k = substeps_for(dt_fluid, dt_struct, self.k_max)
+        if k >= RISKY_SUBSTEPS and not self._warned:
+            self._warned = True
+            msg = subcycling_warning(self.scene, k)
+            if msg:
+                warnings.warn(msg, stacklevel=2)
+        if k != self.k:
+            self.k = k
+            set_arg_named(self.spec, self.k_dtf, "ksub", np.uint32(k))
+        return k
+
+    # ------------------------------------------------------------------ checkpoints
+    def save_state(self) -> dict[str, np.ndarray]:
+        out = {**self.fluid.save_state(), **self.struct.save_state()}
+        if self._kick_pending:
+            out.update(snapshot_bytes(self.queue, {"afluid_prev": self.afluid_prev}, "coupled"))
+        return out
+
+    def load_state(self, data: dict[str, np.ndarray]) -> None:
+        self.struct.load_state(data)
+        if self.fluid.verlet and "coupled/afluid_prev" in data:
+            cl.enqueue_copy(self.queue, self.afluid_prev, data["coupled/afluid_prev"])
+            self._kick_pending = True
+            set_arg_named(self.spec, self.k_kick, "first", np.uint32(0))
+        f = self.fluid
+        p = f.parity
+        f.load_state(data)  # sorts from set p into set 1 - p
+        self._slots(p)
+
+    # ------------------------------------------------------------------ host views
+    def read_state(self) -> DeviceState:
+        st = self.fluid.read_state()
+        lim = np.empty(S_LEN, dtype=self.real)
+        cl.enqueue_copy(self.queue, lim, self.fluid.b["state"], is_blocking=True)
+        self.choose_substeps(float(lim[S_DTF]), float(lim[S_DTCV]))
+        return st
+
+    def interpolate(self, points3: np.ndarray) -> np.ndarray:
+        return self.fluid.interpolate(points3)
+
+    def fluid_load(self, mk: int, point: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Total fluid force on a flexible body or a boundary mk and its moment about a point
+        (per unit depth in 2D)."""
+        flex = [b.mk for b in self.scene.case.flexible_bodies]
+        if mk not in flex:
+            return self.fluid.fluid_load(mk, point)
+        body = flex.index(mk)
+        st = self.struct
+        af = np.empty((self.model.ns, st.vw), st.real)
+        x = np.empty((self.model.ns, st.vw), st.real)
+        cl.enqueue_copy(self.queue, af, st.b["afluid"], is_blocking=False)
+        cl.enqueue_copy(self.queue, x, st.b["x"], is_blocking=True)
+        sel = (self.model.body == body) & ~self.model.clamp
+        mass = self.scene.case.flexible_bodies[body].density * self.scene.case.particle_volume
+        f3 = unpack(af[sel], self.dim).astype(np.float64) * mass
+        r3 = unpack(x[sel], self.dim).astype(np.float64) - point
+        return f3.sum(axis=0), np.cross(r3, f3).sum(axis=0)
+
+    def pressure(self, rho: np.ndarray) -> np.ndarray:
+        return self.fluid.pressure(rho)
+
+    def read_points(self, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return self.struct.read_points(idx)
+
+    def snapshot(self) -> dict[str, np.ndarray]:
+        """The fluid arrays with the structure's end-of-step state copied in, plus the
+        structure's own fields keyed by scene particle id."""
+        f = self.fluid
+        # sync into the current set: the step flipped parity, so use the other kernel
+        self._go(self.k_sync[1 - f.parity], self.g_s)
+        snap = f.snapshot()
+        ss = self.struct.snapshot()
+        snap["structure"] = ss
+        return snap

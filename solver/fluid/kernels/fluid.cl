@@ -1,0 +1,307 @@
+/* Fluid interaction: continuity, momentum, viscosity and density diffusion for every active
+ * particle over the neighbouring cells (3 contiguous rows in 2D, 9 in 3D). Boundary and
+ * structure particles are dynamic boundaries here: they take the continuity sum over fluid
+ * neighbours only; their momentum is not solved in this kernel. A boundary particle's ace
+ * is the fluid's force on it per fluid particle mass (BOUND_FORCE scenes only), never used to
+ * move it.
+ *
+ * The pair terms are written once for NEIGHBOUR_LANES neighbours at a time. With 1 (GPUs) a
+ * work-item takes its neighbours one by one and skips those outside the support. With 8 (CPU
+ * devices) it takes 8 consecutive particles of a cell row as one SIMD vector and masks the
+ * lanes outside the support or the row: PoCL cannot vectorise across work-items whose
+ * neighbour loops differ in length, so without this every pair runs on scalar instructions
+ * (see solver/tools/bench_ceiling.py). */
+
+#ifndef NEIGHBOUR_LANES
+#define NEIGHBOUR_LANES 1
+#endif
+
+#if NEIGHBOUR_LANES == 1
+typedef real realv;
+typedef uint uintv;
+typedef int maskv;
+#define UMASK(m) (m)
+#define ANY(m) (m)
+#define HSUM(v) (v)
+#define HMAX(v) (v)
+#define HMIN(v) (v)
+#define VSQRT(x) RSQRT(x)
+#elif NEIGHBOUR_LANES == 8
+typedef real8 realv;
+typedef uint8 uintv;
+#if USE_DOUBLE
+typedef long8 maskv;
+#define UMASK(m) convert_long8(m) /* uint8 comparisons give int8; double8 selects need long8 */
+#else
+typedef int8 maskv;
+#define UMASK(m) (m)
+#endif
+/* any() and sqrt() on vectors also stay library calls; clang's builtins (where it has them)
+ * are single instructions */
+#if defined(__has_builtin) && __has_builtin(__builtin_reduce_or)
+#define ANY(m) (__builtin_reduce_or(m) < 0)
+#else
+#define ANY(m) any(m)
+#endif
+#define HSUM4(v) ((v).s0 + (v).s1 + (v).s2 + (v).s3)
+#define HSUM(v) HSUM4((v).lo + (v).hi)
+#define HMAX(v) hmax8(v)
+#define HMIN(v) hmin8(v)
+#if defined(__has_builtin) && __has_builtin(__builtin_elementwise_sqrt)
+#define VSQRT(x) __builtin_elementwise_sqrt(x)
+#elif defined(__clang__) && defined(__AVX__) && !USE_DOUBLE
+#define VSQRT(x) __builtin_ia32_sqrtps256(x)
+#elif defined(__clang__) && defined(__AVX__)
+#define VSQRT(x) ((real8)(__builtin_ia32_sqrtpd256((x).lo), __builtin_ia32_sqrtpd256((x).hi)))
+#else
+#define VSQRT(x) sqrt(x)
+#endif
+/* vload8/vload16 stay calls into PoCL's kernel library; clang's unaligned vector types give
+ * plain (unaligned) vector loads */
+#if defined(__clang__)
+typedef real8 __attribute__((aligned(sizeof(real)))) real8u;
+typedef real16 __attribute__((aligned(sizeof(real)))) real16u;
+typedef uint8 __attribute__((aligned(4))) uint8u;
+#define LOAD8(p) (*(__global const real8u *)(p))
+#define LOAD16(p) (*(__global const real16u *)(p))
+#define LOAD8U(p) (*(__global const uint8u *)(p))
+#else
+#define LOAD8(p) vload8(0, p)
+#define LOAD16(p) vload16(0, p)
+#define LOAD8U(p) vload8(0, p)
+#endif
+inline real hmax8(const real8 v) {
+  const real4 a = RMAX(v.lo, v.hi);
+  const real2 b = RMAX(a.lo, a.hi);
+  return RMAX(b.x, b.y);
+}
+inline real hmin8(const real8 v) {
+  const real4 a = RMIN(v.lo, v.hi);
+  const real2 b = RMIN(a.lo, a.hi);
+  return RMIN(b.x, b.y);
+}
+#else
+#error "NEIGHBOUR_LANES must be 1 or 8"
+#endif
+#define ZERO ((realv)(0))
+
+#if NEIGHBOUR_LANES == 1
+#define kernel_w_v kernel_w
+#else
+DEFINE_KERNEL_FUNCTIONS(realv, VSQRT, _v)
+#endif
+
+/* Fk without its constant factor KERNEL_FK_SCALE: every sum of the pair loop is linear in Fk
+ * (and in the fluid particle mass), so the factor multiplies the sums once, at the end. */
+#if KERNEL_WENDLAND
+#define KERNEL_FK_SCALE KERNEL_FK0
+inline realv kernel_fk_shape(const realv rr2) {
+  const realv w = (real)1 - VSQRT(rr2) * ((real)0.5 * INV_H);
+  return w * w * w;
+}
+#else
+#define KERNEL_FK_SCALE (KERNEL_AD * INV_H * INV_H)
+inline realv kernel_fk_shape(const realv rr2) {
+  const realv q = VSQRT(rr2) * INV_H;
+  const realv w = (real)2 - q;
+  return q < (real)1 ? (real)-3 + (real)2.25 * q : (real)-0.75 * w * w / q;
+}
+#endif
+
+#if COUPLED
+#define INTERACT_SOLID , __global const real *solid_ratio
+#define INTERACT_SOLID_PASS , solid_ratio
+#else
+#define INTERACT_SOLID
+#define INTERACT_SOLID_PASS
+#endif
+#define INTERACT_PARAMS                                                                    \
+  __global const uint *counters, __global const vec *pos, __global const vec *vel,         \
+      __global const real *rho, __global const real *press, __global const uint *code,     \
+      __global const uint *pcell, __global const uint *begin, __global vec *ace,           \
+      __global real *drho, __global real *dtlim INTERACT_SOLID
+#define INTERACT_PASS                                                                      \
+  counters, pos, vel, rho, press, code, pcell, begin, ace, drho, dtlim INTERACT_SOLID_PASS
+
+/* with_dt: also each particle's time-step limit (dtlim), which only a step's first
+ * interaction needs (the step's dt is reduced from it); a constant at each call, so the
+ * second pass (interact_fluid_nodt) compiles without the viscous maxima and the limits. */
+inline void interact(INTERACT_PARAMS, const bool with_dt) {
+  const uint i = get_global_id(0);
+  if (i >= counters[C_NACTIVE]) return;
+  const vec pa = pos[i], va = vel[i];
+  const real rhoa = rho[i], pra = press[i];
+  const real inv_rhoa = (real)1 / rhoa;
+  const uint codea = code[i];
+  const bool fa = (codea & TYPE_MASK) == T_FLUID;
+  /* A structure particle takes the fluid's pressure and viscous force on it (the exact
+   * reaction of what the fluid feels from it), from its fluid neighbours only. */
+  const bool sa = COUPLED && (codea & TYPE_MASK) == T_BODY;
+  /* The boundary particles of a body_force probe's rigid mk take that sum too: the load the
+   * probe adds up (only those particles, only in such scenes). */
+  const bool ba = BOUND_FORCE && (codea & F_LOAD);
+  const uint c = pcell[i];
+#if KERNEL_CUBIC
+  const real tens_a = pra / (rhoa * rhoa) * (pra > (real)0 ? (real)0.01 : (real)-0.2);
+#endif
+  realv accx = ZERO, accz = ZERO, arc = ZERO, ddt = ZERO, visc_hi = ZERO, visc_lo = ZERO;
+#if DIM == 3
+  realv accy = ZERO;
+#endif
+#if NEIGHBOUR_LANES > 1
+  const uintv lane = (uintv)(0, 1, 2, 3, 4, 5, 6, 7);
+  /* 8 particles from j0, or the arrays' last 8 where fewer remain (the host uses lanes only
+   * when there are at least 8): never read past the arrays; lanes outside [j0, je) masked */
+#endif
+  FOR_NEIGHBOUR_RANGES(c, jb, je)
+      for (uint j0 = jb; j0 < je; j0 += NEIGHBOUR_LANES) {
+#if NEIGHBOUR_LANES == 1
+        const uint j = j0;
+        const vec pb = pos[j], vb = vel[j];
+        const realv xb = pb.x, zb = VZ(pb), vxb = vb.x, vzb = VZ(vb);
+#if DIM == 3
+        const realv yb = pb.y, vyb = vb.y;
+#endif
+        const realv rhob = rho[j], prb = press[j];
+        const uintv codeb = code[j];
+        const maskv in_row = 1;
+#else
+        const uint j = j0 < N_PARTICLES - NEIGHBOUR_LANES ? j0 : N_PARTICLES - NEIGHBOUR_LANES;
+        const uintv jl = j + lane;
+        const maskv in_row = UMASK((jl >= j0) & (jl < je));
+        __global const real *pp = (__global const real *)(pos + j);
+        __global const real *vp = (__global const real *)(vel + j);
+#if DIM == 2
+        const real16 p16 = LOAD16(pp), v16 = LOAD16(vp);
+        const realv xb = p16.even, zb = p16.odd, vxb = v16.even, vzb = v16.odd;
+#else
+        const real16 p0 = LOAD16(pp), p1 = LOAD16(pp + 16);
+        const real16 v0 = LOAD16(vp), v1 = LOAD16(vp + 16);
+        const realv xb = (realv)(p0.s048c, p1.s048c), yb = (realv)(p0.s159d, p1.s159d);
+        const realv zb = (realv)(p0.s26ae, p1.s26ae);
+        const realv vxb = (realv)(v0.s048c, v1.s048c), vyb = (realv)(v0.s159d, v1.s159d);
+        const realv vzb = (realv)(v0.s26ae, v1.s26ae);
+#endif
+        const realv rhob = LOAD8(rho + j), prb = LOAD8(press + j);
+        const uintv codeb = LOAD8U(code + j);
+#endif
+        const realv dx = pa.x - xb, dz = VZ(pa) - zb;
+#if DIM == 3
+        const realv dy = pa.y - yb;
+        const realv rr2 = dx * dx + dy * dy + dz * dz;
+#else
+        const realv rr2 = dx * dx + dz * dz;
+#endif
+        const maskv fb = UMASK((codeb & TYPE_MASK) == T_FLUID);
+        /* the particle itself (and one at its very position) need no mask: x_ab = 0 zeroes
+         * every term below */
+        maskv m = in_row & (rr2 < SUPPORT2);
+        if (!fa) m &= fb;
+        if (!ANY(m)) continue;
+        /* lanes outside: Fk = 0 zeroes every term below (all of them carry grad W) */
+        const realv fk = m ? kernel_fk_shape(rr2) : ZERO;
+        const realv gwx = fk * dx, gwz = fk * dz;
+        const realv dvx = va.x - vxb, dvz = VZ(va) - vzb;
+#if DIM == 3
+        const realv gwy = fk * dy, dvy = va.y - vyb;
+        const realv dv_gw = dvx * gwx + dvy * gwy + dvz * gwz;
+        const realv dvdx = dvx * dx + dvy * dy + dvz * dz;
+        const realv dx_gw = dx * gwx + dy * gwy + dz * gwz;
+#else
+        const realv dv_gw = dvx * gwx + dvz * gwz;
+        const realv dvdx = dvx * dx + dvz * dz;
+        const realv dx_gw = dx * gwx + dz * gwz;
+#endif
+        const realv inv_rhob = (real)1 / rhob;
+#if VISCO_ARTIFICIAL
+        /* one division gives both 1 / (r^2 + eta^2) and the viscosity's 1 / (rho_a + rho_b) */
+        const realv rsum = rhoa + rhob;
+        const realv q_av = (real)1 / ((rr2 + ETA2) * rsum);
+        const realv inv_r2e = q_av * rsum;
+#else
+        const realv inv_r2e = (real)1 / (rr2 + ETA2);
+#endif
+        arc += inv_rhob * dv_gw;
+        const realv dot_rr2 = dvdx * inv_r2e;
+        /* the largest |dot_rr2| as the largest and the smallest value: one select, no abs */
+        if (with_dt) {
+          const realv dot_m = m ? dot_rr2 : ZERO;
+          visc_hi = RMAX(visc_hi, dot_m);
+          visc_lo = RMIN(visc_lo, dot_m);
+        }
+        if (fa || sa || ba) {
+          realv pi = (pra + prb) * inv_rhoa * inv_rhob;
+#if KERNEL_CUBIC
+          realv fab = kernel_w_v(rr2) * INV_W_DP;
+          fab *= fab;
+          fab *= fab;
+          pi += fab * (tens_a + prb * inv_rhob * inv_rhob *
+                                    (prb > (real)0 ? (realv)((real)0.01) : (realv)((real)-0.2)));
+#endif
+#if VISCO_ARTIFICIAL
+          pi -= ((real)2 * VISC_ALPHA * C0 * H) * RMIN(dvdx, ZERO) * q_av; /* approaching only */
+#endif
+          accx -= pi * gwx;
+          accz -= pi * gwz;
+#if DIM == 3
+          accy -= pi * gwy;
+#endif
+#if VISCO_LAMINAR
+          const realv lam = ((real)4 * VISC_NU) * dx_gw * inv_r2e / (rhoa + rhob);
+          accx += lam * dvx;
+          accz += lam * dvz;
+#if DIM == 3
+          accy += lam * dvy;
+#endif
+#endif
+#if DDT_MOLTENI
+          if (fa) ddt += fb ? (rhoa * inv_rhob - (real)1) * dx_gw * inv_r2e : ZERO;
+#elif DDT_FOURTAKAS
+          if (fa) {
+            /* x = rho0 |g| (z_a - z_b) / B, its constants folded (gravity along z alone: one
+             * product) */
+#if GRAVITY_VERTICAL
+            const realv x = (-(GRAV_Z) * RHO0 * INV_B_EOS) * dz;
+#elif DIM == 3
+            const realv x = (-RHO0 * INV_B_EOS) * (GRAV_X * dx + GRAV_Y * dy + GRAV_Z * dz);
+#else
+            const realv x = (-RHO0 * INV_B_EOS) * (GRAV_X * dx + GRAV_Z * dz);
+#endif
+            /* rho0 [(1 + x)^(1/gamma) - 1] with x < 1e-3 over a kernel support: its
+             * second-order expansion equals it to round-off, without a pow. */
+            const realv rhoh = x * ((RHO0 * INV_GAMMA) +
+                                    (RHO0 * INV_GAMMA * (real)0.5 * (INV_GAMMA - (real)1)) * x);
+            ddt += fb ? ((rhob - rhoa) - rhoh) * dx_gw * inv_r2e * inv_rhob : ZERO;
+          }
+#endif
+        }
+      }
+  END_NEIGHBOUR_RANGES
+  const real scale = MASS_F * KERNEL_FK_SCALE;
+#if DIM == 3
+  const vec acc = scale * (vec)(HSUM(accx), HSUM(accy), HSUM(accz), (real)0);
+#else
+  const vec acc = scale * (vec)(HSUM(accx), HSUM(accz));
+#endif
+  drho[i] = scale * (rhoa * HSUM(arc) + DDT_COEF * HSUM(ddt));
+  const real dtcv = with_dt ? H / (C0 + H * RMAX(HMAX(visc_hi), -HMIN(visc_lo))) : (real)0;
+  if (fa) {
+    const vec a = acc + gravity_vec();
+    ace[i] = a;
+    if (with_dt) {
+      const real amag = RSQRT(VDOT(a, a));
+      dtlim[i] = RMIN(RSQRT(H / RMAX(amag, (real)1e-30)), dtcv);
+    }
+  } else {
+#if COUPLED
+    ace[i] = sa ? solid_ratio[codea >> CODE_SHIFT] * acc : (ba ? acc : (vec)(0));
+#else
+    ace[i] = ba ? acc : (vec)(0);
+#endif
+    if (with_dt) dtlim[i] = dtcv;
+  }
+}
+
+__kernel void interact_fluid(INTERACT_PARAMS) { interact(INTERACT_PASS, true); }
+
+__kernel void interact_fluid_nodt(INTERACT_PARAMS) { interact(INTERACT_PASS, false); }

@@ -1,0 +1,588 @@
+"""The fluid solver on the device: buffers, the kernel sequence of one step, and snapshots.
+
+Python only enqueues; nothing here waits on the device inside a step. Two sets of particle
+buffers alternate: each step sorts set A by cell into set B and advances B, so kernel
+arguments are bound once per set and never re-set in the time loop.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pyopencl as cl
+
+from solver.device.engine import Engine, StepLoop, bound_kernel, set_arg_named, snapshot_bytes
+from solver.device.layout import (
+    C_DTMIN,
+    C_LEN,
+    C_NACTIVE,
+    C_NAN,
+    C_OUTPOS,
+    C_OUTRHO,
+    C_STEP,
+    CODE_SHIFT,
+    F_LOAD,
+    MOTION_STATE,
+    NAN_INVERTED,
+    NAN_STATE,
+    S_DT,
+    S_LEN,
+    S_T,
+    S_TC,
+    T_BODY,
+    T_BOUND,
+    T_FLUID,
+    T_MOVING,
+)
+from solver.device.packing import pack, unpack
+from solver.device.programs import BuildSpec, build_spec, rigid_force_mks
+from solver.motion.table import MotionTable, build_motions
+from solver.setup.scene import Scene
+
+WG = 32  # work-group size of the particle kernels (measured on PoCL, see solver/tools/bench.py)
+RED_WG = 64
+RED_GROUPS = 64
+# blocks of cells of the cell-count scan (fluid/kernels/cells.cl), one work-item each: on a CPU
+# enough to keep every core busy, on a GPU enough work-items that each scans ~1,000 cells
+# of a million-cell grid
+SCAN_BLOCKS_CPU, SCAN_BLOCKS_GPU = 64, 1024
+
+
+def _round_up(n: int, m: int) -> int:
+    return max(m, (n + m - 1) // m * m)
+
+
+@dataclass
+class DeviceState:
+    """The few scalars the host reads back between batches of steps."""
+
+    time: float
+    dt: float
+    step: int
+    n_active: int
+    nan: bool
+    out_position: int
+    out_density: int
+    dt_floored: int
+    inverted: bool = False  # a flexible body's det F <= 0 somewhere (structure.cl)
+
+
+def fluid_buffers(
+    scene: Scene,
+    real: type,
+    dt_groups: int,
+    scan_blocks: int,
+    solid: bool,
+    motions: MotionTable | None,
+) -> tuple[list[dict[str, int]], dict[str, np.ndarray | int]]:
+    """Every device buffer of the fluid: the two particle sets a sort moves between (bytes
+    each), and the rest (bytes to allocate, or an array to upload). FluidSolver allocates
+    from it and check's memory estimate sums it, so that the two cannot drift apart."""
+    n, rs = scene.n, np.dtype(real).itemsize
+    dim = scene.dim
+    vs = rs * (2 if dim == 2 else 4)
+    ncells = scene.ncells[0] * scene.ncells[1] * scene.ncells[2]
+    one = {"pos": n * vs, "vel": n * vs, "rho": n * rs, "code": n * 4, "id": n * 4}
+    if scene.case.numerics.integrator == "verlet":
+        one.update(velm1=n * vs, rhom1=n * rs)
+    b: dict[str, np.ndarray | int] = {
+        "press": n * rs,
+        "ace": n * vs,
+        "drho": n * rs,
+        "dtlim": n * rs,
+        "pos_pre": n * vs,
+        "vel_pre": n * vs,
+        "rho_pre": n * rs,
+        "cell": n * 4,
+        "perm": n * 4,
+        "pcell": n * 4,
+        "count": (ncells + 1) * 4,
+        "begin": (ncells + 2) * 4,
+        "state": S_LEN * rs,
+        "counters": C_LEN * np.dtype(np.uint32).itemsize,
+        "partial": dt_groups * rs,
+        "block_sum": scan_blocks * 4,
+    }
+    if solid:
+        rho0 = scene.case.constants.rho0
+        b["solid_ratio"] = np.array(
+            [rho0 / fb.density for fb in scene.case.flexible_bodies], dtype=real
+        )
+    force_mks = rigid_force_mks(scene.case)
+    if force_mks:
+        group = np.zeros(n, dtype=np.uint8)
+        for g, mk in enumerate(force_mks):
+            group[scene.particles.mk == mk] = g + 1
+        b["group_by_id"] = group
+        b["group_load"] = 6 * rs
+    if motions is not None:
+        b["x0_by_id"] = pack(scene.particles.pos, dim, real)
+        b["mtab"] = motions.table.astype(real)
+        b["mser"] = motions.series.astype(real)
+        b["mstate"] = MOTION_STATE.row_length * motions.table.shape[0] * rs
+    return [dict(one), dict(one)], b
+
+
+class FluidSolver(StepLoop):
+    def __init__(
+        self,
+        scene: Scene,
+        device: cl.Device,
+        precision: str | None = None,
+        wg: int = WG,
+        engine: Engine | None = None,
+        solid_body: np.ndarray | None = None,
+        dt_groups: int = RED_GROUPS,
+        motions: MotionTable | None = None,
+        scan: tuple[int, int] | None = None,
+    ) -> None:
+        """solid_body: per scene particle, the flexible body it belongs to (-1: none); such
+        particles are moving boundaries for the fluid (coupled scenes). scan: the cell scan's
+        (blocks, work-group size), chosen from the device type unless given (tests)."""
+        self.scene = scene
+        eng = engine or Engine.create(device, build_spec(scene, precision))
+        self.engine = eng
+        self.spec: BuildSpec = eng.spec
+        self.double = self.spec.double
+        self.real = np.float64 if self.double else np.float32
+        self.dim = scene.dim
+        self.vw = 2 if self.dim == 2 else 4  # components per stored vector
+        self.ctx, self.queue, self.device, self.program = eng.ctx, eng.queue, device, eng.program
+        self.solid_body = solid_body
+        self.events: list[tuple[str, cl.Event]] | None = None  # (kernel, event) when profiling
+        self.dt_groups = dt_groups  # partial minima reduced by dt_finish (more when coupled)
+        self.moving = self.spec.defines.get("HAS_FLUID_MOTION") == "1"
+        self.motions = (
+            motions
+            if motions is not None
+            else (build_motions(scene.case, scene.base_dir) if self.moving else None)
+        )
+        self.wg = min(wg, device.max_work_group_size)
+        cpu = bool(device.type & cl.device_type.CPU)
+        # on a CPU, one block per work-group, so that PoCL spreads the blocks over the cores
+        self.scan_blocks, self.scan_wg = scan or (
+            (SCAN_BLOCKS_CPU, 1) if cpu else (SCAN_BLOCKS_GPU, min(64, device.max_work_group_size))
+        )
+        self.n = scene.n
+        self.ncells = scene.ncells[0] * scene.ncells[1] * scene.ncells[2]
+        self._alloc()
+        self._upload_initial()
+        self._bind()
+        self.parity = 0
+        # Sort once so that the cell tables are valid for probes and output at t = 0.
+        self.sort()
+        self.parity = 1
+
+    # ------------------------------------------------------------------ buffers
+    def _buf(self, nbytes: int) -> cl.Buffer:
+        return cl.Buffer(self.ctx, cl.mem_flags.READ_WRITE, size=max(int(nbytes), 16))
+
+    def _alloc(self) -> None:
+        self.force_mks = rigid_force_mks(self.scene.case)
+        sets, rest = fluid_buffers(
+            self.scene,
+            self.real,
+            self.dt_groups,
+            self.scan_blocks,
+            self.solid_body is not None,
+            self.motions if self.moving else None,
+        )
+        self.sets = [{k: self._buf(v) for k, v in st.items()} for st in sets]
+        ro = cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR
+        self.b = {
+            k: self._buf(v) if isinstance(v, int) else cl.Buffer(self.ctx, ro, hostbuf=v)
+            for k, v in rest.items()
+        }
+        if self.moving:
+            self.n_motions = self.motions.table.shape[0]
+
+    def _vec(self, a3: np.ndarray) -> np.ndarray:
+        return pack(a3, self.dim, self.real)
+
+    def _unvec(self, v: np.ndarray) -> np.ndarray:
+        return unpack(v, self.dim)
+
+    def _upload_initial(self) -> None:
+        sc, q = self.scene, self.queue
+        ps = sc.particles
+        code = np.where(ps.fluid, T_FLUID, T_BOUND).astype(np.uint32)
+        if self.moving:
+            mi = self.motions.per_particle(ps.mk)
+            mv = (mi >= 0) & ~ps.fluid
+            code[mv] = (T_MOVING | (mi[mv].astype(np.uint32) << CODE_SHIFT)).astype(np.uint32)
+        for mk in self.force_mks:  # boundary particles whose fluid load a probe sums
+            code[(ps.mk == mk) & ~ps.fluid] |= F_LOAD
+        if self.solid_body is not None:
+            sb = self.solid_body >= 0
+            body = self.solid_body[sb].astype(np.uint32)
+            code[sb] = (T_BODY | (body << CODE_SHIFT)).astype(np.uint32)
+        s = self.sets[0]
+        cl.enqueue_copy(q, s["pos"], self._vec(ps.pos))
+        v0 = self._vec(sc.initial_velocity())
+        cl.enqueue_copy(q, s["vel"], v0)
+        cl.enqueue_copy(q, s["rho"], sc.rho_init.astype(self.real))
+        cl.enqueue_copy(q, s["code"], code)
+        cl.enqueue_copy(q, s["id"], np.arange(self.n, dtype=np.uint32))
+        if "velm1" in s:
+            cl.enqueue_copy(q, s["velm1"], v0)
+            cl.enqueue_copy(q, s["rhom1"], sc.rho_init.astype(self.real))
+        cl.enqueue_copy(q, self.b["state"], np.zeros(S_LEN, dtype=self.real))
+        # the cell counts start at zero once; each sort's scatter counts them back to zero
+        cl.enqueue_fill_buffer(q, self.b["count"], np.uint32(0), 0, (self.ncells + 1) * 4)
+        # a load probe sampled at t = 0 reads ace before the first interaction
+        cl.enqueue_fill_buffer(
+            q, self.b["ace"], self.real(0), 0, self.n * self.vw * np.dtype(self.real).itemsize
+        )
+        counters = np.zeros(C_LEN, dtype=np.uint32)
+        counters[C_NACTIVE] = self.n
+        cl.enqueue_copy(q, self.b["counters"], counters)
+        q.finish()
+
+    # ------------------------------------------------------------------ kernels
+    def _k(self, name: str, *args: object) -> cl.Kernel:
+        return bound_kernel(self.program, name, *args)
+
+    def _bind(self) -> None:
+        """Kernel objects with their arguments, one group per buffer parity."""
+        b, n = self.b, np.uint32(self.n)
+        rs = np.dtype(self.real).itemsize
+        verlet = "velm1" in self.sets[0]
+        self.kernels = []
+        for p in (0, 1):
+            a, z = self.sets[p], self.sets[1 - p]
+            ks: dict[str, cl.Kernel] = {}
+            ks["cell_index"] = self._k(
+                "cell_index", n, a["pos"], a["code"], b["cell"], b["count"], b["counters"]
+            )
+            nblk = np.uint32(self.scan_blocks)
+            ks["scan_sums"] = self._k("scan_sums", nblk, b["count"], b["block_sum"])
+            ks["scan_write"] = self._k(
+                "scan_write", nblk, b["count"], b["block_sum"], b["begin"], b["counters"]
+            )
+            ks["scatter_cells"] = self._k(
+                "scatter_cells", n, b["cell"], b["begin"], b["count"], b["perm"]
+            )
+            ks["sort_cells"] = self._k(
+                "sort_cells", n, b["begin"], b["cell"], a["id"], b["perm"], b["pcell"]
+            )
+            gargs = [
+                n,
+                b["perm"],
+                a["pos"],
+                z["pos"],
+                a["vel"],
+                z["vel"],
+                a["rho"],
+                z["rho"],
+                a["code"],
+                z["code"],
+                a["id"],
+                z["id"],
+            ]
+            if verlet:
+                gargs += [a["velm1"], z["velm1"], a["rhom1"], z["rhom1"]]
+            ks["gather"] = self._k("gather", *gargs, b["press"])
+            ks["interact_fluid"] = self._k("interact_fluid", *self.interact_args(p))
+            ks["interact_fluid_nodt"] = self._k("interact_fluid_nodt", *self.interact_args(p))
+            ks["dt_partial"] = self._k(
+                "dt_partial",
+                b["counters"],
+                b["dtlim"],
+                b["partial"],
+                np.uint32(0),
+                cl.LocalMemory(rs * RED_WG),
+            )
+            ks["dt_finish"] = self._k(
+                "dt_finish",
+                np.uint32(self.dt_groups),
+                b["partial"],
+                b["state"],
+                b["counters"],
+                cl.LocalMemory(rs * RED_WG),
+            )
+            if verlet:
+                ks["verlet_update"] = self._k(
+                    "verlet_update",
+                    b["counters"],
+                    b["state"],
+                    z["pos"],
+                    z["vel"],
+                    z["rho"],
+                    z["code"],
+                    b["ace"],
+                    b["drho"],
+                    z["velm1"],
+                    z["rhom1"],
+                )
+            else:
+                ks["symplectic_predictor"] = self._k(
+                    "symplectic_predictor",
+                    b["counters"],
+                    b["state"],
+                    z["pos"],
+                    z["vel"],
+                    z["rho"],
+                    z["code"],
+                    b["ace"],
+                    b["drho"],
+                    b["pos_pre"],
+                    b["vel_pre"],
+                    b["rho_pre"],
+                    b["press"],
+                )
+                ks["symplectic_corrector"] = self._k(
+                    "symplectic_corrector",
+                    b["counters"],
+                    b["state"],
+                    z["pos"],
+                    z["vel"],
+                    z["rho"],
+                    z["code"],
+                    b["ace"],
+                    b["drho"],
+                    b["pos_pre"],
+                    b["vel_pre"],
+                    b["rho_pre"],
+                )
+            if self.moving:
+                for which in (1, 2):
+                    ks[f"motion_eval{which}"] = self._k(
+                        "fluid_motion_eval",
+                        np.uint32(self.n_motions),
+                        b["state"],
+                        np.uint32(which),
+                        b["mtab"],
+                        b["mser"],
+                        b["mstate"],
+                    )
+                ks["motion"] = self._k(
+                    "fluid_motion",
+                    b["counters"],
+                    z["code"],
+                    z["id"],
+                    b["x0_by_id"],
+                    b["mtab"],
+                    b["mstate"],
+                    z["pos"],
+                    z["vel"],
+                )
+            self.kernels.append(ks)
+        if self.force_mks:  # bound once per set; group and moment point set per sample
+            rs_loc = cl.LocalMemory(6 * RED_WG * rs)
+            self._load_kernels = [
+                self._k(
+                    "group_load",
+                    b["counters"],
+                    st["id"],
+                    b["group_by_id"],
+                    np.uint32(0),
+                    st["pos"],
+                    b["ace"],
+                    self.real(0),
+                    self.real(0),
+                    self.real(0),
+                    b["group_load"],
+                    rs_loc,
+                )
+                for st in self.sets
+            ]
+        self.g_n = (_round_up(self.n, self.wg),)
+
+    def interact_args(self, parity: int) -> list[object]:
+        """interact_fluid's arguments for a step of this parity (it reads the set the sort
+        wrote)."""
+        b, z = self.b, self.sets[1 - parity]
+        args = [
+            b["counters"],
+            z["pos"],
+            z["vel"],
+            z["rho"],
+            b["press"],
+            z["code"],
+            b["pcell"],
+            b["begin"],
+            b["ace"],
+            b["drho"],
+            b["dtlim"],
+        ]
+        if self.solid_body is not None:
+            args.append(b["solid_ratio"])
+        return args
+
+    def _run(
+        self,
+        ks: dict[str, cl.Kernel],
+        name: str,
+        gsize: tuple[int, ...],
+        lsize: tuple[int, ...] | None,
+    ) -> None:
+        ev = cl.enqueue_nd_range_kernel(self.queue, ks[name], gsize, lsize)
+        if self.events is not None:
+            self.events.append((name, ev))
+
+    def sort(self) -> None:
+        """Sort the current set by cell into the other set (and flip the parity)."""
+        ks = self.kernels[self.parity]
+        self._run(ks, "cell_index", self.g_n, (self.wg,))
+        self._run(ks, "scan_sums", (self.scan_blocks,), (self.scan_wg,))
+        self._run(ks, "scan_write", (self.scan_blocks,), (self.scan_wg,))
+        self._run(ks, "scatter_cells", self.g_n, (self.wg,))
+        self._run(ks, "sort_cells", self.g_n, (self.wg,))
+        self._run(ks, "gather", self.g_n, (self.wg,))
+
+    def interact(self, with_dt: bool = True) -> None:
+        """with_dt=False: a step's second pass, which leaves dtlim as the first one wrote it
+        (the step's dt is reduced after the first)."""
+        name = "interact_fluid" if with_dt else "interact_fluid_nodt"
+        self._run(self.kernels[self.parity], name, self.g_n, (self.wg,))
+
+    def dt_partial(self) -> None:
+        self._run(self.kernels[self.parity], "dt_partial", (RED_GROUPS * RED_WG,), (RED_WG,))
+
+    def dt_finish(self) -> None:
+        self._run(self.kernels[self.parity], "dt_finish", (RED_WG,), (RED_WG,))
+
+    def reduce_dt(self) -> None:
+        self.dt_partial()
+        self.dt_finish()
+
+    @property
+    def verlet(self) -> bool:
+        return "velm1" in self.sets[0]
+
+    def integrate(self, stage: str) -> None:
+        """stage: 'predictor', 'corrector' (symplectic) or 'verlet'."""
+        name = {
+            "predictor": "symplectic_predictor",
+            "corrector": "symplectic_corrector",
+            "verlet": "verlet_update",
+        }[stage]
+        self._run(self.kernels[self.parity], name, self.g_n, (self.wg,))
+
+    def move(self, which: int) -> None:
+        """Prescribed motion at the step's middle (1) or end (2); nothing without motion."""
+        if self.moving:
+            ks = self.kernels[self.parity]
+            self._run(ks, f"motion_eval{which}", (self.n_motions,), None)
+            self._run(ks, "motion", self.g_n, (self.wg,))
+
+    def step(self) -> None:
+        """Enqueue one full time step; returns without waiting."""
+        self.sort()
+        self.interact()
+        self.reduce_dt()
+        if self.verlet:
+            self.integrate("verlet")
+        else:
+            self.integrate("predictor")
+            self.move(1)
+            self.interact(with_dt=False)
+            self.integrate("corrector")
+        self.move(2)
+        self.parity = 1 - self.parity
+
+    # ------------------------------------------------------------------ host views
+    @property
+    def current(self) -> dict[str, cl.Buffer]:
+        """The set that holds the latest state (the one the last step advanced)."""
+        return self.sets[self.parity]
+
+    def read_state(self) -> DeviceState:
+        st = np.empty(S_LEN, dtype=self.real)
+        ct = np.empty(C_LEN, dtype=np.uint32)
+        cl.enqueue_copy(self.queue, st, self.b["state"], is_blocking=False)
+        cl.enqueue_copy(self.queue, ct, self.b["counters"], is_blocking=True)
+        return DeviceState(
+            time=float(st[S_T]) - float(st[S_TC]),
+            dt=float(st[S_DT]),
+            step=int(ct[C_STEP]),
+            n_active=int(ct[C_NACTIVE]),
+            nan=bool(ct[C_NAN] & NAN_STATE),
+            out_position=int(ct[C_OUTPOS]),
+            out_density=int(ct[C_OUTRHO]),
+            dt_floored=int(ct[C_DTMIN]),
+            inverted=bool(ct[C_NAN] & NAN_INVERTED),
+        )
+
+    def snapshot(self) -> dict[str, np.ndarray]:
+        """Every particle of the current set, in sorted order, as host arrays (3-vectors)."""
+        s, q, n = self.current, self.queue, self.n
+        pos = np.empty((n, self.vw), dtype=self.real)
+        vel = np.empty((n, self.vw), dtype=self.real)
+        rho = np.empty(n, dtype=self.real)
+        code = np.empty(n, dtype=np.uint32)
+        pid = np.empty(n, dtype=np.uint32)
+        for buf, arr in ((s["pos"], pos), (s["vel"], vel), (s["rho"], rho), (s["code"], code)):
+            cl.enqueue_copy(q, arr, buf, is_blocking=False)
+        cl.enqueue_copy(q, pid, s["id"], is_blocking=True)
+        return {
+            "pos": self._unvec(pos),
+            "vel": self._unvec(vel),
+            "rho": rho,
+            "code": code,
+            "id": pid,
+        }
+
+    # ------------------------------------------------------------------ checkpoints
+    def _carried(self) -> list[str]:
+        return ["pos", "vel", "rho", "code", "id"] + (["velm1", "rhom1"] if self.verlet else [])
+
+    def save_state(self) -> dict[str, np.ndarray]:
+        """Everything a step carries over, as raw device bytes (bit-exact restarts)."""
+        bufs = {name: self.current[name] for name in self._carried()}
+        bufs.update(state=self.b["state"], counters=self.b["counters"])
+        return snapshot_bytes(self.queue, bufs, "fluid")
+
+    def load_state(self, data: dict[str, np.ndarray]) -> None:
+        cur = self.current
+        for name in self._carried():
+            cl.enqueue_copy(self.queue, cur[name], data[f"fluid/{name}"])
+        for name in ("state", "counters"):
+            cl.enqueue_copy(self.queue, self.b[name], data[f"fluid/{name}"])
+        # Rebuild the cell tables (sorting sorted particles keeps their order).
+        self.sort()
+        self.parity = 1 - self.parity
+        self.queue.finish()
+
+    def interpolate(self, points3: np.ndarray) -> np.ndarray:
+        """Kernel sums at points: columns [sum VW, sum VW p, sum VW v (dim comps)]."""
+        npts = points3.shape[0]
+        stride = 2 + self.dim
+        pts = self._vec(points3)
+        pbuf = cl.Buffer(self.ctx, cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR, hostbuf=pts)
+        obuf = self._buf(npts * stride * np.dtype(self.real).itemsize)
+        s = self.current
+        k = self._k(
+            "interpolate_points",
+            np.uint32(npts),
+            pbuf,
+            self.b["counters"],
+            s["pos"],
+            s["vel"],
+            s["rho"],
+            s["code"],
+            self.b["begin"],
+            obuf,
+        )
+        cl.enqueue_nd_range_kernel(self.queue, k, (_round_up(npts, self.wg),), (self.wg,))
+        out = np.empty((npts, stride), dtype=self.real)
+        cl.enqueue_copy(self.queue, out, obuf, is_blocking=True)
+        return out.astype(np.float64)
+
+    def fluid_load(self, mk: int, point: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Total fluid force on a boundary mk (a body_force probe's) and its moment about a
+        point, from the last interaction pass (reduced on the device; per unit depth in 2D)."""
+        r = self.real
+        k = self._load_kernels[self.parity]
+        set_arg_named(self.spec, k, "group", np.uint32(self.force_mks.index(mk)))
+        for name, x in zip(("px", "py", "pz"), point[:3], strict=False):
+            set_arg_named(self.spec, k, name, r(x))
+        cl.enqueue_nd_range_kernel(self.queue, k, (RED_WG,), (RED_WG,))
+        out = np.empty(6, dtype=r)
+        cl.enqueue_copy(self.queue, out, self.b["group_load"], is_blocking=True)
+        return out[:3].astype(np.float64), out[3:].astype(np.float64)
+
+    def pressure(self, rho: np.ndarray) -> np.ndarray:
+        c = self.scene.case.constants
+        return self.scene.b_eos * ((rho.astype(np.float64) / c.rho0) ** c.gamma - 1.0)

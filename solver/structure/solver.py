@@ -1,0 +1,506 @@
+"""The flexible-structure solver on the device (structure-only scenes).
+
+Same contract as the fluid solver: step() only enqueues, read_state() returns the few
+scalars the loop needs, snapshots happen at output times. The reference data (pairs, kernel
+gradients, L) are uploaded once; no neighbour search runs in the time loop.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pyopencl as cl
+
+from solver.device.engine import Engine, StepLoop, bound_kernel, set_arg_named, snapshot_bytes
+from solver.device.layout import (
+    C_DTMIN,
+    C_LEN,
+    C_NACTIVE,
+    C_NAN,
+    C_STEP,
+    NAN_INVERTED,
+    NAN_STATE,
+    S_DT,
+    S_LEN,
+    S_T,
+    S_TC,
+    SF_BODY_SHIFT,
+    SF_CLAMP,
+)
+from solver.device.packing import pack, pack_mat, unpack, unpack_mat, vec_width
+from solver.device.programs import BuildSpec, build_spec
+from solver.fluid.solver import (
+    RED_GROUPS,
+    RED_WG,
+    DeviceState,
+    _round_up,
+)
+from solver.motion.table import MotionTable, build_motions
+from solver.setup.scene import Scene
+from solver.structure.model import StructureModel, build_structure
+
+WG = 64
+# The fused step runs on one work-group, so on one core of a CPU: it pays while launches
+# cost more than the second core gives. PoCL, 2 cores, CSM3 single (structure particles:
+# steps/s fused against 8 launches per step): 464: 21,087 / 8,541; 1,554: 5,835 / 5,332;
+# 2,340: 3,506 / 3,467; 3,285: 2,541 / 2,892.
+FUSED_MAX_PARTICLES = 2048
+# PoCL runs a work-group as a loop on one thread: 64 work-items ran 5% faster than 512 at
+# 464 particles and the same at 1,554 and 1,746. GPUs take one work-item per particle.
+FUSED_WG_CPU = 64
+
+
+def structure_buffers(
+    m: StructureModel,
+    scene: Scene,
+    real: type,
+    cellq: bool,
+    motions: MotionTable | None,
+    coupled: bool,
+) -> dict[str, np.ndarray | int]:
+    """Every device buffer of a structure: an array to upload or a byte count to allocate.
+    StructureSolver allocates from it and check's memory estimate sums it, so that the two
+    cannot drift apart. In a coupled scene the time state and the dt partials are the
+    fluid's (not listed)."""
+    d, ns = scene.dim, m.ns
+    rs = np.dtype(real).itemsize
+    vw = vec_width(d)
+    vs, ms = rs * vw, rs * (4 if d == 2 else 16)
+    sflag = np.where(m.clamp, SF_CLAMP, 0).astype(np.uint32)
+    sflag |= m.body.astype(np.uint32) << np.uint32(SF_BODY_SHIFT)
+    b: dict[str, np.ndarray | int] = {
+        "x0": pack(m.x0, d, real),
+        "x": pack(m.x0, d, real),
+        # the low part of each position (structure.cl, two_sum): x + xlo
+        "xlo": np.zeros((ns, vw), real),
+        "xlo_pre": np.zeros((ns, vw), real),
+        "v": pack(scene.initial_velocity()[m.ids] * ~m.clamp[:, None], d, real),
+        "pstart": m.pstart.astype(np.uint32),
+        "pj": m.pj.astype(np.uint32),
+        "pgw": pack(m.pgw, d, real),
+        "phg": m.phg.astype(real),
+        # with pair gradients L is folded into G_ab and the kernels never read lcorr
+        "lcorr": pack_mat(m.lcorr, d, real) if m.pgr is None else 16,
+        "sflag": sflag,
+        "mats": m.materials.astype(real),
+        "fdef": ns * ms,
+        "pl": ns * ms,
+        "acc": ns * vs,
+        "dtlim": ns * rs,
+        "x_pre": ns * vs,
+        "v_pre": ns * vs,
+        "vm": ns * rs,
+        "detf": ns * rs,
+    }
+    if not coupled:
+        b["state"] = np.zeros(S_LEN, real)
+        b["partial"] = RED_GROUPS * rs
+    if m.pshift is not None:
+        b["pshift"] = m.pshift.astype(real)
+    if m.pgr is not None:
+        b["pgr"] = pack(m.pgr, d, real)
+    if cellq:
+        b["qgrad"] = ns * d * ms  # Q^k of structure.cl, d per particle
+    if motions is not None:
+        smot = motions.per_particle(scene.particles.mk[m.ids])
+        smot[~m.clamp] = -1
+        b["smotion"] = smot.astype(np.int32)
+        b["mtab"] = motions.table.astype(real)
+        b["mser"] = motions.series.astype(real)
+    counters = np.zeros(C_LEN, dtype=np.uint32)
+    counters[C_NACTIVE] = ns
+    b["counters"] = counters
+    if coupled:
+        b["afluid"] = np.zeros((ns, vw), real)
+        b["sid"] = m.ids.astype(np.uint32)
+    return b
+
+
+class StructureSolver(StepLoop):
+    def __init__(
+        self,
+        scene: Scene,
+        device: cl.Device,
+        precision: str | None = None,
+        model: StructureModel | None = None,
+        engine: Engine | None = None,
+        state: cl.Buffer | None = None,
+        counters: cl.Buffer | None = None,
+        partial: cl.Buffer | None = None,
+        fused: bool | None = None,
+    ) -> None:
+        """In a coupled scene the engine, the time state and the counters are shared with the
+        fluid solver. fused: whole steps in one work-group (structure_fused.cl); None chooses
+        it for structure-only scenes of at most FUSED_MAX_PARTICLES."""
+        self.scene = scene
+        self.model = model or build_structure(scene)
+        m = self.model
+        eng = engine or Engine.create(
+            device,
+            build_spec(scene, precision, solid_dt=m.solid_dt(scene.h, scene.case.numerics.cfl)),
+        )
+        self.engine = eng
+        self.spec: BuildSpec = eng.spec
+        self.double = self.spec.double
+        self.real = np.float64 if self.double else np.float32
+        self.dim = scene.dim
+        self.vw = vec_width(self.dim)
+        self.ctx, self.queue, self.program = eng.ctx, eng.queue, eng.program
+        self.coupled = state is not None
+        self.moving = self.spec.defines.get("HAS_CLAMP_MOTION") == "1"
+        self._shared = (state, counters, partial)
+        self.ns = m.ns
+        if fused and self.coupled:
+            raise ValueError("the fused structure step is for structure-only scenes")
+        self.fused = (
+            (not self.coupled and self.ns <= FUSED_MAX_PARTICLES) if fused is None else fused
+        )
+        self.wg = min(WG, device.max_work_group_size)
+        self._upload()
+        self._bind()
+
+    def _ro(self, a: np.ndarray) -> cl.Buffer:
+        return cl.Buffer(
+            self.ctx,
+            cl.mem_flags.READ_WRITE | cl.mem_flags.COPY_HOST_PTR,
+            hostbuf=np.ascontiguousarray(a),
+        )
+
+    def _rw(self, nbytes: int) -> cl.Buffer:
+        return cl.Buffer(self.ctx, cl.mem_flags.READ_WRITE, size=max(int(nbytes), 16))
+
+    def _upload(self) -> None:
+        m = self.model
+        self.cellq = self.spec.defines.get("CELL_QUADRATURE") == "1"
+        mt = build_motions(self.scene.case, self.scene.base_dir) if self.moving else None
+        plan = structure_buffers(m, self.scene, self.real, self.cellq, mt, self.coupled)
+        self.b = {k: self._rw(v) if isinstance(v, int) else self._ro(v) for k, v in plan.items()}
+        self.b["ctr_main"] = self.b["counters"]  # step count and NaN flag (shared if coupled)
+        if self.coupled:
+            self.b["state"], self.b["ctr_main"], self.b["partial"] = self._shared
+
+    def _k(self, name: str, *args: object) -> cl.Kernel:
+        return bound_kernel(self.program, name, *args)
+
+    def _bind(self) -> None:
+        b, ns = self.b, np.uint32(self.ns)
+        rs = np.dtype(self.real).itemsize
+        per = [b["pshift"]] if "pshift" in b else []
+        self.k_def = self._k(
+            "tl_deformation",
+            ns,
+            b["x"],
+            b["xlo"],
+            b["pstart"],
+            b["pj"],
+            b["pgw"],
+            b["lcorr"],
+            b["sflag"],
+            b["mats"],
+            b["fdef"],
+            b["pl"],
+            *per,
+        )
+        pgr = [b["pgr"]] if "pgr" in b else []
+        fargs = [
+            ns,
+            b["x0"],
+            b["x"],
+            b["xlo"],
+            b["pstart"],
+            b["pj"],
+            b["pgw"],
+            b["phg"],
+            b["sflag"],
+            b["mats"],
+            b["fdef"],
+            b["pl"],
+            b["acc"],
+            *per,
+            *pgr,
+        ]
+        if self.coupled:
+            fargs.append(b["afluid"])
+        self.k_force = self._k("tl_forces", *fargs, b["dtlim"])
+        qg = [b["qgrad"]] if self.cellq else []
+        if self.cellq:
+            self.k_sgrad = self._k(
+                "tl_strain_gradient",
+                ns,
+                b["pstart"],
+                b["pj"],
+                b["pgw"],
+                b["sflag"],
+                b["mats"],
+                b["fdef"],
+                b["pl"],
+                b["qgrad"],
+            )
+            self.k_cells = self._k(
+                "tl_cell_stress", ns, b["pstart"], b["pj"], b["pgw"], b["pgr"], b["pl"], b["qgrad"]
+            )
+        # Coupled: the structure's partial minima follow the fluid's in the shared buffer.
+        off = np.uint32(RED_GROUPS if self.coupled else 0)
+        self.k_dtp = self._k(
+            "dt_partial", b["counters"], b["dtlim"], b["partial"], off, cl.LocalMemory(rs * RED_WG)
+        )
+        self.k_dtf = self._k(
+            "dt_finish",
+            np.uint32(RED_GROUPS),
+            b["partial"],
+            b["state"],
+            b["counters"],
+            cl.LocalMemory(rs * RED_WG),
+        )
+        self.k_pred = self._k(
+            "tl_predictor",
+            ns,
+            b["state"],
+            b["sflag"],
+            b["x"],
+            b["xlo"],
+            b["v"],
+            b["acc"],
+            b["x_pre"],
+            b["xlo_pre"],
+            b["v_pre"],
+        )
+        self.k_corr = self._k(
+            "tl_corrector",
+            ns,
+            b["state"],
+            b["sflag"],
+            b["x"],
+            b["xlo"],
+            b["v"],
+            b["acc"],
+            b["x_pre"],
+            b["xlo_pre"],
+            b["v_pre"],
+            b["fdef"],
+            b["ctr_main"],
+        )
+        if self.moving:
+            self.k_move = {
+                w: self._k(
+                    "clamp_motion",
+                    ns,
+                    b["state"],
+                    np.uint32(w),
+                    b["smotion"],
+                    b["x0"],
+                    b["mtab"],
+                    b["mser"],
+                    b["x"],
+                    b["v"],
+                )
+                for w in (1, 2)
+            }
+        if not self.coupled:
+            k = cl.Kernel(self.program, "tl_steps")
+            dev = self.queue.device
+            limit = min(
+                dev.max_work_group_size,
+                k.get_work_group_info(cl.kernel_work_group_info.WORK_GROUP_SIZE, dev),
+            )
+            # a power of two (the dt reduction halves it), no larger than the scene needs
+            need = FUSED_WG_CPU if dev.type & cl.device_type.CPU else self.ns
+            self.fused_wg = min(
+                1 << (int(limit).bit_length() - 1), 1 << max(int(need - 1).bit_length(), 0)
+            )
+            self.k_steps = k
+            k.set_args(
+                np.uint32(0),
+                ns,
+                b["x0"],
+                b["x"],
+                b["xlo"],
+                b["v"],
+                b["pstart"],
+                b["pj"],
+                b["pgw"],
+                b["phg"],
+                b["lcorr"],
+                b["sflag"],
+                b["mats"],
+                b["fdef"],
+                b["pl"],
+                b["acc"],
+                b["x_pre"],
+                b["xlo_pre"],
+                b["v_pre"],
+                b["state"],
+                b["counters"],
+                cl.LocalMemory(rs * self.fused_wg),
+                *per,
+                *pgr,
+                *qg,
+                *([b["smotion"], b["mtab"], b["mser"]] if self.moving else []),
+            )
+        self.k_out = self._k(
+            "tl_stress_output", ns, b["sflag"], b["mats"], b["fdef"], b["vm"], b["detf"]
+        )
+        self.g = (_round_up(self.ns, self.wg),)
+        self.l = (self.wg,)
+
+    def _go(
+        self, k: cl.Kernel, g: tuple[int, ...] | None = None, lsz: tuple[int, ...] | None = None
+    ) -> None:
+        cl.enqueue_nd_range_kernel(self.queue, k, g or self.g, lsz or self.l)
+
+    def forces(self) -> None:
+        self._go(self.k_def)
+        if self.cellq:
+            self._go(self.k_sgrad)
+            self._go(self.k_cells)
+        self._go(self.k_force)
+
+    def dt_partial(self) -> None:
+        self._go(self.k_dtp, (RED_GROUPS * RED_WG,), (RED_WG,))
+
+    def integrate(self, stage: str) -> None:
+        """stage: 'predictor' or 'corrector' of the symplectic scheme."""
+        self._go({"predictor": self.k_pred, "corrector": self.k_corr}[stage])
+
+    def move(self, which: int) -> None:
+        """Moving clamps at the step's middle (1) or end (2)."""
+        if self.moving:
+            self._go(self.k_move[which])
+
+    def steps(self, n: int) -> None:
+        """n steps: one launch of the fused step (structure_fused.cl) when it is on, else n
+        times step()."""
+        if not self.fused:
+            super().steps(n)
+            return
+        set_arg_named(self.spec, self.k_steps, "nsteps", np.uint32(n))
+        self._go(self.k_steps, (self.fused_wg,), (self.fused_wg,))
+
+    def step(self) -> None:
+        """Always the symplectic scheme, whatever numerics.integrator says (that is the
+        fluid's): Verlet's two-step velocities drive an undamped solid's odd-even mode; on
+        CSM3 they gave +101% frequency and -81% mean against FEATFLOW, with 14 times the
+        steps."""
+        self.forces()
+        self.dt_partial()
+        self._go(self.k_dtf, (RED_WG,), (RED_WG,))
+        self.substep()
+
+    def substep(self) -> None:
+        """A symplectic step (drift, kick at mid-step, drift). The acceleration already in acc
+        (the step-start forces, where the caller evaluated them) gives only the predictor's
+        half-step velocity; the positions and velocities the step ends with depend on the
+        mid-step pass alone (the structure's forces do not depend on velocity)."""
+        self.integrate("predictor")
+        self.move(1)
+        self.forces()
+        self.integrate("corrector")
+        self.move(2)
+
+    def read_state(self) -> DeviceState:
+        st = np.empty(S_LEN, dtype=self.real)
+        ct = np.empty(C_LEN, dtype=np.uint32)
+        cl.enqueue_copy(self.queue, st, self.b["state"], is_blocking=False)
+        cl.enqueue_copy(self.queue, ct, self.b["counters"], is_blocking=True)
+        return DeviceState(
+            time=float(st[S_T]) - float(st[S_TC]),
+            dt=float(st[S_DT]),
+            step=int(ct[C_STEP]),
+            n_active=self.ns,
+            nan=bool(ct[C_NAN] & NAN_STATE),
+            out_position=0,
+            out_density=0,
+            dt_floored=int(ct[C_DTMIN]),
+            inverted=bool(ct[C_NAN] & NAN_INVERTED),
+        )
+
+    def read_points(self, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Current position and velocity of a few structure particles (probe sampling)."""
+        x = np.empty((len(idx), self.vw), dtype=self.real)
+        xlo = np.empty((len(idx), self.vw), dtype=self.real)
+        v = np.empty((len(idx), self.vw), dtype=self.real)
+        isz = self.vw * np.dtype(self.real).itemsize
+        for k, i in enumerate(idx):
+            cl.enqueue_copy(
+                self.queue, x[k], self.b["x"], src_offset=int(i) * isz, is_blocking=False
+            )
+            cl.enqueue_copy(
+                self.queue, xlo[k], self.b["xlo"], src_offset=int(i) * isz, is_blocking=False
+            )
+            cl.enqueue_copy(
+                self.queue, v[k], self.b["v"], src_offset=int(i) * isz, is_blocking=False
+            )
+        self.queue.finish()
+        pos = unpack(x, self.dim).astype(np.float64) + unpack(xlo, self.dim)
+        return pos, unpack(v, self.dim).astype(np.float64)
+
+    def save_state(self) -> dict[str, np.ndarray]:
+        # Coupled, a fluid step's dt reduction reads the limit of the last structure sub-step
+        # (it depends on det F and on the acceleration): it crosses the checkpoint too.
+        names = ["x", "xlo", "v"] + (["dtlim"] if self.coupled else ["state", "counters"])
+        return snapshot_bytes(self.queue, {n: self.b[n] for n in names}, "structure")
+
+    def load_state(self, data: dict[str, np.ndarray]) -> None:
+        # a checkpoint written before positions had a low part resumes with it zero
+        self._zero_low_part()
+        for key, a in data.items():
+            if key.startswith("structure/"):
+                cl.enqueue_copy(self.queue, self.b[key.split("/", 1)[1]], a)
+        self.queue.finish()
+
+    def set_positions(self, x3: np.ndarray) -> None:
+        """Impose current positions (structure order); for patch tests and restarts."""
+        cl.enqueue_copy(self.queue, self.b["x"], pack(x3, self.dim, self.real))
+        self._zero_low_part()
+
+    def _zero_low_part(self) -> None:
+        """Positions held exactly in x alone (a restart, an imposed state)."""
+        cl.enqueue_fill_buffer(self.queue, self.b["xlo"], self.real(0), 0, self.b["xlo"].size)
+
+    def set_velocities(self, v3: np.ndarray) -> None:
+        """Impose current velocities (structure order); for tests and restarts."""
+        cl.enqueue_copy(self.queue, self.b["v"], pack(v3, self.dim, self.real))
+
+    def deformation(self) -> np.ndarray:
+        """F of every structure particle at the current positions, (ns, 3, 3)."""
+        self._go(self.k_def)
+        ms = 4 if self.dim == 2 else 16
+        f = np.empty((self.ns, ms), self.real)
+        cl.enqueue_copy(self.queue, f, self.b["fdef"], is_blocking=True)
+        return unpack_mat(f, self.dim)
+
+    def accelerations(self) -> np.ndarray:
+        """Accelerations of every structure particle (internal, hourglass and gravity) at the
+        current positions, (ns, 3); the linearised-operator study differentiates these."""
+        self.forces()
+        a = np.empty((self.ns, self.vw), self.real)
+        cl.enqueue_copy(self.queue, a, self.b["acc"], is_blocking=True)
+        return unpack(a, self.dim).astype(np.float64)
+
+    def snapshot(self) -> dict[str, np.ndarray]:
+        """Positions, velocities, displacement, von Mises stress and det F of the structure."""
+        # F is that of the last force evaluation (the mid-step state in the symplectic scheme);
+        # evaluate it at the end-of-step positions for output.
+        self._go(self.k_def)
+        self._go(self.k_out)
+        ns = self.ns
+        x = np.empty((ns, self.vw), self.real)
+        xlo = np.empty((ns, self.vw), self.real)
+        v = np.empty((ns, self.vw), self.real)
+        vm = np.empty(ns, self.real)
+        jd = np.empty(ns, self.real)
+        for buf, arr in (
+            (self.b["x"], x),
+            (self.b["xlo"], xlo),
+            (self.b["v"], v),
+            (self.b["vm"], vm),
+        ):
+            cl.enqueue_copy(self.queue, arr, buf, is_blocking=False)
+        cl.enqueue_copy(self.queue, jd, self.b["detf"], is_blocking=True)
+        pos = unpack(x, self.dim).astype(np.float64) + unpack(xlo, self.dim)
+        return {
+            "pos": pos,
+            "vel": unpack(v, self.dim),
+            "displacement": pos - self.model.x0,
+            "von_mises": vm,
+            "det_F": jd,
+        }
