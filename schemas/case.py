@@ -576,118 +576,13 @@ class Case(Strict):
 
     @model_validator(mode="after")
     def _cross_field(self) -> Case:
-        roles: dict[int, str] = {}
-        for i, g in enumerate(self.geometry):
-            prev = roles.setdefault(g.mk, g.role)
-            if prev != g.role:
-                raise ValueError(
-                    f"geometry[{i}].mk: mk {g.mk} is drawn as both '{prev}' and '{g.role}'; "
-                    "one mk has one role"
-                )
-        if "fluid" not in roles.values() and not self.flexible_bodies:
-            raise ValueError(
-                "geometry: the scene has nothing to move (no fluid and no flexible body); "
-                "draw an entry with role 'fluid' or declare flexible_bodies"
-            )
-        period = self.periodicity.y
-        if period is not None:
-            if self.dimension != 3:
-                raise ValueError(
-                    "periodicity.y: needs dimension 3 (2D scenes are the x-z "
-                    "plane; use plane_strain for an infinitely wide body)"
-                )
-            if "fluid" in roles.values():
-                raise ValueError(
-                    "periodicity.y: periodic fluid is not supported; only "
-                    "structure-only scenes may be periodic"
-                )
-            if period < 4 * self.h:
-                raise ValueError(
-                    f"periodicity.y: the period {period:g} m is below 4h = "
-                    f"{4 * self.h:.4g} m (a particle would meet two images of "
-                    "one neighbour)"
-                )
-        seen: set[int] = set()
-        for k, b in enumerate(self.flexible_bodies):
-            where = f"flexible_bodies[{k}] (mk {b.mk})"
-            if b.mk in seen:
-                raise ValueError(f"{where}.mk: mk {b.mk} is declared as a body twice")
-            seen.add(b.mk)
-            if b.mk not in roles:
-                raise ValueError(f"{where}.mk: no geometry entry draws mk {b.mk}")
-            if roles[b.mk] != "boundary":
-                raise ValueError(f"{where}.mk: a body must be drawn with role 'boundary'")
-            is3d_model = b.constitutive_model == "svk"
-            if is3d_model != (self.dimension == 3):
-                raise ValueError(
-                    f"{where}.constitutive_model: '{b.constitutive_model}' is for "
-                    f"{'3D' if is3d_model else '2D'} cases; this case has dimension "
-                    f"{self.dimension} (2D: plane_strain or plane_stress, 3D: svk)"
-                )
-            for c in b.clamp_mks:
-                if c not in roles:
-                    raise ValueError(f"{where}.clamp_mks: no geometry entry draws mk {c}")
-                if c == b.mk or roles[c] != "boundary":
-                    raise ValueError(f"{where}.clamp_mks: mk {c} must be another boundary mk")
-        for k, iv in enumerate(self.initial_velocities):
-            if iv.mk not in roles:
-                raise ValueError(f"initial_velocities[{k}].mk: no geometry entry draws mk {iv.mk}")
-            if roles[iv.mk] != "fluid" and iv.mk not in seen:
-                raise ValueError(
-                    f"initial_velocities[{k}].mk: mk {iv.mk} is neither fluid nor a flexible body"
-                )
-        moving: set[int] = set()
-        for k, mo in enumerate(self.motions):
-            if mo.mk in moving:
-                raise ValueError(f"motions[{k}].mk: mk {mo.mk} already has a motion")
-            moving.add(mo.mk)
-            if roles.get(mo.mk) != "boundary":
-                raise ValueError(f"motions[{k}].mk: mk {mo.mk} is not a drawn boundary mk")
-            if mo.mk in seen:
-                raise ValueError(
-                    f"motions[{k}].mk: mk {mo.mk} is a flexible body; move its clamp instead"
-                )
-            if (
-                self.dimension == 2
-                and hasattr(mo, "axis")
-                and (mo.axis[0] != 0 or mo.axis[2] != 0 or mo.axis[1] == 0)
-            ):
-                raise ValueError(f"motions[{k}].axis: in 2D the axis must be along y")
-            if mo.kind in ("translation_series", "rotation_series"):
-                inline = mo.times is not None or mo.values is not None
-                if inline == (mo.file is not None):
-                    raise ValueError(f"motions[{k}]: give either times and values, or file")
-                if inline and (
-                    mo.times is None
-                    or mo.values is None
-                    or len(mo.times) != len(mo.values)
-                    or len(mo.times) < 2
-                ):
-                    raise ValueError(f"motions[{k}]: times and values need the same length >= 2")
-                if inline and any(d <= 0 for d in np.diff(mo.times)):
-                    raise ValueError(f"motions[{k}].times: must increase strictly")
-        for i, p in enumerate(self.probes):
-            if p.kind == "body_force":
-                if roles.get(p.mk) != "boundary":
-                    raise ValueError(
-                        f"probes[{i}].mk: {p.mk} is not a boundary mk or flexible body drawn "
-                        "in geometry (body_force sums the fluid's load on a body)"
-                    )
-                if "fluid" not in roles.values():
-                    raise ValueError(
-                        f"probes[{i}] ('{p.name}'): body_force needs fluid in the scene"
-                    )
-            if p.kind == "body_point":
-                if not self.flexible_bodies:
-                    raise ValueError(f"probes[{i}] ('{p.name}'): body_point needs a flexible body")
-                if p.body_mk is not None and p.body_mk not in seen:
-                    raise ValueError(
-                        f"probes[{i}].body_mk: {p.body_mk} is not a flexible body's mk"
-                    )
-        names = [p.name for p in self.probes]
-        dup = {n for n in names if names.count(n) > 1}
-        if dup:
-            raise ValueError(f"probes: names must be unique, repeated: {sorted(dup)}")
+        """The rules that tie fields together, each a named check below, in this order."""
+        roles = _check_roles(self)
+        _check_periodicity(self, roles)
+        bodies = _check_bodies(self, roles)
+        _check_initial_velocities(self, roles, bodies)
+        _check_motions(self, roles, bodies)
+        _check_probes(self, roles, bodies)
         if self.time.output_interval > self.time.end:
             raise ValueError("time.output_interval must be <= time.end")
         if self.domain is not None:
@@ -695,3 +590,148 @@ class Case(Strict):
             if why:
                 raise ValueError(why)
         return self
+
+
+def _check_roles(case: Case) -> dict[int, str]:
+    """One role per mk, and something that moves. Returns each mk's role."""
+    roles: dict[int, str] = {}
+    for i, g in enumerate(case.geometry):
+        prev = roles.setdefault(g.mk, g.role)
+        if prev != g.role:
+            raise ValueError(
+                f"geometry[{i}].mk: mk {g.mk} is drawn as both '{prev}' and '{g.role}'; "
+                "one mk has one role"
+            )
+    if "fluid" not in roles.values() and not case.flexible_bodies:
+        raise ValueError(
+            "geometry: the scene has nothing to move (no fluid and no flexible body); "
+            "draw an entry with role 'fluid' or declare flexible_bodies"
+        )
+    return roles
+
+
+def _check_periodicity(case: Case, roles: dict[int, str]) -> None:
+    period = case.periodicity.y
+    if period is None:
+        return
+    if case.dimension != 3:
+        raise ValueError(
+            "periodicity.y: needs dimension 3 (2D scenes are the x-z "
+            "plane; use plane_strain for an infinitely wide body)"
+        )
+    if "fluid" in roles.values():
+        raise ValueError(
+            "periodicity.y: periodic fluid is not supported; only "
+            "structure-only scenes may be periodic"
+        )
+    if period < 4 * case.h:
+        raise ValueError(
+            f"periodicity.y: the period {period:g} m is below 4h = "
+            f"{4 * case.h:.4g} m (a particle would meet two images of "
+            "one neighbour)"
+        )
+
+
+def _check_bodies(case: Case, roles: dict[int, str]) -> set[int]:
+    """Each body drawn as a boundary mk, once, with a model of its dimension and clamps that
+    are other boundary mks. Returns the bodies' mks."""
+    seen: set[int] = set()
+    for k, b in enumerate(case.flexible_bodies):
+        where = f"flexible_bodies[{k}] (mk {b.mk})"
+        if b.mk in seen:
+            raise ValueError(f"{where}.mk: mk {b.mk} is declared as a body twice")
+        seen.add(b.mk)
+        if b.mk not in roles:
+            raise ValueError(f"{where}.mk: no geometry entry draws mk {b.mk}")
+        if roles[b.mk] != "boundary":
+            raise ValueError(f"{where}.mk: a body must be drawn with role 'boundary'")
+        is3d_model = b.constitutive_model == "svk"
+        if is3d_model != (case.dimension == 3):
+            raise ValueError(
+                f"{where}.constitutive_model: '{b.constitutive_model}' is for "
+                f"{'3D' if is3d_model else '2D'} cases; this case has dimension "
+                f"{case.dimension} (2D: plane_strain or plane_stress, 3D: svk)"
+            )
+        for c in b.clamp_mks:
+            if c not in roles:
+                raise ValueError(f"{where}.clamp_mks: no geometry entry draws mk {c}")
+            if c == b.mk or roles[c] != "boundary":
+                raise ValueError(f"{where}.clamp_mks: mk {c} must be another boundary mk")
+    return seen
+
+
+def _check_initial_velocities(case: Case, roles: dict[int, str], bodies: set[int]) -> None:
+    for k, iv in enumerate(case.initial_velocities):
+        if iv.mk not in roles:
+            raise ValueError(f"initial_velocities[{k}].mk: no geometry entry draws mk {iv.mk}")
+        if roles[iv.mk] != "fluid" and iv.mk not in bodies:
+            raise ValueError(
+                f"initial_velocities[{k}].mk: mk {iv.mk} is neither fluid nor a flexible body"
+            )
+
+
+def _check_motions(case: Case, roles: dict[int, str], bodies: set[int]) -> None:
+    """One motion per drawn boundary mk, never a body's own; 2D axes along y; a series
+    given once, inline or by file."""
+    moving: set[int] = set()
+    for k, mo in enumerate(case.motions):
+        if mo.mk in moving:
+            raise ValueError(f"motions[{k}].mk: mk {mo.mk} already has a motion")
+        moving.add(mo.mk)
+        if roles.get(mo.mk) != "boundary":
+            raise ValueError(f"motions[{k}].mk: mk {mo.mk} is not a drawn boundary mk")
+        if mo.mk in bodies:
+            raise ValueError(
+                f"motions[{k}].mk: mk {mo.mk} is a flexible body; move its clamp instead"
+            )
+        if (
+            case.dimension == 2
+            and hasattr(mo, "axis")
+            and (mo.axis[0] != 0 or mo.axis[2] != 0 or mo.axis[1] == 0)
+        ):
+            raise ValueError(f"motions[{k}].axis: in 2D the axis must be along y")
+        if mo.kind in ("translation_series", "rotation_series"):
+            _check_series(k, mo)
+
+
+def _check_series(k: int, mo: TranslationSeries | RotationSeries) -> None:
+    inline = mo.times is not None or mo.values is not None
+    if inline == (mo.file is not None):
+        raise ValueError(f"motions[{k}]: give either times and values, or file")
+    if not inline:
+        return
+    if mo.times is None or mo.values is None or len(mo.times) != len(mo.values):
+        raise ValueError(f"motions[{k}]: times and values need the same length >= 2")
+    if len(mo.times) < 2:
+        raise ValueError(f"motions[{k}]: times and values need the same length >= 2")
+    if any(d <= 0 for d in np.diff(mo.times)):
+        raise ValueError(f"motions[{k}].times: must increase strictly")
+
+
+def _check_probes(case: Case, roles: dict[int, str], bodies: set[int]) -> None:
+    """Each probe kind has what it samples (fluid, a body, a boundary), and names are
+    unique."""
+    has_fluid = "fluid" in roles.values()
+    for i, p in enumerate(case.probes):
+        if p.kind in ("point", "water_level") and not has_fluid:
+            raise ValueError(
+                f"probes[{i}] ('{p.name}'): a {p.kind} probe samples the fluid, and this "
+                "scene has none"
+            )
+        if p.kind == "body_force":
+            if roles.get(p.mk) != "boundary":
+                raise ValueError(
+                    f"probes[{i}].mk: {p.mk} is not a boundary mk or flexible body drawn "
+                    "in geometry (body_force sums the fluid's load on a body)"
+                )
+            if not has_fluid:
+                raise ValueError(f"probes[{i}] ('{p.name}'): body_force needs fluid in the scene")
+        if p.kind == "body_point":
+            if not case.flexible_bodies:
+                raise ValueError(f"probes[{i}] ('{p.name}'): body_point needs a flexible body")
+            if p.body_mk is not None and p.body_mk not in bodies:
+                raise ValueError(f"probes[{i}].body_mk: {p.body_mk} is not a flexible body's mk")
+    names = [p.name for p in case.probes]
+    dup = {n for n in names if names.count(n) > 1}
+    if dup:
+        raise ValueError(f"probes: names must be unique, repeated: {sorted(dup)}")

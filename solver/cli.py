@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import re
 import signal
 import sys
@@ -88,16 +87,17 @@ def _cmd_check(a: argparse.Namespace) -> int:
     case = _load(a.case)
     base = _base_dir(a.case)
     if case.flexible_bodies:
-        from solver.run.runner import Runner
+        from solver.run.simulation import build_simulation
 
         # the structure's stable step is measured on its device operator (and an unstable
         # cfl refused), as `run` does: this builds the solver but takes no step; the report
         # reuses its scene and structure
-        r = Runner(
-            case, Path(os.devnull), base, device=a.device, precision=a.precision, progress=False
+        sim = build_simulation(case, base, device=a.device, precision=a.precision, warn=False)
+        rep = report(
+            sim.scene, a.precision, device_label=sim.device_info.label, model=sim.structure
         )
-        rep = report(r.scene, a.precision, device_label=r.dev_info.label, model=r.structure)
-        rep["structure_stability"] = r.stability.as_dict()  # type: ignore[union-attr]
+        if sim.stability is not None:
+            rep["structure_stability"] = sim.stability.as_dict()
     else:
         _, info = select_device(a.device)
         rep = report(build_scene(case, base), a.precision, device_label=info.label)

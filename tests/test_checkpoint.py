@@ -164,7 +164,7 @@ def test_progress_of_a_resumed_run_counts_from_where_it_resumed(monkeypatch, cap
     10 s of wall: 100 steps/s and 4 min 50 s to go (2.9 s left at 0.01 s per wall second), not
     the whole run's steps over this segment's wall time. ETAs past a day keep their hours."""
     from solver.fluid.solver import DeviceState
-    from solver.run import runner as run_mod
+    from solver.run import progress as run_mod
 
     clock = iter([0.0, 0.0, 10.0])  # construction, begin, update
     monkeypatch.setattr(run_mod.time, "perf_counter", lambda: next(clock))

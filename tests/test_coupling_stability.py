@@ -32,7 +32,7 @@ Verlet 0.014. At the slides' dp, 0.05 s, symplectic sub-cycled now: 0.019 -> 0.0
 With E x 9 (k = 3) and x 16 (k = 4) sub-cycling is not stable on this light flap (fluid /
 structure density 3.3): symplectic 0.024 and 0.21 m/s against 0.0054 and 0.013 single-rate;
 with the flap 4 and 16 times denser at k = 4: 0.023 and 0.019 against 0.013 and 0.015
-(coupled.subcycling_warning). Two alternatives measured on the same five runs (k = 2, 3, 4 at
+(subcycling.subcycling_warning). Two alternatives measured on the same five runs (k = 2, 3, 4 at
 density ratio 3.3; k = 4 at 0.83 and 0.21): the step-start force held with its kick completed
 to the trapezoid (momentum not exact) 0.0024, 0.052, 0.083, 0.031, 0.015; one trial under F^n
 corrected by dt (F_c - F^n) in velocity and dt^2 / 2 (F_c - F^n) in position, no second pass,

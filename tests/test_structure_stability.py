@@ -126,9 +126,9 @@ def test_a_run_past_the_limit_stops_when_the_body_folds(cfl_max, tmp_path, monke
     body particle's det F goes non-positive, rather than finishing on a noisy state: such a
     state need not reach a NaN (cfl 0.34, 1.06 cfl_max, ran to 0.3 s before this check, with
     det F down to -5.7 and speeds of 377 m/s at 0.02 s). What it wrote stays readable."""
-    import solver.run.runner
+    import solver.run.simulation
 
-    monkeypatch.setattr(solver.run.runner, "refuse_unstable", lambda st, cfl: None)
+    monkeypatch.setattr(solver.run.simulation, "refuse_unstable", lambda st, cfl: None)
     d = load_case_dict("turek_hron_csm3_quadratic.json")
     d["numerics"]["cfl"] = round(1.06 * cfl_max, 3)
     d["time"] = {"end": 0.05, "output_interval": 0.01}

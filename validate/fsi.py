@@ -21,7 +21,8 @@ import h5py
 import numpy as np
 
 from schemas.case import Case
-from solver.coupling.solver import CoupledSolver, subcycling_limit
+from solver.coupling.solver import CoupledSolver
+from solver.coupling.subcycling import subcycling_limit
 from solver.run.probe_export import export_csv
 from solver.run.runner import Runner
 from solver.setup.scene import build_scene
@@ -203,7 +204,7 @@ CASES = {
 
 
 def subcycling_text(why: str, k: int | None = None) -> str:
-    """How the run sub-cycled its structures (solver.coupled.subcycling_limit's reason, and
+    """How the run sub-cycled its structures (subcycling.subcycling_limit's reason, and
     the last k where the run is at hand), for the record."""
     last = f"; {k} structure sub-steps per fluid step at the end of the run" if k else ""
     return f" Structure sub-cycling: {why}{last}."

@@ -1,7 +1,7 @@
 """The deep rolling tank's CI twin held still, 0.3 s: the median and largest speed of the
 flap's particles (the exact answer is rest), for the runs named on the command line, each as
 INTEGRATOR:SUBCYCLING:E_FACTOR (e.g. symplectic:on:9). The figures behind structure_subcycling
-'auto' (solver/coupling/solver.py, RISKY_SUBSTEPS) and tests/test_coupling_stability.py:
+'auto' (solver/coupling/subcycling.py, RISKY_SUBSTEPS) and tests/test_coupling_stability.py:
 
     python -m validate.still_tank symplectic:off:9 symplectic:on:9 symplectic:off:16 \
         symplectic:on:16

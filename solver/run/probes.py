@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 
@@ -22,11 +23,18 @@ def next_multiple(t: float, interval: float, tol: float) -> float:
     return (math.floor((t + tol) / interval) + 1) * interval
 
 
-class Interpolator:
-    """What a probe needs from a solver: kernel sums at points."""
+class Probed(Protocol):
+    """What probes ask of a solver. A scene's probes ask only what its solver has: fluid
+    probes need fluid (the schema refuses them otherwise), body_point a flexible body."""
 
-    def interpolate(self, points3: np.ndarray) -> np.ndarray:  # pragma: no cover - protocol
-        raise NotImplementedError
+    def interpolate(self, points3: np.ndarray) -> np.ndarray:
+        """Kernel sums (V W, V W p, V W v) at points, for point probes and gauges."""
+
+    def read_points(self, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Positions and velocities of chosen structure particles (body_point)."""
+
+    def fluid_load(self, mk: int, point: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The fluid's force on a boundary mk and its moment about a point (body_force)."""
 
 
 @dataclass
@@ -102,14 +110,14 @@ class ProbeSet:
     def next_time(self) -> float:
         return min((p.next_time for p in self.probes), default=math.inf)
 
-    def sample_due(self, solver: Interpolator, t: float, tol: float) -> None:
+    def sample_due(self, solver: Probed, t: float, tol: float) -> None:
         due = [p for p in self.probes if t >= p.next_time - tol]
         if not due:
             return
         body = [p for p in due if isinstance(p.spec, BodyPointProbe)]
         if body:
             idx = np.concatenate([np.concatenate([[p.index], p.near]) for p in body])
-            x, v = solver.read_points(idx)  # type: ignore[attr-defined]
+            x, v = solver.read_points(idx)
             k = 0
             for p in body:
                 n = 1 + len(p.near)
@@ -125,7 +133,7 @@ class ProbeSet:
                 p.rows["velocity"].append(vp + p.weights @ dv)
                 p.next_time = next_multiple(t, p.spec.interval, tol)
         for p in (p for p in due if isinstance(p.spec, BodyForceProbe)):
-            f, m = solver.fluid_load(p.index, np.asarray(p.spec.moment_point))  # type: ignore[attr-defined]
+            f, m = solver.fluid_load(p.index, np.asarray(p.spec.moment_point))
             p.rows["time"].append(t)
             p.rows["force"].append(f)
             p.rows["moment"].append(m)

@@ -157,8 +157,8 @@ def fluid_cfl_warning(scene: Scene) -> str | None:
 
 def structure_substeps(scene: Scene, dt_fluid: float, dt_struct: float) -> tuple[int, str]:
     """k as CoupledSolver.choose_substeps picks it from the first step's limits (1 when the
-    scene is single-rate), and why (solver.coupled.subcycling_limit)."""
-    from solver.coupling.solver import subcycling_limit, substeps_for
+    scene is single-rate), and why (solver.coupling.subcycling.subcycling_limit)."""
+    from solver.coupling.subcycling import subcycling_limit, substeps_for
 
     k_max, why = subcycling_limit(scene)
     return substeps_for(dt_fluid, dt_struct, k_max), why
@@ -195,7 +195,7 @@ def report(
             limit += f" (the structure takes {substeps} sub-steps per fluid step)"
         elif dts < dt0:
             dt0, limit = dts, "structure sound speed"
-        from solver.coupling.solver import subcycling_warning
+        from solver.coupling.subcycling import subcycling_warning
 
         msg = subcycling_warning(scene, substeps)  # substeps is 1 without fluid
         if msg:

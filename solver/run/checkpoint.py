@@ -1,0 +1,111 @@
+"""A run's restart point beside its results: OUT.ckpt.npz (the device state and the loop's
+cursors) and OUT.ckpt.h5 (the results as they stood). `run --resume` continues from them."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from solver.errors import CaseError
+
+
+class Checkpoints:
+    def __init__(self, out: Path) -> None:
+        self.out = out
+
+    @property
+    def path(self) -> Path:
+        return self.out.with_suffix(".ckpt.npz")
+
+    @property
+    def results_copy(self) -> Path:
+        return self.out.with_suffix(".ckpt.h5")
+
+    def write(self, state: dict[str, np.ndarray], meta: dict[str, object]) -> None:
+        """The full device state and the loop's cursors, written atomically, after a copy of
+        the results file: HDF5 is not crash-safe, and a process killed inside an append can
+        leave chunks of earlier steps unreadable (measured: 2 kills in 30 mid-write), so a
+        resume starts from this copy. The copy goes first: a kill between the two leaves a
+        copy newer than the state, which the resume cuts back to the state's step count."""
+        _replace_atomically(self.out, self.results_copy)
+        data = dict(state)
+        data["meta"] = np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8)
+        tmp = self.path.with_suffix(".tmp.npz")
+        np.savez(tmp, **data)
+        os.replace(tmp, self.path)
+
+    def read(self) -> tuple[dict[str, np.ndarray], dict]:
+        if not self.path.is_file():
+            raise CaseError(f"--resume: no checkpoint at {self.path}")
+        with np.load(self.path) as z:
+            data = {k: z[k] for k in z.files}
+        meta = json.loads(data.pop("meta").tobytes().decode())
+        return data, meta
+
+    def check_same_run(self, case_json: str, precision: str) -> None:
+        """A resume continues the run that wrote the checkpoint: the same case (as validated)
+        and precision, or the appended steps would belong to another run. Checked before
+        anything is touched, so a refused resume leaves the run as it was."""
+        src = self.results_copy if self.results_copy.is_file() else self.out
+        if not src.is_file():
+            return  # restore_results says what is missing
+        with h5py.File(src, "r") as f:
+            case, prec = str(f.attrs.get("case", "")), str(f.attrs.get("precision", ""))
+        if case != case_json:
+            raise CaseError(
+                f"--resume: {src} was written by a different case (its 'case' "
+                "attribute differs from this one): resume with the case that "
+                "started the run, or start afresh without --resume"
+            )
+        if prec != precision:
+            raise CaseError(
+                f"--resume: {src} was written in {prec} precision, not "
+                f"{precision}: resume with --precision {prec}"
+            )
+
+    def restore_results(self) -> None:
+        """Before a resume: the results file as the last checkpoint copied it, where a copy
+        exists (checkpoints written before copies were kept resume from the file itself)."""
+        if self.results_copy.is_file():
+            _replace_atomically(self.results_copy, self.out)
+        elif not self.out.is_file():
+            raise CaseError(f"--resume: no results file at {self.out} to append to")
+
+    def discard(self) -> None:
+        """A fresh run replaces the results, so an older run's checkpoint goes too."""
+        self.path.unlink(missing_ok=True)
+        self.results_copy.unlink(missing_ok=True)
+
+    def finished(self) -> None:
+        """The results file was closed whole: the copy kept for a crash is not needed."""
+        self.results_copy.unlink(missing_ok=True)
+
+
+def _replace_atomically(src: Path, dst: Path) -> None:
+    tmp = dst.with_name(dst.name + ".tmp")
+    shutil.copyfile(src, tmp)
+    os.replace(tmp, dst)
+
+
+def segments_so_far(meta: dict[str, object]) -> list[dict[str, object]]:
+    """The segments a checkpoint's state took to reach it. A checkpoint written before
+    segments were kept names only where it stands; that stretch's wall time is unknown."""
+    if "segments" in meta:
+        return list(meta["segments"])  # type: ignore[arg-type]
+    return [
+        {
+            "device": None,
+            "precision": None,
+            "started": None,
+            "from_time": 0.0,
+            "from_step": 0,
+            "to_time": meta["time"],
+            "to_step": meta["step"],
+            "wall_s": None,
+        }
+    ]

@@ -1,0 +1,92 @@
+"""Build once, then run: a case becomes its scene, its structure model, the one solver its
+physics needs and that body's measured stable step. `run`, `check`, the benches and the
+validations all start here, so they refuse the same cases for the same reasons."""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Protocol
+
+import numpy as np
+import pyopencl as cl
+
+from schemas.case import Case
+from solver.coupling.solver import CoupledSolver
+from solver.device.opencl import DeviceInfo, select_device
+from solver.fluid.solver import DeviceState, FluidSolver
+from solver.setup.check import fluid_cfl_warning, precision_guard
+from solver.setup.scene import Scene, build_scene
+from solver.structure.model import StructureModel, build_structure
+from solver.structure.solver import StructureSolver
+from solver.structure.stability import StructureStability, refuse_unstable
+from solver.structure.stability import measure as measure_stability
+
+
+class Solver(Protocol):
+    """What the run loop and the outputs ask of a solver (FluidSolver, StructureSolver and
+    CoupledSolver each provide it; what probes ask is solver.run.probes.Probed)."""
+
+    real: type
+
+    def steps(self, n: int) -> None:
+        """Enqueue n steps; returns without waiting."""
+
+    def read_state(self) -> DeviceState:
+        """The few scalars read between batches: time, step, dt, counters."""
+
+    def snapshot(self) -> dict[str, np.ndarray]:
+        """The particles' current state on the host (positions, velocities ...)."""
+
+    def save_state(self) -> dict[str, np.ndarray]:
+        """The device state, bit for bit, for a checkpoint."""
+
+    def load_state(self, data: dict[str, np.ndarray]) -> None:
+        """Restore what save_state wrote."""
+
+
+@dataclass
+class Simulation:
+    case: Case
+    scene: Scene
+    device: cl.Device
+    device_info: DeviceInfo
+    precision: str
+    structure: StructureModel | None
+    solver: FluidSolver | StructureSolver | CoupledSolver
+    stability: StructureStability | None
+
+    @property
+    def has_fluid(self) -> bool:
+        return self.scene.n_fluid > 0
+
+
+def build_simulation(
+    case: Case,
+    base_dir: Path | None = None,
+    device: str | None = None,
+    precision: str | None = None,
+    warn: bool = True,
+) -> Simulation:
+    """Draw the scene, build the solver on the chosen device and measure a body's stable
+    step; raise CaseError where the case cannot run as given (precision, cfl)."""
+    scene = build_scene(case, base_dir)
+    dev, info = select_device(device)
+    precision = precision or case.numerics.precision
+    precision_guard(scene, precision)
+    if warn and (msg := fluid_cfl_warning(scene)):
+        warnings.warn(msg, stacklevel=2)
+    structure = build_structure(scene) if case.flexible_bodies else None
+    sol: FluidSolver | StructureSolver | CoupledSolver
+    if structure is not None and scene.n_fluid > 0:
+        sol = CoupledSolver(scene, dev, precision, structure)
+    elif structure is not None:
+        sol = StructureSolver(scene, dev, precision, structure)
+    else:
+        sol = FluidSolver(scene, dev, precision)
+    stability = None
+    if structure is not None:
+        stability = measure_stability(sol.struct if isinstance(sol, CoupledSolver) else sol)
+        refuse_unstable(stability, case.numerics.cfl)
+    return Simulation(case, scene, dev, info, precision, structure, sol, stability)
