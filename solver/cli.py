@@ -125,7 +125,7 @@ def _cmd_probes(a: argparse.Namespace) -> int:
 
 
 def _cmd_import_dsph(a: argparse.Namespace) -> int:
-    from solver.tools.dsph_import import import_dsph
+    from solver.tools.dsph.importer import import_dsph
 
     res = import_dsph(Path(a.xml))
     out = Path(a.output) if a.output else Path(a.xml).with_suffix(".json")

@@ -163,7 +163,7 @@ def test_progress_of_a_resumed_run_counts_from_where_it_resumed(monkeypatch, cap
     """A run resumed at t = 2 s of 5 s (step 100,000) that does 1,000 steps and 0.1 s in
     10 s of wall: 100 steps/s and 4 min 50 s to go (2.9 s left at 0.01 s per wall second), not
     the whole run's steps over this segment's wall time. ETAs past a day keep their hours."""
-    from solver.fluid.solver import DeviceState
+    from solver.device.state import DeviceState
     from solver.run import progress as run_mod
 
     clock = iter([0.0, 0.0, 10.0])  # construction, begin, update

@@ -19,7 +19,7 @@ from solver.cli import main
 from solver.errors import CaseError
 from solver.run.runner import Runner
 from solver.setup.geometry import generate
-from solver.tools.dsph_import import ImportFailure, import_dsph
+from solver.tools.dsph.importer import ImportFailure, import_dsph
 from validate.reference import gate_lift
 
 from .conftest import CASES, load_case_dict

@@ -13,7 +13,7 @@ import pyopencl as cl
 import pytest
 
 from schemas.case import Case
-from solver.fluid.solver import SCAN_BLOCKS_CPU, SCAN_BLOCKS_GPU
+from solver.fluid.buffers import SCAN_BLOCKS_CPU, SCAN_BLOCKS_GPU
 from solver.run.runner import Runner
 from solver.setup.check import estimate_memory
 

@@ -7,7 +7,8 @@ import pyopencl as cl
 import pytest
 
 from schemas.case import Case
-from solver.fluid.solver import FluidSolver, _round_up
+from solver.fluid.buffers import round_up
+from solver.fluid.solver import FluidSolver
 from solver.setup.scene import build_scene
 
 TEST_CL = (__import__("pathlib").Path(__file__).parent / "cl" / "neighbour_sums.cl").read_text()
@@ -26,7 +27,7 @@ def _sums(case: Case, device: cl.Device) -> tuple[dict[str, np.ndarray], np.ndar
     s = fs.current
     prg.neighbour_sums(
         fs.queue,
-        (_round_up(n, 64),),
+        (round_up(n, 64),),
         (64,),
         fs.b["counters"],
         s["pos"],

@@ -14,6 +14,7 @@ import warnings
 import numpy as np
 import pyopencl as cl
 
+from solver.coupling.buffers import coupling_buffer_bytes
 from solver.coupling.subcycling import (
     RISKY_SUBSTEPS,
     subcycling_limit,
@@ -24,25 +25,12 @@ from solver.device.engine import Engine, StepLoop, bound_kernel, set_arg_named, 
 from solver.device.layout import S_DTCV, S_DTF, S_LEN
 from solver.device.packing import unpack
 from solver.device.programs import build_spec
-from solver.fluid.solver import RED_GROUPS, RED_WG, DeviceState, FluidSolver, _round_up
+from solver.device.state import DeviceState
+from solver.fluid.buffers import RED_GROUPS, RED_WG, round_up
+from solver.fluid.solver import FluidSolver
 from solver.setup.scene import Scene
 from solver.structure.model import StructureModel
 from solver.structure.solver import StructureSolver
-
-
-def coupling_buffer_bytes(scene: Scene, model: StructureModel, real: type) -> dict[str, int]:
-    """The buffers CoupledSolver adds to the fluid's and the structure's (bytes): the
-    structure's clock, each particle id's slot in the sorted set, and what a step keeps to
-    start again from (Verlet: the last step's fluid force; symplectic: the step-start
-    state a sub-cycled trial starts from). check's memory estimate sums it too."""
-    rs = np.dtype(real).itemsize
-    vs = rs * (2 if scene.dim == 2 else 4) * model.ns
-    b = {"sstate": S_LEN * rs, "slot": np.dtype(np.uint32).itemsize * scene.n}
-    if scene.case.numerics.integrator == "verlet":
-        b["afluid_prev"] = vs
-    else:
-        b.update(x_save=vs, xlo_save=vs, v_save=vs)
-    return b
 
 
 class CoupledSolver(StepLoop):
@@ -126,8 +114,8 @@ class CoupledSolver(StepLoop):
             f.b["ace"],
             s.b["afluid"],
         )
-        self.g_n = (_round_up(scene.n, f.wg),)
-        self.g_s = (_round_up(model.ns, f.wg),)
+        self.g_n = (round_up(scene.n, f.wg),)
+        self.g_s = (round_up(model.ns, f.wg),)
         self._kick_pending = False
         if f.verlet:  # the fluid force of the last step, for complete_fluid_kick
             self.afluid_prev = cl.Buffer(eng.ctx, rw, size=extra["afluid_prev"])

@@ -7,29 +7,16 @@ arguments are bound once per set and never re-set in the time loop.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import pyopencl as cl
 
 from solver.device.engine import Engine, StepLoop, bound_kernel, set_arg_named, snapshot_bytes
 from solver.device.layout import (
-    C_DTMIN,
     C_LEN,
     C_NACTIVE,
-    C_NAN,
-    C_OUTPOS,
-    C_OUTRHO,
-    C_STEP,
     CODE_SHIFT,
     F_LOAD,
-    MOTION_STATE,
-    NAN_INVERTED,
-    NAN_STATE,
-    S_DT,
     S_LEN,
-    S_T,
-    S_TC,
     T_BODY,
     T_BOUND,
     T_FLUID,
@@ -37,91 +24,18 @@ from solver.device.layout import (
 )
 from solver.device.packing import pack, unpack
 from solver.device.programs import BuildSpec, build_spec, rigid_force_mks
+from solver.device.state import DeviceState, read_device_state
+from solver.fluid.buffers import (
+    RED_GROUPS,
+    RED_WG,
+    SCAN_BLOCKS_CPU,
+    SCAN_BLOCKS_GPU,
+    WG,
+    fluid_buffers,
+    round_up,
+)
 from solver.motion.table import MotionTable, build_motions
 from solver.setup.scene import Scene
-
-WG = 32  # work-group size of the particle kernels (measured on PoCL, see solver/tools/bench.py)
-RED_WG = 64
-RED_GROUPS = 64
-# blocks of cells of the cell-count scan (fluid/kernels/cells.cl), one work-item each: on a CPU
-# enough to keep every core busy, on a GPU enough work-items that each scans ~1,000 cells
-# of a million-cell grid
-SCAN_BLOCKS_CPU, SCAN_BLOCKS_GPU = 64, 1024
-
-
-def _round_up(n: int, m: int) -> int:
-    return max(m, (n + m - 1) // m * m)
-
-
-@dataclass
-class DeviceState:
-    """The few scalars the host reads back between batches of steps."""
-
-    time: float
-    dt: float
-    step: int
-    n_active: int
-    nan: bool
-    out_position: int
-    out_density: int
-    dt_floored: int
-    inverted: bool = False  # a flexible body's det F <= 0 somewhere (structure.cl)
-
-
-def fluid_buffers(
-    scene: Scene,
-    real: type,
-    dt_groups: int,
-    scan_blocks: int,
-    solid: bool,
-    motions: MotionTable | None,
-) -> tuple[list[dict[str, int]], dict[str, np.ndarray | int]]:
-    """Every device buffer of the fluid: the two particle sets a sort moves between (bytes
-    each), and the rest (bytes to allocate, or an array to upload). FluidSolver allocates
-    from it and check's memory estimate sums it, so that the two cannot drift apart."""
-    n, rs = scene.n, np.dtype(real).itemsize
-    dim = scene.dim
-    vs = rs * (2 if dim == 2 else 4)
-    ncells = scene.ncells[0] * scene.ncells[1] * scene.ncells[2]
-    one = {"pos": n * vs, "vel": n * vs, "rho": n * rs, "code": n * 4, "id": n * 4}
-    if scene.case.numerics.integrator == "verlet":
-        one.update(velm1=n * vs, rhom1=n * rs)
-    b: dict[str, np.ndarray | int] = {
-        "press": n * rs,
-        "ace": n * vs,
-        "drho": n * rs,
-        "dtlim": n * rs,
-        "pos_pre": n * vs,
-        "vel_pre": n * vs,
-        "rho_pre": n * rs,
-        "cell": n * 4,
-        "perm": n * 4,
-        "pcell": n * 4,
-        "count": (ncells + 1) * 4,
-        "begin": (ncells + 2) * 4,
-        "state": S_LEN * rs,
-        "counters": C_LEN * np.dtype(np.uint32).itemsize,
-        "partial": dt_groups * rs,
-        "block_sum": scan_blocks * 4,
-    }
-    if solid:
-        rho0 = scene.case.constants.rho0
-        b["solid_ratio"] = np.array(
-            [rho0 / fb.density for fb in scene.case.flexible_bodies], dtype=real
-        )
-    force_mks = rigid_force_mks(scene.case)
-    if force_mks:
-        group = np.zeros(n, dtype=np.uint8)
-        for g, mk in enumerate(force_mks):
-            group[scene.particles.mk == mk] = g + 1
-        b["group_by_id"] = group
-        b["group_load"] = 6 * rs
-    if motions is not None:
-        b["x0_by_id"] = pack(scene.particles.pos, dim, real)
-        b["mtab"] = motions.table.astype(real)
-        b["mser"] = motions.series.astype(real)
-        b["mstate"] = MOTION_STATE.row_length * motions.table.shape[0] * rs
-    return [dict(one), dict(one)], b
 
 
 class FluidSolver(StepLoop):
@@ -387,7 +301,7 @@ class FluidSolver(StepLoop):
                 )
                 for st in self.sets
             ]
-        self.g_n = (_round_up(self.n, self.wg),)
+        self.g_n = (round_up(self.n, self.wg),)
 
     def interact_args(self, parity: int) -> list[object]:
         """interact_fluid's arguments for a step of this parity (it reads the set the sort
@@ -489,21 +403,7 @@ class FluidSolver(StepLoop):
         return self.sets[self.parity]
 
     def read_state(self) -> DeviceState:
-        st = np.empty(S_LEN, dtype=self.real)
-        ct = np.empty(C_LEN, dtype=np.uint32)
-        cl.enqueue_copy(self.queue, st, self.b["state"], is_blocking=False)
-        cl.enqueue_copy(self.queue, ct, self.b["counters"], is_blocking=True)
-        return DeviceState(
-            time=float(st[S_T]) - float(st[S_TC]),
-            dt=float(st[S_DT]),
-            step=int(ct[C_STEP]),
-            n_active=int(ct[C_NACTIVE]),
-            nan=bool(ct[C_NAN] & NAN_STATE),
-            out_position=int(ct[C_OUTPOS]),
-            out_density=int(ct[C_OUTRHO]),
-            dt_floored=int(ct[C_DTMIN]),
-            inverted=bool(ct[C_NAN] & NAN_INVERTED),
-        )
+        return read_device_state(self.queue, self.b["state"], self.b["counters"], self.real)
 
     def snapshot(self) -> dict[str, np.ndarray]:
         """Every particle of the current set, in sorted order, as host arrays (3-vectors)."""
@@ -565,7 +465,7 @@ class FluidSolver(StepLoop):
             self.b["begin"],
             obuf,
         )
-        cl.enqueue_nd_range_kernel(self.queue, k, (_round_up(npts, self.wg),), (self.wg,))
+        cl.enqueue_nd_range_kernel(self.queue, k, (round_up(npts, self.wg),), (self.wg,))
         out = np.empty((npts, stride), dtype=self.real)
         cl.enqueue_copy(self.queue, out, obuf, is_blocking=True)
         return out.astype(np.float64)

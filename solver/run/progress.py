@@ -6,7 +6,7 @@ import math
 import sys
 import time
 
-from solver.fluid.solver import DeviceState
+from solver.device.state import DeviceState
 
 
 def format_duration(seconds: float) -> str:

@@ -13,8 +13,8 @@ from pathlib import Path
 
 import solver
 from schemas.case import Case
+from solver.device.state import DeviceState
 from solver.errors import RunStopped
-from solver.fluid.solver import DeviceState
 from solver.run.checkpoint import Checkpoints, segments_so_far
 from solver.run.fields import point_arrays, write_fields
 from solver.run.live import LiveFiles

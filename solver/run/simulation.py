@@ -15,7 +15,8 @@ import pyopencl as cl
 from schemas.case import Case
 from solver.coupling.solver import CoupledSolver
 from solver.device.opencl import DeviceInfo, select_device
-from solver.fluid.solver import DeviceState, FluidSolver
+from solver.device.state import DeviceState
+from solver.fluid.solver import FluidSolver
 from solver.setup.check import fluid_cfl_warning, precision_guard
 from solver.setup.scene import Scene, build_scene
 from solver.structure.model import StructureModel, build_structure

@@ -23,11 +23,11 @@ def estimate_memory(
     hourglass weights) dominate a 3D body: 1.88 kB per particle in single precision
     (cases/cantilever3d_svk.json), against 0.16 kB per fluid or wall particle
     (cases/dambreak2d.json)."""
-    from solver.coupling.solver import coupling_buffer_bytes
+    from solver.coupling.buffers import coupling_buffer_bytes
     from solver.device.programs import build_spec
-    from solver.fluid.solver import RED_GROUPS, SCAN_BLOCKS_GPU, fluid_buffers
+    from solver.fluid.buffers import memory_plan as fluid_memory_plan
     from solver.motion.table import build_motions
-    from solver.structure.solver import structure_buffers
+    from solver.structure.buffers import structure_buffers
 
     real = np.float64 if double else np.float32
     case = scene.case
@@ -56,10 +56,7 @@ def estimate_memory(
         motions = (
             build_motions(case, scene.base_dir) if defs.get("HAS_FLUID_MOTION") == "1" else None
         )
-        # the GPU's scan blocks (the larger count; a CPU takes 64)
-        sets, rest = fluid_buffers(
-            scene, real, (2 if coupled else 1) * RED_GROUPS, SCAN_BLOCKS_GPU, coupled, motions
-        )
+        sets, rest = fluid_memory_plan(scene, real, coupled, motions)
         out["fluid"] = sum(_nbytes(st) for st in sets) + _nbytes(rest)
     if coupled:
         out["coupling"] = _nbytes(coupling_buffer_bytes(scene, model, real))

@@ -11,31 +11,13 @@ import numpy as np
 import pyopencl as cl
 
 from solver.device.engine import Engine, StepLoop, bound_kernel, set_arg_named, snapshot_bytes
-from solver.device.layout import (
-    C_DTMIN,
-    C_LEN,
-    C_NACTIVE,
-    C_NAN,
-    C_STEP,
-    NAN_INVERTED,
-    NAN_STATE,
-    S_DT,
-    S_LEN,
-    S_T,
-    S_TC,
-    SF_BODY_SHIFT,
-    SF_CLAMP,
-)
-from solver.device.packing import pack, pack_mat, unpack, unpack_mat, vec_width
+from solver.device.packing import pack, unpack, unpack_mat, vec_width
 from solver.device.programs import BuildSpec, build_spec
-from solver.fluid.solver import (
-    RED_GROUPS,
-    RED_WG,
-    DeviceState,
-    _round_up,
-)
-from solver.motion.table import MotionTable, build_motions
+from solver.device.state import DeviceState, read_device_state
+from solver.fluid.buffers import RED_GROUPS, RED_WG, round_up
+from solver.motion.table import build_motions
 from solver.setup.scene import Scene
+from solver.structure.buffers import structure_buffers
 from solver.structure.model import StructureModel, build_structure
 
 WG = 64
@@ -47,72 +29,6 @@ FUSED_MAX_PARTICLES = 2048
 # PoCL runs a work-group as a loop on one thread: 64 work-items ran 5% faster than 512 at
 # 464 particles and the same at 1,554 and 1,746. GPUs take one work-item per particle.
 FUSED_WG_CPU = 64
-
-
-def structure_buffers(
-    m: StructureModel,
-    scene: Scene,
-    real: type,
-    cellq: bool,
-    motions: MotionTable | None,
-    coupled: bool,
-) -> dict[str, np.ndarray | int]:
-    """Every device buffer of a structure: an array to upload or a byte count to allocate.
-    StructureSolver allocates from it and check's memory estimate sums it, so that the two
-    cannot drift apart. In a coupled scene the time state and the dt partials are the
-    fluid's (not listed)."""
-    d, ns = scene.dim, m.ns
-    rs = np.dtype(real).itemsize
-    vw = vec_width(d)
-    vs, ms = rs * vw, rs * (4 if d == 2 else 16)
-    sflag = np.where(m.clamp, SF_CLAMP, 0).astype(np.uint32)
-    sflag |= m.body.astype(np.uint32) << np.uint32(SF_BODY_SHIFT)
-    b: dict[str, np.ndarray | int] = {
-        "x0": pack(m.x0, d, real),
-        "x": pack(m.x0, d, real),
-        # the low part of each position (structure.cl, two_sum): x + xlo
-        "xlo": np.zeros((ns, vw), real),
-        "xlo_pre": np.zeros((ns, vw), real),
-        "v": pack(scene.initial_velocity()[m.ids] * ~m.clamp[:, None], d, real),
-        "pstart": m.pstart.astype(np.uint32),
-        "pj": m.pj.astype(np.uint32),
-        "pgw": pack(m.pgw, d, real),
-        "phg": m.phg.astype(real),
-        # with pair gradients L is folded into G_ab and the kernels never read lcorr
-        "lcorr": pack_mat(m.lcorr, d, real) if m.pgr is None else 16,
-        "sflag": sflag,
-        "mats": m.materials.astype(real),
-        "fdef": ns * ms,
-        "pl": ns * ms,
-        "acc": ns * vs,
-        "dtlim": ns * rs,
-        "x_pre": ns * vs,
-        "v_pre": ns * vs,
-        "vm": ns * rs,
-        "detf": ns * rs,
-    }
-    if not coupled:
-        b["state"] = np.zeros(S_LEN, real)
-        b["partial"] = RED_GROUPS * rs
-    if m.pshift is not None:
-        b["pshift"] = m.pshift.astype(real)
-    if m.pgr is not None:
-        b["pgr"] = pack(m.pgr, d, real)
-    if cellq:
-        b["qgrad"] = ns * d * ms  # Q^k of structure.cl, d per particle
-    if motions is not None:
-        smot = motions.per_particle(scene.particles.mk[m.ids])
-        smot[~m.clamp] = -1
-        b["smotion"] = smot.astype(np.int32)
-        b["mtab"] = motions.table.astype(real)
-        b["mser"] = motions.series.astype(real)
-    counters = np.zeros(C_LEN, dtype=np.uint32)
-    counters[C_NACTIVE] = ns
-    b["counters"] = counters
-    if coupled:
-        b["afluid"] = np.zeros((ns, vw), real)
-        b["sid"] = m.ids.astype(np.uint32)
-    return b
 
 
 class StructureSolver(StepLoop):
@@ -339,7 +255,7 @@ class StructureSolver(StepLoop):
         self.k_out = self._k(
             "tl_stress_output", ns, b["sflag"], b["mats"], b["fdef"], b["vm"], b["detf"]
         )
-        self.g = (_round_up(self.ns, self.wg),)
+        self.g = (round_up(self.ns, self.wg),)
         self.l = (self.wg,)
 
     def _go(
@@ -397,21 +313,10 @@ class StructureSolver(StepLoop):
         self.move(2)
 
     def read_state(self) -> DeviceState:
-        st = np.empty(S_LEN, dtype=self.real)
-        ct = np.empty(C_LEN, dtype=np.uint32)
-        cl.enqueue_copy(self.queue, st, self.b["state"], is_blocking=False)
-        cl.enqueue_copy(self.queue, ct, self.b["counters"], is_blocking=True)
-        return DeviceState(
-            time=float(st[S_T]) - float(st[S_TC]),
-            dt=float(st[S_DT]),
-            step=int(ct[C_STEP]),
-            n_active=self.ns,
-            nan=bool(ct[C_NAN] & NAN_STATE),
-            out_position=0,
-            out_density=0,
-            dt_floored=int(ct[C_DTMIN]),
-            inverted=bool(ct[C_NAN] & NAN_INVERTED),
-        )
+        st = read_device_state(self.queue, self.b["state"], self.b["counters"], self.real)
+        # a structure has no active count, exclusions or density band: every particle stays
+        st.n_active, st.out_position, st.out_density = self.ns, 0, 0
+        return st
 
     def read_points(self, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Current position and velocity of a few structure particles (probe sampling)."""

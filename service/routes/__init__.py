@@ -1,0 +1,1 @@
+"""The service's routes, one module per group; each adds its routes to a router."""

@@ -1,0 +1,1 @@
+"""Importing DualSPHysics GenCase definitions (python -m solver import-dsph)."""

@@ -1,0 +1,200 @@
+"""execution/special/flexstrucs and execution/parameters: bodies and numerics."""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from typing import Any
+
+from lxml import etree
+
+from solver.tools.dsph.xml import (
+    ImportFailure,
+    _attr,
+    _child,
+    _elements,
+    _num,
+    _value,
+    _where,
+)
+
+# Parameters whose one value is what flexsph does: (that value, why another is not carried).
+_SAME_AS_FLEXSPH: dict[str, tuple[float, str]] = {
+    "Shifting": (0, "particle shifting is not carried (flexsph has none)"),
+    "ViscoBoundFactor": (1, "flexsph applies the same viscosity to boundary pairs"),
+    "SavePosDouble": (0, "flexsph writes positions in the run's precision"),
+}
+
+# Parameters that pick one of a few numbered options: key -> (numerics field, options).
+_CHOICES: dict[str, tuple[str, dict[int, str]]] = {
+    "StepAlgorithm": ("integrator", {1: "verlet", 2: "symplectic"}),
+    "Kernel": ("kernel", {1: "cubic", 2: "wendland"}),
+}
+
+
+@dataclass
+class _Parameters:
+    """What the parameters gather before they are combined into the case."""
+
+    num: dict[str, Any]
+    time: dict[str, Any] = field(default_factory=dict)
+    rho_out: dict[str, float] = field(default_factory=dict)
+    visco: float | None = None
+    visco_kind: str = "artificial"
+    dens_kind: str | None = None
+    dens_delta: float | None = None
+
+
+class Bodies:
+    """The _Importer's flexible bodies and parameters (a mixin)."""
+
+    def flexstrucs(self) -> None:
+        fs = self.root.find("execution/special/flexstrucs")
+        sp = self.root.find("execution/special")
+        if sp is not None:
+            for el in _elements(sp):
+                if el.tag != "flexstrucs":
+                    self.note(el, "special feature not carried")
+        if fs is None:
+            return
+        models = {1: "plane_strain", 2: "plane_stress", 3: "svk"}
+        bodies = []
+        for b in _elements(fs):
+            if b.tag != "flexstrucbody":
+                self.note(b, "only flexstrucbody is carried")
+                continue
+            mkb = int(_num(b, "mkbound"))
+            clamps = [int(x) for x in re.split(r"[,\s]+", _attr(b, "mkclamp", "").strip()) if x]
+            cm = int(_value(_child(b, "constitmodel")))  # type: ignore[arg-type]
+            if cm not in models:
+                raise ImportFailure(
+                    f"{_where(b)}: constitmodel {cm} is not 1 (plane strain), "
+                    "2 (plane stress) or 3 (St Venant-Kirchhoff)"
+                )
+            body = {
+                "mk": mkb,
+                "clamp_mks": clamps,
+                "density": _value(_child(b, "density")),
+                "youngs_modulus": _value(_child(b, "youngmod")),
+                "poisson_ratio": _value(_child(b, "poissratio")),
+                "constitutive_model": models[cm],
+                "hourglass_factor": _value(_child(b, "hgfactor", required=False), 0.0),
+            }
+            for c in _elements(b):
+                if c.tag not in ("density", "youngmod", "poissratio", "constitmodel", "hgfactor"):
+                    self.note(c, "flexstrucbody setting not carried")
+            if mkb not in getattr(self, "_nulls", set()):
+                self.notes.append(
+                    f"{_where(b)}: mkbound {mkb} has no mvnull objreal tag; "
+                    "DualSPHysics needs one, flexsph does not"
+                )
+            bodies.append(body)
+        if bodies:
+            self.case["flexible_bodies"] = bodies
+
+    # --------------------------------------------------------------------- parameters
+    def parameters(self) -> None:
+        """execution/parameters, each key by _parameter, then what several keys make
+        together (viscosity, density diffusion, the density band, time)."""
+        ps = self.find("execution/parameters")
+        assert ps is not None
+        acc = _Parameters(num=self.case.setdefault("numerics", {}))
+        for p in _elements(ps):
+            if p.tag != "parameter":
+                self.note(p, "not a <parameter>")
+                continue
+            self._parameter(p, _attr(p, "key"), _attr(p, "value"), acc)
+        self._combine(ps, acc)
+
+    def _parameter(self, p: etree._Element, key: str, raw: str, acc: _Parameters) -> None:
+        num, time, rho_out = acc.num, acc.time, acc.rho_out
+
+        def fval() -> float:
+            try:
+                return float(raw)
+            except ValueError:
+                raise ImportFailure(f"{_where(p)}: {key}='{raw}' is not a number") from None
+
+        if key in _CHOICES:
+            target, options = _CHOICES[key]
+            v = int(fval())
+            if v not in options:
+                allowed = ", ".join(f"{k} ({n})" for k, n in options.items())
+                raise ImportFailure(f"{_where(p)}: {key} {v} is not one of {allowed}")
+            num[target] = options[v]
+        elif key == "VerletSteps":
+            num["verlet_steps"] = int(fval())
+        elif key == "ViscoTreatment":
+            v = int(fval())
+            if v == 1:
+                acc.visco_kind = "artificial"
+            elif v in (2, 3):
+                acc.visco_kind = "laminar"
+                self.notes.append(
+                    f"{_where(p)}: ViscoTreatment {v} carried as laminar "
+                    "viscosity; the SPS turbulence term is not carried"
+                )
+            else:
+                raise ImportFailure(f"{_where(p)}: ViscoTreatment {v} is not 1, 2 or 3")
+        elif key == "Visco":
+            acc.visco = fval()
+        elif key == "DensityDT":
+            v = int(fval())
+            kinds = {0: "none", 1: "molteni", 2: "fourtakas", 3: "fourtakas"}
+            if v not in kinds:
+                raise ImportFailure(f"{_where(p)}: DensityDT {v} is not 0..3")
+            if v == 3:
+                self.notes.append(f"{_where(p)}: DensityDT 3 (Fourtakas full) carried as Fourtakas")
+            acc.dens_kind = kinds[v]
+        elif key == "DensityDTvalue":
+            acc.dens_delta = fval()
+        elif key == "TimeMax":
+            time["end"] = fval()
+        elif key == "TimeOut":
+            time["output_interval"] = fval()
+        elif key == "CFLnumber":
+            num["cfl"] = fval()
+        elif key == "Boundary":
+            if int(fval()) != 1:
+                self.note(
+                    p,
+                    f"Boundary={raw}: flexsph uses the dynamic boundary "
+                    "condition (DBC, Boundary=1); mDBC is not carried",
+                )
+        elif key == "PartsOutMax":
+            num["max_excluded_fraction"] = fval()
+        elif key in _SAME_AS_FLEXSPH and fval() == _SAME_AS_FLEXSPH[key][0]:
+            pass  # DualSPHysics' setting is what flexsph does
+        elif key in _SAME_AS_FLEXSPH:
+            self.note(p, f"{key}={raw}: {_SAME_AS_FLEXSPH[key][1]}")
+        elif key in ("RhopOutMin", "RhopOutMax"):
+            rho_out[key] = fval()
+        else:
+            self.note(p, f"parameter {key}={raw} has no flexsph counterpart")
+
+    def _combine(self, ps: etree._Element, acc: _Parameters) -> None:
+        num, time, rho_out = acc.num, acc.time, acc.rho_out
+        visco, visco_kind = acc.visco, acc.visco_kind
+        dens_kind, dens_delta = acc.dens_kind, acc.dens_delta
+        if visco is not None:
+            num["viscosity"] = (
+                {"kind": "artificial", "alpha": visco}
+                if visco_kind == "artificial"
+                else {"kind": "laminar", "nu": visco}
+            )
+        elif visco_kind == "laminar":
+            num["viscosity"] = {"kind": "laminar"}
+        if dens_kind is not None or dens_delta is not None:
+            dd: dict[str, Any] = {"kind": dens_kind or "fourtakas"}
+            if dens_delta is not None:
+                dd["delta"] = dens_delta
+            num["density_diffusion"] = dd
+        if rho_out:
+            rho0 = float(self.case["constants"].get("rho0", 1000.0))
+            lo = rho_out.get("RhopOutMin", 700.0) / rho0
+            hi = rho_out.get("RhopOutMax", 1300.0) / rho0
+            num["density_band"] = [lo, hi]
+        if "end" not in time:
+            raise ImportFailure(f"{_where(ps)}: parameter TimeMax is missing")
+        time.setdefault("output_interval", time["end"])
+        self.case["time"] = time
