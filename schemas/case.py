@@ -141,10 +141,11 @@ class Periodicity(Strict):
     y: float | None = Field(
         None,
         gt=0,
-        description="Period along y [m] (3D structure-only scenes): a flexible body's particles "
-        "near one end of the period join the sums of those near the other as if shifted by it, "
-        "so the body is infinitely wide (plane strain in effect). At least 4h, and equal to "
-        "the body's node count across y times dp for a uniform lattice.",
+        description=(
+            "Period along y [m] (3D structure-only scenes): the body is infinitely wide, "
+            "plane strain in effect. At least 4h, and the body's node count across y "
+            "times dp on a uniform lattice."
+        ),
     )
 
 
@@ -191,11 +192,10 @@ class Numerics(Strict):
     )
     integrator: Literal["symplectic", "verlet"] = Field(
         "symplectic",
-        description="Time integrator of the fluid. Flexible bodies always advance with the "
-        "symplectic scheme (Verlet's two-step velocities excite an undamped solid's odd-even "
-        "mode); a Verlet fluid step carries symplectic structure sub-steps under the fluid "
-        "force of its start, and the next step completes their velocity kick to the mean of "
-        "that force and the next (velocity Verlet for the coupling).",
+        description=(
+            "Time integrator of the fluid; flexible bodies always advance with the "
+            "symplectic scheme. See docs/coupling.md for how a Verlet fluid drives them."
+        ),
     )
     verlet_steps: int = Field(
         40, ge=1, le=1000, description="Verlet: one Euler step every N steps [-], 1..1000."
@@ -216,23 +216,12 @@ class Numerics(Strict):
     )
     structure_subcycling: Literal["auto", "on", "off"] = Field(
         "auto",
-        description="Coupled scenes: the flexible bodies may take k sub-steps per fluid step, "
-        "k = ceil(fluid dt limit / structure dt limit) (at most 64), so that the fluid steps "
-        "at its own limit rather than at the structure's sound-speed limit: a symplectic "
-        "fluid runs the sub-steps under the step-start force for the structure's mean state "
-        "over the step, then again under the corrector's force (the exact reaction); a Verlet "
-        "fluid holds the step-start force and completes the velocity kick to the mean of the "
-        "step's two end forces. 'auto' (the default) sub-cycles only where it was measured "
-        "stable: a symplectic fluid, at most 2 sub-steps when a body is less than twice as "
-        "dense as the fluid (rho0 / density >= 0.5: 3 or more fed a light flap's "
-        "particle-scale modes), any k otherwise; a Verlet fluid stays single-rate (at k = 2 "
-        "a still flap's particles moved 6 times faster than single-rate, symplectic 1.3 "
-        "times). 'on' sub-cycles at any k with either "
-        "integrator and warns where 'auto' would not go (the CI hydrostatic plate, as dense "
-        "as the water, is stable at k = 16 symplectic and rattles with Verlet at k = 15). "
-        "'off' advances fluid and bodies with one dt, the smaller limit, as DualSPHysics "
-        "does. check reports k and why (docs/validation/*_subcycling*.md, "
-        "tests/test_coupling_stability.py).",
+        description=(
+            "Coupled scenes: whether flexible bodies take k sub-steps per fluid step (k ="
+            " ceil(fluid dt limit / structure dt limit), at most 64). 'auto' sub-cycles "
+            "only where it was measured stable, 'on' at any k with a warning, 'off' never"
+            " (as DualSPHysics); see docs/coupling.md."
+        ),
     )
     initial_density: Literal["hydrostatic", "uniform"] = Field(
         "hydrostatic",
@@ -292,42 +281,32 @@ class FlexibleBody(Strict):
     )
     gradient_correction: Literal["linear", "quadratic"] = Field(
         "linear",
-        description="How the reference kernel gradients are corrected. linear: L_a = M_a^-1 "
-        "(Bonet-Lok; DualSPHysics), exact for linear fields. quadratic: corrected so that "
-        "the gradient of any quadratic field is exact too, so that a bent body's strain is "
-        "exact at its free surfaces (where linear correction is one-sided); identical to "
-        "linear in a symmetric interior. With quadratic, draw the body cell-centred "
-        "(lattice_origin half a dp off its faces: the faces lie half a dp beyond the outer "
-        "particles) and its clamp rigid (drawn after the body); see "
-        "docs/validation/csm3_operator.md.",
+        description=(
+            "Kernel gradient correction: linear (L_a = M_a^-1, as DualSPHysics) or "
+            "quadratic (exact for quadratic fields, so a bent body's strain is exact at "
+            "its faces). With quadratic, draw the body cell-centred and its clamp after "
+            "it; see docs/structures.md."
+        ),
     )
     energy_quadrature: Literal["point", "cell"] = Field(
         "point",
-        description="How each particle's strain energy is integrated over its cell (dp wide). "
-        "point: at the particle (the SPH sum); through a bent section that is the midpoint "
-        "rule, whose second moment I (1 - 1/n^2) of n rows makes the body too soft in bending "
-        "(+1.6% static deflection at 8 across). cell: the strain taken as varying linearly "
-        "across the cell (its gradient from the quadratic-corrected gradients), which adds "
-        "(dp^2/24) sum_k dE/dX_k : C : dE/dX_k per unit reference volume and integrates a "
-        "linearly varying strain exactly; two more pair passes per force evaluation. Needs "
-        "gradient_correction quadratic and a body drawn cell-centred (its particles' cells "
-        "tile it); see docs/validation/csm3_operator.md.",
+        description=(
+            "How each particle's strain energy is integrated: point (at the particle, the"
+            " SPH sum; too soft in bending at few particles across) or cell (over the "
+            "particle's dp-cell with the strain varying linearly). cell needs "
+            "gradient_correction quadratic and a cell-centred drawing; see "
+            "docs/structures.md."
+        ),
     )
 
     clamp_neighbours: Literal["holding", "complete"] = Field(
         "holding",
-        description="Which clamp particles join the body's reference sums. holding (as "
-        "DualSPHysics): those within 2h of the body, the ones that hold it; each one's own "
-        "sums then reach only the part of its clamp near the body, so its kernel correction "
-        "is one-sided. complete: also their clamp neighbours (clamp particles within 4h of "
-        "the body), so that the holding particles' sums are whole; a few more particles, "
-        "none of them nearer the body. It matters with gradient_correction quadratic in 3D, "
-        "where the one-sided quadratic fit is ill-conditioned (gradients up to 58 times the "
-        "body's typical one on cases/cantilever3d_svk_periodic_quadratic.json) and sets the "
-        "stable step: cfl_max 0.070 holding, 0.278 complete. On 2D CSM3 (cell drawing) both "
-        "converge at first order to the same first minimum of point A (-129.0 and -128.8 mm "
-        "extrapolated), complete with about 1.5 times holding's error at each dp "
-        "(solver/structure/stability.py).",
+        description=(
+            "Which clamp particles join the body's reference sums: holding (those within "
+            "2h of the body, as DualSPHysics) or complete (also their clamp neighbours "
+            "within 4h). complete lifts the stable step of quadratic-corrected 3D bodies;"
+            " see docs/structures.md."
+        ),
     )
 
     @model_validator(mode="after")
@@ -431,11 +410,16 @@ Motion = Annotated[
 
 
 # ----------------------------------------------------------------------------- probes
-class PointProbe(Strict):
-    kind: Literal["point"] = "point"
+class ProbeBase(Strict):
+    """What every probe has: a unique name and a sampling interval."""
+
     name: str = Field(..., pattern=r"^[A-Za-z0-9_-]{1,64}$", description="Name [A-Za-z0-9_-].")
-    position: Vec3 = Field(..., description="Where pressure and velocity are sampled [m].")
     interval: float = Field(..., gt=0, description="Sampling interval [s], > 0.")
+
+
+class PointProbe(ProbeBase):
+    kind: Literal["point"] = "point"
+    position: Vec3 = Field(..., description="Where pressure and velocity are sampled [m].")
     kernel_sum_min: float = Field(
         0.5,
         ge=0,
@@ -445,12 +429,10 @@ class PointProbe(Strict):
     )
 
 
-class WaterLevelGauge(Strict):
+class WaterLevelGauge(ProbeBase):
     kind: Literal["water_level"] = "water_level"
-    name: str = Field(..., pattern=r"^[A-Za-z0-9_-]{1,64}$", description="Name [A-Za-z0-9_-].")
     point0: Vec3 = Field(..., description="Lower end of the vertical line [m].")
     point1: Vec3 = Field(..., description="Upper end of the vertical line [m].")
-    interval: float = Field(..., gt=0, description="Sampling interval [s], > 0.")
     kernel_sum_min: float = Field(
         0.5, ge=0, le=1, description="Kernel-sum level that marks the free surface [-]."
     )
@@ -463,9 +445,8 @@ class WaterLevelGauge(Strict):
         return self
 
 
-class BodyPointProbe(Strict):
+class BodyPointProbe(ProbeBase):
     kind: Literal["body_point"] = "body_point"
-    name: str = Field(..., pattern=r"^[A-Za-z0-9_-]{1,64}$", description="Name [A-Za-z0-9_-].")
     position: Vec3 = Field(
         ...,
         description="Reference position [m]; the probe follows the material point "
@@ -475,12 +456,10 @@ class BodyPointProbe(Strict):
     body_mk: int | None = Field(
         None, description="Restrict the search to this flexible body's mk; default: any body."
     )
-    interval: float = Field(..., gt=0, description="Sampling interval [s], > 0.")
 
 
-class BodyForceProbe(Strict):
+class BodyForceProbe(ProbeBase):
     kind: Literal["body_force"] = "body_force"
-    name: str = Field(..., pattern=r"^[A-Za-z0-9_-]{1,64}$", description="Name [A-Za-z0-9_-].")
     mk: int = Field(
         ...,
         description="The flexible body, or the boundary mk (a wall, a gate, a moving "
@@ -489,7 +468,6 @@ class BodyForceProbe(Strict):
     moment_point: Vec3 = Field(
         (0.0, 0.0, 0.0), description="Point about which the moment is taken [m]."
     )
-    interval: float = Field(..., gt=0, description="Sampling interval [s], > 0.")
 
 
 Probe = Annotated[

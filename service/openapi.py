@@ -1,5 +1,5 @@
 """Write the service's OpenAPI document from the app (`python -m service.openapi`):
-service/openapi.json, the contract clients are held to (tests/test_schema.py checks it is
+service/openapi.json, the contract clients are held to (tests/schemas/test_schema.py checks it is
 current)."""
 
 from __future__ import annotations

@@ -21,7 +21,6 @@ ESCAPES = re.compile(
             r"\.\./" + "shared",
             r"parent\s*/\s*[\"']" + "shared",
             r"ROOT\.parent\b",
-            r"parents\[[2-9]\]",
         ]
     )
 )

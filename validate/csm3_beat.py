@@ -10,7 +10,7 @@ of 1 / |delta| seconds. f2 is close to 6 f1 for this beam, so delta is a small d
 of two large numbers, and a period's mean at a given time depends on it. The model is
 approximate: mode 1 is flat at its crests, so a period's extreme moves towards mode 2's
 nearest crest and gains a little (on two pure modes with these figures the fitted s2 is 10%
-above the true one; tests/test_csm3_beat.py).
+above the true one; tests/validate/test_csm3_beat.py).
 
 This reads the CSM3 runs of `make validate` (results/validate, run if missing), measures
 f1, f2 and mode 2's amplitude from the spectrum of uy (Hann window, zero-padded, peaks

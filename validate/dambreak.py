@@ -1,5 +1,5 @@
 """The 2D dam break against Koshizuka & Oka (1996): the case at a chosen resolution and the
-surge front from a results file. Shared by tests/test_dambreak.py and `make study`.
+surge front from a results file. Shared by tests/fluid/test_dambreak.py and `make study`.
 
 Reference data: validate/reference/koshizuka_oka_1996_front_exp.csv (T = t sqrt(2g/L),
 Z = front / L).

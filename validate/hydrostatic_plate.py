@@ -89,7 +89,7 @@ def plate_case(
             "precision": precision,
             # the plate's sound speed is ~15x the water's: single-rate would take
             # ~15x the steps. Sub-cycled, the deflection is held to the analytic value
-            # (tests/test_hydrostatic_plate.py). 'on': the CI plate is as dense as
+            # (tests/coupling/test_hydrostatic_plate.py). 'on': the CI plate is as dense as
             # the water, where 'auto' stops at 2 sub-steps
             "structure_subcycling": "on",
         },

@@ -91,7 +91,8 @@ def coarse_rolling_tank(
 
 def still_twin(integrator: str, subcycling: str = "off", stiffer: float = 1.0) -> Case:
     """The deep tank's CI twin held still for 0.3 s (no roll, no probes): the exact answer is
-    rest (tests/test_coupling_stability.py, validate/still_tank.py); E times `stiffer`."""
+    rest (tests/coupling/test_coupling_stability.py, validate/notes/still_tank.py); E times
+    `stiffer`."""
     d = coarse_rolling_tank("deep").model_dump(mode="json")
     d["motions"] = []
     d["probes"] = []

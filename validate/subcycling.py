@@ -4,8 +4,8 @@ with --mode auto, the default's own choice of k), from one command. Reports the 
 the sub-steps per fluid step, the wall-time ratio and the difference between the two flap-tip
 histories, as a Markdown record and a plot in docs/validation/.
 
-The CI test (tests/test_fsi.py) makes the same comparison on a coarse dam break FSI; this is
-the deep rolling tank at dp = 1 mm, where the flap's sound-speed limit is 2.4 times smaller
+The CI test (tests/coupling/test_fsi.py) makes the same comparison on a coarse dam break FSI;
+this is the deep rolling tank at dp = 1 mm, where the flap's sound-speed limit is 2.4 times smaller
 than the fluid's at rest (k = 3).
 
 Two things differ between the schemes: the structure's coupling (the fluid force held over k
@@ -433,8 +433,8 @@ def main() -> None:
         f"{bend_text(a.case)}: largest "
         f"{c['peak_mm']:.2f} mm single-rate; the two histories differ by at most "
         f"{c['max_diff_mm']:.3f} mm ({100 * c['max_diff_rel_peak']:.1f}% of that; "
-        f"tolerance {100 * TOLERANCE:.0f}%, as tests/test_fsi.py holds the coarse dam break "
-        f"FSI to: {'met' if c['max_diff_rel_peak'] < TOLERANCE else 'NOT met'}). "
+        f"tolerance {100 * TOLERANCE:.0f}%, as tests/coupling/test_fsi.py holds the coarse dam "
+        f"break FSI to: {'met' if c['max_diff_rel_peak'] < TOLERANCE else 'NOT met'}). "
         f"Peaks: {c['peak_a_mm']:.2f} mm at t = {c['peak_a_t']:.3f} s single-rate, "
         f"{c['peak_b_mm']:.2f} mm at {c['peak_b_t']:.3f} s sub-cycled. Shifted by the lag that "
         f"best aligns them (sub-cycled {abs(c['lag_ms']):.1f} ms "

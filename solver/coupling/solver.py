@@ -65,8 +65,8 @@ class CoupledSolver(StepLoop):
             model,
             engine=eng,
             state=self.sstate,
-            counters=f.b["counters"],
-            partial=f.b["partial"],
+            counters=f.buffer("counters"),
+            partial=f.buffer("partial"),
         )
         s = self.struct
         self.real, self.dim = f.real, f.dim
@@ -74,18 +74,18 @@ class CoupledSolver(StepLoop):
         ns, n = np.uint32(model.ns), np.uint32(scene.n)
         self.k_slots, self.k_sync, self.k_sync_mean = [], [], []
         for p in (0, 1):
-            z = f.sets[1 - p]  # the set a step of parity p sorts into and advances
+            z = f.particle_set(1 - p)  # the set a step of parity p sorts into and advances
             self.k_slots.append(bound_kernel(eng.program, "id_slots", n, z["id"], self.slot))
             self.k_sync.append(
                 bound_kernel(
                     eng.program,
                     "sync_solid",
                     ns,
-                    s.b["sid"],
-                    s.b["sflag"],
+                    s.buffer("sid"),
+                    s.buffer("sflag"),
                     self.slot,
-                    s.b["x"],
-                    s.b["v"],
+                    s.buffer("x"),
+                    s.buffer("v"),
                     z["pos"],
                     z["vel"],
                 )
@@ -95,24 +95,24 @@ class CoupledSolver(StepLoop):
                     eng.program,
                     "sync_solid_mean",
                     ns,
-                    s.b["sid"],
-                    s.b["sflag"],
+                    s.buffer("sid"),
+                    s.buffer("sflag"),
                     self.slot,
-                    s.b["x"],
+                    s.buffer("x"),
                     z["pos"],
                     z["vel"],
-                    f.b["state"],
+                    f.buffer("state"),
                 )
             )
         self.k_force = bound_kernel(
             eng.program,
             "gather_solid_force",
             ns,
-            s.b["sid"],
-            s.b["sflag"],
+            s.buffer("sid"),
+            s.buffer("sflag"),
             self.slot,
-            f.b["ace"],
-            s.b["afluid"],
+            f.buffer("ace"),
+            s.buffer("afluid"),
         )
         self.g_n = (round_up(scene.n, f.wg),)
         self.g_s = (round_up(model.ns, f.wg),)
@@ -123,10 +123,10 @@ class CoupledSolver(StepLoop):
                 eng.program,
                 "complete_fluid_kick",
                 ns,
-                s.b["sflag"],
-                f.b["state"],
-                s.b["v"],
-                s.b["afluid"],
+                s.buffer("sflag"),
+                f.buffer("state"),
+                s.buffer("v"),
+                s.buffer("afluid"),
                 self.afluid_prev,
                 np.uint32(1),
             )
@@ -146,9 +146,9 @@ class CoupledSolver(StepLoop):
             np.uint32(RED_GROUPS),
             np.uint32(RED_GROUPS),
             np.uint32(1),
-            f.b["partial"],
-            f.b["state"],
-            f.b["counters"],
+            f.buffer("partial"),
+            f.buffer("state"),
+            f.buffer("counters"),
             cl.LocalMemory(rs * RED_WG),
         )
         self.red_wg = RED_WG
@@ -177,7 +177,7 @@ class CoupledSolver(StepLoop):
             kern = bound_kernel(
                 self.engine.program,
                 "sub_clock",
-                self.fluid.b["state"],
+                self.fluid.buffer("state"),
                 self.sstate,
                 np.uint32(k),
                 np.uint32(j),
@@ -211,7 +211,7 @@ class CoupledSolver(StepLoop):
         s.integrate("corrector")
         f.move(2)
         s.move(2)
-        f.parity = 1 - f.parity
+        f.flip_parity()
 
     def _step_subcycled(self) -> None:
         """One fluid step and k structure sub-steps. Verlet: the sub-steps run under the
@@ -223,7 +223,7 @@ class CoupledSolver(StepLoop):
         the fluid's impulse. Holding the corrector's force with the structure seen at the
         step's start instead fed the flap's particle-scale modes (the deep rolling tank's twin,
         k = 2: median speed 2.09 m/s against 0.0023 single-rate and 0.0035 now;
-        tests/test_coupling_stability.py)."""
+        tests/coupling/test_coupling_stability.py)."""
         f, k = self.fluid, self.k
         f.sort()
         self._slots(f.parity)
@@ -254,7 +254,7 @@ class CoupledSolver(StepLoop):
             self._substeps(k)
             f.integrate("corrector")
             f.move(2)
-        f.parity = 1 - f.parity
+        f.flip_parity()
 
     def _substeps(self, k: int) -> None:
         """k structure sub-steps. No force pass at a sub-step's start: the structure's forces
@@ -262,7 +262,7 @@ class CoupledSolver(StepLoop):
         predictor's half-step velocity, which no pass inside the sub-step reads (the fluid
         saw the state at the step's start, or the trial's mean position), and the time-step
         limit comes from the last mid-step pass either way. The same positions and
-        velocities bit for bit (tests/test_fsi.py) for two launches fewer per sub-step."""
+        velocities bit for bit (tests/coupling/test_fsi.py) for two launches fewer per sub-step."""
         for j in range(k):
             self._clock(k, j)
             self.struct.substep()
@@ -310,7 +310,7 @@ class CoupledSolver(StepLoop):
     def read_state(self) -> DeviceState:
         st = self.fluid.read_state()
         lim = np.empty(S_LEN, dtype=self.real)
-        cl.enqueue_copy(self.queue, lim, self.fluid.b["state"], is_blocking=True)
+        cl.enqueue_copy(self.queue, lim, self.fluid.buffer("state"), is_blocking=True)
         self.choose_substeps(float(lim[S_DTF]), float(lim[S_DTCV]))
         return st
 

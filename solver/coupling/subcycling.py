@@ -26,7 +26,7 @@ def substeps_for(dt_fluid: float, dt_struct: float, k_max: int = MAX_SUBSTEPS) -
 
 
 # Sub-cycling with 3 or more sub-steps fed a light flap's particle-scale modes (the deep tank's
-# CI twin held still, tests/test_coupling_stability.py: remeasured with the compensated
+# CI twin held still, tests/coupling/test_coupling_stability.py: remeasured with the compensated
 # positions, 42 and 140 times the single-rate speeds at k = 3 and 4); 2 did not, nor did 4
 # with a flap five times heavier than the fluid. The rule is wider than the evidence: the dam
 # break's plate (0.86, k = 4) and the CI hydrostatic plate (1.0, k = 16) stayed smooth under it.
@@ -55,7 +55,7 @@ def subcycling_limit(scene: Scene) -> tuple[int, str]:
     at most RISKY_SUBSTEPS - 1 sub-steps when a body is light. A Verlet fluid sub-cycled at
     k = 2 left the still flap's particles 6 times faster than single-rate (median 0.014
     against 0.0023 m/s at 0.3 s; symplectic 0.0035 against 0.0028: 1.3 times;
-    tests/test_coupling_stability.py, E x 4), so 'auto' keeps it single-rate."""
+    tests/coupling/test_coupling_stability.py, E x 4), so 'auto' keeps it single-rate."""
     num = scene.case.numerics
     if not scene.n_fluid or not scene.case.flexible_bodies:
         return 1, "single-rate: the scene is not coupled"

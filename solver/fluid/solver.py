@@ -397,6 +397,19 @@ class FluidSolver(StepLoop):
         self.parity = 1 - self.parity
 
     # ------------------------------------------------------------------ host views
+    # Named accessors for the coupled solver, which drives this solver's step from outside.
+    def buffer(self, name: str) -> cl.Buffer:
+        """One of the buffers every particle set shares (state, counters, ace ...)."""
+        return self.b[name]
+
+    def particle_set(self, parity: int) -> dict[str, cl.Buffer]:
+        """Particle set 0 or 1 (a step sorts one into the other)."""
+        return self.sets[parity]
+
+    def flip_parity(self) -> None:
+        """The set just advanced becomes the current one."""
+        self.parity = 1 - self.parity
+
     @property
     def current(self) -> dict[str, cl.Buffer]:
         """The set that holds the latest state (the one the last step advanced)."""

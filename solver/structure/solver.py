@@ -258,6 +258,10 @@ class StructureSolver(StepLoop):
         self.g = (round_up(self.ns, self.wg),)
         self.l = (self.wg,)
 
+    def buffer(self, name: str) -> cl.Buffer:
+        """One of the structure's device buffers, by its memory plan's name."""
+        return self.b[name]
+
     def _go(
         self, k: cl.Kernel, g: tuple[int, ...] | None = None, lsz: tuple[int, ...] | None = None
     ) -> None:

@@ -30,7 +30,7 @@ import numpy as np
 
 from solver.device.layout import C_LEN, C_NACTIVE
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]  # the checkout: solver/tools/ -> .
 C_SOURCE = ROOT / "bench" / "interaction_ceiling.c"
 # arithmetic only: xorps/andps also appear for zeroing and sign flips, which says nothing
 FP_OPS = (

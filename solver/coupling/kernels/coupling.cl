@@ -60,7 +60,7 @@ __kernel void sub_clock(__global const real *fstate, __global real *sstate, cons
  * Holding F^n alone integrates the fluid's pushback explicitly. On a flap standing in a still
  * tank that grew the flap's particle-scale modes 0.026 -> 0.31 m/s (median speed) in 0.05 s;
  * with this correction, 0.015 -> 0.023, as the co-integrated symplectic step gives
- * (tests/test_coupling_stability.py). state[S_DT] still holds dt^n here, since the kernel
+ * (tests/coupling/test_coupling_stability.py). state[S_DT] still holds dt^n here, since the kernel
  * runs before the step's dt reduction. */
 __kernel void complete_fluid_kick(const uint ns, __global const uint *sflag,
                                   __global const real *state, __global vec *v,

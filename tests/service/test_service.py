@@ -1,0 +1,397 @@
+"""The service over real HTTP: `python -m service` on loopback (uvicorn, huey, solver
+children), driven by httpx. No mocks: every test starts its own server and data directory."""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import h5py
+import httpx
+import numpy as np
+import pytest
+
+from schemas.case import Case
+from solver.run.probe_export import read_probes
+from solver.run.runner import Runner
+
+from .service_util import WAIT_S, free_port, running, small_dambreak, solver_pids, wait_for
+
+TOKEN = "test-token-7f3a"
+ROOT = Path(__file__).resolve().parent.parent.parent
+
+
+def _sse(
+    client: httpx.Client, job_id: str, last_id: str | None = None, timeout: float = WAIT_S
+) -> list[tuple[str, str, dict]]:
+    """Follow the event stream to its end: [(id, event, data)]."""
+    headers = {"Last-Event-ID": last_id} if last_id else {}
+    out: list[tuple[str, str, dict]] = []
+    with client.stream("GET", f"/v1/jobs/{job_id}/events", headers=headers, timeout=timeout) as r:
+        assert r.status_code == 200
+        assert r.headers["content-type"].startswith("text/event-stream")
+        ev: dict[str, str] = {}
+        for line in r.iter_lines():
+            if line.startswith(":"):
+                continue
+            if not line:
+                if "data" in ev:
+                    out.append(
+                        (ev.get("id", ""), ev.get("event", "message"), json.loads(ev["data"]))
+                    )
+                ev = {}
+                continue
+            k, _, v = line.partition(":")
+            ev[k] = v.lstrip(" ")
+    return out
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    d = tmp_path_factory.mktemp("svc")
+    with running(
+        d / "data",
+        FLEXSPH_TOKEN=TOKEN,
+        FLEXSPH_WORKERS="2",
+        FLEXSPH_MAX_PARTICLES="200000",
+        FLEXSPH_MAX_BODY_BYTES="2000000",
+    ) as s:
+        yield s
+
+
+def test_submit_follow_events_download_and_probes(server, tmp_path) -> None:
+    with server.client() as c:
+        r = c.post("/v1/jobs", json=small_dambreak())
+        assert r.status_code == 202, r.text
+        job = r.json()
+        assert r.headers["location"] == f"/v1/jobs/{job['id']}"
+        assert job["state"] == "queued" and job["particles"] == 580
+        events = _sse(c, job["id"])
+        states = [d["state"] for _, e, d in events if e == "state"]
+        assert states[0] == "queued" and states[-1] == "succeeded" and "running" in states
+        assert any(e == "progress" for _, e, _ in events)
+        # resumable: from the second event on, the stream repeats the rest exactly
+        rest = _sse(c, job["id"], last_id=events[1][0])
+        assert rest == events[2:]
+        j = c.get(f"/v1/jobs/{job['id']}").json()
+        assert j["progress"]["fraction"] == 1.0 and j["progress"]["steps"] > 0
+        assert j["timings"]["wall_s"] > 0
+        # the results file, whole and by range
+        full = c.get(f"/v1/jobs/{job['id']}/result")
+        assert full.status_code == 200
+        part = c.get(f"/v1/jobs/{job['id']}/result", headers={"Range": "bytes=0-7"})
+        assert part.status_code == 206 and part.content == full.content[:8] == b"\x89HDF\r\n\x1a\n"
+        path = tmp_path / "r.h5"
+        path.write_bytes(full.content)
+        with h5py.File(path, "r") as f:
+            assert int(f["VTKHDF/Steps"].attrs["NSteps"]) == 7  # 0 .. 0.3 s every 0.05 s
+        ref = read_probes(path)
+        # probes as JSON and CSV equal the file's series
+        lst = c.get(f"/v1/jobs/{job['id']}/probes").json()
+        assert {p["name"] for p in lst["probes"]} == {"wall_p", "gauge_mid"}
+        pj = c.get(f"/v1/jobs/{job['id']}/probes/gauge_mid", params={"format": "json"}).json()
+        np.testing.assert_array_equal(pj["columns"]["time [s]"], ref["gauge_mid"]["time"])
+        # NaN (no water at the gauge) is JSON null
+        elev = np.array(pj["columns"]["elevation [m]"], dtype=float)
+        np.testing.assert_array_equal(elev, ref["gauge_mid"]["elevation"])
+        pc = c.get(f"/v1/jobs/{job['id']}/probes/wall_p", params={"format": "csv"})
+        assert pc.headers["content-type"].startswith("text/csv")
+        table = np.genfromtxt(io.StringIO(pc.text), delimiter=",", skip_header=1)
+        np.testing.assert_array_equal(table[:, 0], ref["wall_p"]["time"])
+        np.testing.assert_array_equal(table[:, 1], ref["wall_p"]["pressure"])
+        assert c.get(f"/v1/jobs/{job['id']}/probes/nope").status_code == 404
+        # listing and filtering
+        lj = c.get("/v1/jobs", params={"state": "succeeded", "limit": 1}).json()
+        assert lj["total"] >= 1 and len(lj["items"]) == 1
+        # delete removes the job and its files
+        assert c.delete(f"/v1/jobs/{job['id']}").status_code == 204
+        assert c.get(f"/v1/jobs/{job['id']}").status_code == 404
+        assert not (server.data_dir / "jobs" / job["id"]).exists()
+
+
+def test_refusals_name_the_field_and_the_rule(server) -> None:
+    with server.client() as c:
+        bad = small_dambreak()
+        bad["numerics"]["cfl"] = 2.0
+        r = c.post("/v1/jobs", json=bad)
+        assert r.status_code == 422
+        assert r.headers["content-type"] == "application/problem+json"
+        errs = r.json()["errors"]
+        assert {"field": "numerics.cfl", "rule": "cfl must be in (0, 1]"} in errs
+        # a cross-field rule names its field too
+        bad = small_dambreak()
+        bad["probes"][0]["name"] = bad["probes"][1]["name"]
+        errs = c.post("/v1/jobs", json=bad).json()["errors"]
+        assert errs[0]["field"] == "probes" and "unique" in errs[0]["rule"]
+        # server paths
+        bad = small_dambreak()
+        bad["geometry"].append(
+            {"shape": "particles", "mk": 5, "role": "boundary", "file": "/etc/passwd"}
+        )
+        r = c.post("/v1/jobs", json=bad)
+        assert r.status_code == 422
+        assert r.json()["errors"][0]["field"] == "geometry[2].file"
+        # over the particle budget (200,000 here), refused up front with the figures
+        big = small_dambreak(dp=0.0005)
+        r = c.post("/v1/jobs", json=big)
+        assert r.status_code == 422 and "budget" in r.json()["title"]
+        assert "200,000" in r.json()["errors"][0]["rule"]
+        # oversize body
+        r = c.post(
+            "/v1/jobs",
+            content=b"{" + b" " * 2_100_000 + b"}",
+            headers={"content-type": "application/json"},
+        )
+        assert r.status_code == 413 and r.json()["status"] == 413
+        # validate without running
+        v = c.post("/v1/cases:validate", json=small_dambreak()).json()
+        assert v["report"]["particles"] == 580 and v["report"]["estimated_steps"] > 0
+    # the token
+    r = httpx.get(f"{server.url}/v1/jobs")
+    assert r.status_code == 401 and r.headers["www-authenticate"] == "Bearer"
+    r = httpx.get(f"{server.url}/v1/jobs", headers={"Authorization": "Bearer wrong"})
+    assert r.status_code == 401
+    assert httpx.get(f"{server.url}/healthz").status_code == 200
+    assert httpx.get(f"{server.url}/docs").status_code == 200
+
+
+def test_two_jobs_at_once_and_cancel(server) -> None:
+    long = small_dambreak(end=2.0, dp=0.006, name="long")
+    with server.client() as c:
+        a = c.post("/v1/jobs", json=long).json()["id"]
+        b = c.post("/v1/jobs", json=long).json()["id"]
+        wait_for(c, a, {"running"}, cond=lambda j: j["progress"]["steps"] > 0)
+        wait_for(c, b, {"running"}, cond=lambda j: j["progress"]["steps"] > 0)
+        assert c.get(f"/v1/jobs/{a}").json()["state"] == "running"  # both at once
+        assert solver_pids(a) and solver_pids(b)
+        r = c.post(f"/v1/jobs/{a}:cancel")
+        assert r.status_code == 202
+        ja = wait_for(c, a, {"cancelled"})
+        assert ja["error"] == "cancelled by request"
+        assert solver_pids(a) == []  # the child is gone
+        res = c.get(f"/v1/jobs/{a}/result")
+        assert res.status_code == 200
+        with h5py.File(io.BytesIO(res.content), "r") as f:  # partial results are readable
+            assert int(f["VTKHDF/Steps"].attrs["NSteps"]) >= 1
+        # the other job went on
+        s0 = c.get(f"/v1/jobs/{b}").json()["progress"]["steps"]
+        wait_for(c, b, {"running"}, cond=lambda j: j["progress"]["steps"] > s0)
+        assert c.post(f"/v1/jobs/{b}:cancel").status_code == 202
+        wait_for(c, b, {"cancelled"})
+        assert c.post(f"/v1/jobs/{b}:cancel").status_code == 409
+
+
+def _datasets(path) -> dict[str, np.ndarray]:
+    out: dict[str, np.ndarray] = {}
+    with h5py.File(path, "r") as f:
+
+        def visit(name: str, obj: object) -> None:
+            if isinstance(obj, h5py.Dataset):
+                out[name] = obj[()]
+
+        f.visititems(visit)
+    return out
+
+
+def test_killed_worker_job_resumes_from_checkpoint(tmp_path) -> None:
+    """SIGKILL the worker mid-run: the monitor re-queues the job, the restarted worker
+    resumes it from its latest checkpoint, and the results equal an uninterrupted run's
+    bit for bit (double precision, same device)."""
+    case = small_dambreak(end=0.5, dp=0.006, precision="double", name="killed")
+    with running(tmp_path / "data", FLEXSPH_WORKERS="1") as s, s.client() as c:
+        job_id = c.post("/v1/jobs", json=case).json()["id"]
+        ck = s.data_dir / "jobs" / job_id / "result.ckpt.npz"
+        j = wait_for(
+            c, job_id, {"running"}, cond=lambda j: ck.exists() and j["progress"]["fraction"] > 0.3
+        )
+        assert j["progress"]["fraction"] < 0.9, "the run ended before it could be killed"
+        pid = int(j["worker"].rpartition(":")[2])
+        os.kill(pid, signal.SIGKILL)
+        done = wait_for(c, job_id, {"succeeded", "failed"})
+        assert done["state"] == "succeeded", done
+        assert done["attempts"] == 2 and done["worker"] != j["worker"]
+        result = s.data_dir / "jobs" / job_id / "result.h5"
+        got = _datasets(result)
+    whole = tmp_path / "whole.h5"
+    Runner(Case.model_validate(case), whole, progress=False).run()
+    want = _datasets(whole)
+    assert got.keys() == want.keys()
+    for k in want:
+        np.testing.assert_array_equal(got[k], want[k], err_msg=k)
+
+
+def test_restart_loses_no_job(tmp_path) -> None:
+    data = tmp_path / "data"
+    with running(data, FLEXSPH_WORKERS="1") as s, s.client() as c:
+        ids = [c.post("/v1/jobs", json=small_dambreak(name=f"j{k}")).json()["id"] for k in range(3)]
+        # stopped with jobs queued (and perhaps one running); uvicorn shuts down gracefully,
+        # then re-raises the SIGTERM it caught, so the exit status is -SIGTERM
+        assert s.stop() in (0, -signal.SIGTERM)
+    with running(data, FLEXSPH_WORKERS="1") as s, s.client() as c:
+        for job_id in ids:
+            assert wait_for(c, job_id, {"succeeded"})["state"] == "succeeded"
+
+
+@pytest.fixture
+def redis_url(tmp_path):
+    exe = shutil.which("redis-server")
+    if exe is None:
+        if os.environ.get("CI"):
+            pytest.fail("redis-server is missing; .ci/run installs it")
+        pytest.skip("redis-server not installed (apt-get install redis-server)")
+    port = free_port()
+    proc = subprocess.Popen(
+        [
+            exe,
+            "--port",
+            str(port),
+            "--bind",
+            "127.0.0.1",
+            "--save",
+            "",
+            "--appendonly",
+            "no",
+            "--dir",
+            str(tmp_path),
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    t0 = time.time()
+    import redis
+
+    while time.time() - t0 < 20:
+        try:
+            redis.Redis(port=port).ping()
+            break
+        except redis.ConnectionError:
+            time.sleep(0.1)
+    yield f"redis://127.0.0.1:{port}/0"
+    proc.terminate()
+    proc.wait()
+
+
+def test_submit_to_result_on_redis(tmp_path, redis_url) -> None:
+    with (
+        running(
+            tmp_path / "data",
+            FLEXSPH_QUEUE="redis",
+            FLEXSPH_REDIS_URL=redis_url,
+            FLEXSPH_WORKERS="1",
+        ) as s,
+        s.client() as c,
+    ):
+        assert c.get("/healthz").json()["queue"] == "redis"
+        job_id = c.post("/v1/jobs", json=small_dambreak()).json()["id"]
+        events = _sse(c, job_id)
+        assert events[-1][2]["state"] == "succeeded"
+        r = c.get(f"/v1/jobs/{job_id}/result")
+        with h5py.File(io.BytesIO(r.content), "r") as f:
+            assert int(f["VTKHDF/Steps"].attrs["NSteps"]) == 7
+
+
+def test_no_server_error_on_generated_requests(tmp_path) -> None:
+    """schemathesis against the OpenAPI schema: no 5xx for any generated request."""
+    with running(
+        tmp_path / "data", FLEXSPH_TOKEN=TOKEN, FLEXSPH_WORKERS="0", FLEXSPH_MAX_PARTICLES="20000"
+    ) as s:
+        exe = os.path.join(os.path.dirname(sys.executable), "schemathesis")
+        r = subprocess.run(
+            [
+                exe,
+                "run",
+                f"{s.url}/openapi.json",
+                "--checks",
+                "not_a_server_error",
+                "--max-examples",
+                "25",
+                "--workers",
+                "1",
+                "--phases",
+                "examples,coverage,fuzzing",
+                "--request-timeout",
+                "30",
+                "-H",
+                f"Authorization: Bearer {TOKEN}",
+                "--generation-deterministic",
+            ],
+            capture_output=True,
+            text=True,
+            timeout=900,
+        )
+        assert r.returncode == 0, r.stdout[-6000:] + r.stderr[-2000:]
+
+
+def test_exposure_without_token_is_refused() -> None:
+    env = {**os.environ, "FLEXSPH_HOST": "0.0.0.0", "FLEXSPH_PORT": str(free_port())}
+    env.pop("FLEXSPH_TOKEN", None)
+    r = subprocess.run(
+        [sys.executable, "-m", "service"], env=env, capture_output=True, text=True, timeout=WAIT_S
+    )
+    assert r.returncode != 0 and "without a token" in r.stderr
+
+
+def test_silent_worker_is_requeued_then_failed_after_max_attempts(tmp_path) -> None:
+    """The heartbeat rule on the real jobs table: a running job whose worker has not beaten
+    for longer than the timeout goes back to the queue, until max_attempts starts."""
+    from service.store import JobStore, new_job_id
+
+    store = JobStore(tmp_path)
+    job_id = new_job_id()
+    store.create(job_id, "x", "{}", 1.0, 10, "any")
+    for attempt in (1, 2):
+        assert store.claim(job_id, f"host:{attempt}")
+        assert store.requeue_stale(timeout_s=60, max_attempts=2) == []  # it is beating
+        time.sleep(0.05)
+        assert store.requeue_stale(timeout_s=0.01, max_attempts=2) == (
+            [job_id] if attempt == 1 else []
+        )
+        # the lost worker may not write any more
+        assert not store.beat(job_id, f"host:{attempt}", None)
+    j = store.get(job_id)
+    assert j.state.value == "failed" and "gave up after 2 attempts" in j.error
+    assert [
+        json.loads(d)["state"] for _, t, d in store.events_after(job_id, 0) if t == "state"
+    ] == ["queued", "running", "queued", "running", "failed"]
+
+
+def test_device_kind_nobody_offers_is_refused(server) -> None:
+    with server.client() as c:
+        if any("GPU" in d["kind"].upper() for d in c.get("/v1/devices").json()):
+            pytest.skip("this host has a GPU")
+        t0 = time.time()
+        while not c.get("/healthz").json()["worker_slots"] and time.time() - t0 < 30:
+            time.sleep(0.2)  # the embedded worker registers once it has listed its devices
+        assert c.get("/healthz").json()["worker_slots"] == {"cpu": 2}
+        r = c.post("/v1/jobs", params={"device_kind": "gpu"}, json=small_dambreak())
+        assert r.status_code == 422
+        assert r.json()["errors"][0]["field"] == "device_kind"
+        assert "offered: ['cpu']" in r.json()["errors"][0]["rule"]
+
+
+def test_unstable_structure_step_is_refused_at_submission(server) -> None:
+    """A case `run` would refuse for its flexible bodies' stable step is refused up front,
+    with `check`'s figures, and never queued; a stable one's validation reports the limit.
+    CSM3 as the XML draws it: cfl_max 0.966 (solver/structure/stability.py's table)."""
+    case = json.loads((ROOT / "cases" / "turek_hron_csm3.json").read_text())
+    with server.client() as c:
+        v = c.post("/v1/cases:validate", json=case)
+        assert v.status_code == 200, v.text
+        st = v.json()["report"]["structure_stability"]
+        assert st["cfl_max"] == pytest.approx(0.966, rel=0.01)
+        before = c.get("/v1/jobs").json()["total"]
+        case["numerics"]["cfl"] = 0.95
+        for path in ("/v1/cases:validate", "/v1/jobs"):
+            r = c.post(path, json=case)
+            assert r.status_code == 422 and r.headers["content-type"] == "application/problem+json"
+            err = r.json()["errors"][0]
+            assert err["field"] == "numerics.cfl", err
+            assert "stable limit" in err["rule"] and "cfl <= 0.869" in err["rule"], err
+        assert c.get("/v1/jobs").json()["total"] == before
