@@ -18,7 +18,7 @@ run: $(VENV)/.installed
 
 # Two test files at a time: a lone test leaves a core idle half the time (compiles, Python,
 # small scenes), and each PoCL process already uses every core, so more only oversubscribe
-# (2 cores: 613 s two at a time; one at a time 776 s, with the 3D beam test at its old 90 s).
+# (timings in docs/benchmark.md).
 test: lint
 	$(PY) -m pytest -q -n 2 --dist loadfile
 
@@ -51,7 +51,7 @@ FSI_CASES ?= dambreak2d_fsi,rolling_tank_deep,rolling_tank_hanging
 validate-fsi: $(VENV)/.installed
 	$(PY) -m validate.fsi --cases $(FSI_CASES)
 
-# the deep rolling tank at dp = 1 mm, single-rate and sub-cycled (68 min here, 17 Dec)
+# the deep rolling tank at dp = 1 mm, single-rate and sub-cycled (about an hour on 2 cores)
 validate-subcycling: $(VENV)/.installed
 	$(PY) -m validate.subcycling --case rolling_tank_deep --end 0.8
 

@@ -1,12 +1,12 @@
 """Measured throughput per device, written by `make bench`, read by `check` to estimate a
-case's wall time. A JSON file: $FLEXSPH_CALIBRATION, else ~/.cache/flexsph/calibration.json.
+case's wall time. A JSON file: $FLEXSPH_CALIBRATION, else
+~/.cache/flexsph/calibration.json.
 
-Throughput depends on the scene's size (on PoCL here, symplectic single: 3.6, 4.0 and 3.8 M
-particle-steps/s at 2k, 6.5k and 25k particles), so the bench records it at several particle
-counts and a case's rate is interpolated in log(particles) between them, clamped at the
-ends. Structure-only scenes have their own rows (integrator STRUCTURE, from the bench's
-CSM3): their cost per particle-step is unlike a fluid's, and their small sizes run as one
-fused work-group."""
+Throughput depends on the scene's size (docs/benchmark.md), so the bench records it at
+several particle counts and a case's rate is interpolated in log(particles) between them,
+clamped at the ends. Structure-only scenes have their own rows (integrator STRUCTURE, from
+the bench's CSM3): their cost per particle-step is unlike a fluid's, and their small sizes
+run as one fused work-group."""
 
 from __future__ import annotations
 

@@ -22,12 +22,10 @@ from solver.structure.model import StructureModel, build_structure
 
 WG = 64
 # The fused step runs on one work-group, so on one core of a CPU: it pays while launches
-# cost more than the second core gives. PoCL, 2 cores, CSM3 single (structure particles:
-# steps/s fused against 8 launches per step): 464: 21,087 / 8,541; 1,554: 5,835 / 5,332;
-# 2,340: 3,506 / 3,467; 3,285: 2,541 / 2,892.
+# cost more than the other cores give, up to about 2,000 particles (docs/benchmark.md).
 FUSED_MAX_PARTICLES = 2048
-# PoCL runs a work-group as a loop on one thread: 64 work-items ran 5% faster than 512 at
-# 464 particles and the same at 1,554 and 1,746. GPUs take one work-item per particle.
+# PoCL runs a work-group as a loop on one thread; GPUs take one work-item per particle
+# (docs/benchmark.md).
 FUSED_WG_CPU = 64
 
 

@@ -38,7 +38,7 @@ def _time(sol: object, steps: int) -> tuple[float, float]:
     steps go in batches with a read of the state between, as the run loop sends them."""
     sol.steps(20)  # type: ignore[attr-defined]  # warm-up: first launches, caches, transient
     sol.read_state()  # type: ignore[attr-defined]
-    # Best of three: this 2-core machine's timings vary by tens of per cent between runs.
+    # Best of three: on a shared machine timings vary by tens of per cent between runs.
     wall = float("inf")
     for _ in range(3):
         t0 = time.perf_counter()
