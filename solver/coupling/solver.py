@@ -35,14 +35,20 @@ from solver.structure.solver import StructureSolver
 
 class CoupledSolver(StepLoop):
     def __init__(
-        self, scene: Scene, device: cl.Device, precision: str | None, model: StructureModel
+        self,
+        scene: Scene,
+        device: cl.Device,
+        precision: str | None,
+        model: StructureModel,
+        engine: Engine | None = None,
     ) -> None:
+        """engine: the scene's program, built once (build_simulation); made here if None."""
         self.scene, self.model = scene, model
-        spec = build_spec(
-            scene, precision, solid_dt=model.solid_dt(scene.h, scene.case.numerics.cfl)
+        eng = engine or Engine.create(
+            device,
+            build_spec(scene, precision, solid_dt=model.solid_dt(scene.h, scene.case.numerics.cfl)),
         )
-        eng = Engine.create(device, spec)
-        self.engine, self.queue, self.spec = eng, eng.queue, spec
+        self.engine, self.queue, self.spec = eng, eng.queue, eng.spec
         body_of = np.full(scene.n, -1, dtype=np.int64)
         free = ~model.clamp
         body_of[model.ids[free]] = model.body[free]

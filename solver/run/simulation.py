@@ -14,7 +14,9 @@ import pyopencl as cl
 
 from schemas.case import Case
 from solver.coupling.solver import CoupledSolver
+from solver.device.engine import Engine
 from solver.device.opencl import DeviceInfo, select_device
+from solver.device.programs import build_spec
 from solver.device.state import DeviceState
 from solver.fluid.solver import FluidSolver
 from solver.setup.check import fluid_cfl_warning, precision_guard
@@ -79,13 +81,16 @@ def build_simulation(
     if warn and (msg := fluid_cfl_warning(scene)):
         warnings.warn(msg, stacklevel=2)
     structure = build_structure(scene) if case.flexible_bodies else None
+    # the one program of the scene, specialised and built once for the solvers to share
+    solid_dt = structure.solid_dt(scene.h, case.numerics.cfl) if structure else None
+    engine = Engine.create(dev, build_spec(scene, precision, solid_dt=solid_dt))
     sol: FluidSolver | StructureSolver | CoupledSolver
     if structure is not None and scene.n_fluid > 0:
-        sol = CoupledSolver(scene, dev, precision, structure)
+        sol = CoupledSolver(scene, dev, precision, structure, engine=engine)
     elif structure is not None:
-        sol = StructureSolver(scene, dev, precision, structure)
+        sol = StructureSolver(scene, dev, precision, structure, engine=engine)
     else:
-        sol = FluidSolver(scene, dev, precision)
+        sol = FluidSolver(scene, dev, precision, engine=engine)
     stability = None
     if structure is not None:
         stability = measure_stability(sol.struct if isinstance(sol, CoupledSolver) else sol)
