@@ -9,8 +9,10 @@ device), so a second run of the same case does not compile again.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field, replace
 from importlib import resources
+from pathlib import Path
 
 import numpy as np
 import pyopencl as cl
@@ -264,3 +266,59 @@ def _fluid_defines(scene: Scene, r) -> dict[str, str]:  # noqa: ANN001
 def build_program(ctx: cl.Context, spec: BuildSpec) -> cl.Program:
     """Compile (or load from pyopencl's binary cache) the specialised program."""
     return cl.Program(ctx, spec.source_text()).build(options=spec.options())
+
+
+_DEFINE_KEY = re.compile(r'(?:d\["|^\s*")([A-Z][A-Z0-9_]*)"(?:\]|:)', re.M)
+_IDENT = re.compile(r"\b[A-Za-z_][A-Za-z0-9_]*\b")
+_PROVIDES = re.compile(
+    r"^\s*#\s*define\s+(\w+)"  # macros
+    r"|^\s*(?:inline\s+)?[\w ]+?\b(\w+)\s*\([^;{]*\)\s*\{"  # functions
+    r"|^\s*typedef\s+[\w ]+?\b(\w+)\s*;"  # types
+    r"|\binline\s+\w+\s+(\w+)##",  # functions a macro writes (kernel_w##SUFFIX)
+    re.M,
+)
+_HEADER = re.compile(
+    r"\A/\* Build defines: (?P<defines>[A-Z0-9_,\s*]*?|none)\.\n \* Uses: (?P<uses>[^*]*?)\. \*/\n"
+)
+
+
+def build_define_names() -> set[str]:
+    """Every define build_spec can set (its source here), the layout's and the device's."""
+    text = Path(__file__).read_text()
+    names = set(_DEFINE_KEY.findall(text)) | set(layout_defines())
+    return names | {"NEIGHBOUR_LANES", "N_PARTICLES"}
+
+
+def _provided(body: str) -> set[str]:
+    return {next(g for g in m if g) for m in _PROVIDES.findall(body)}
+
+
+def kernel_contract(name: str) -> tuple[list[str], list[str]]:
+    """The build defines one kernel source reads, and the other sources whose functions or
+    macros it uses: what its header comment must say (tests/device/test_kernel_headers.py)."""
+    text = _HEADER.sub("", kernel_source(name))
+    body = re.sub(r"/\*.*?\*/|//[^\n]*", " ", text, flags=re.S)
+    used = set(_IDENT.findall(body))
+    own = _provided(body)
+    defines = sorted((used & build_define_names()) - own)
+    uses = []
+    for other in KERNEL_HOME:
+        if other == name:
+            continue
+        ob = re.sub(r"/\*.*?\*/|//[^\n]*", " ", kernel_source(other), flags=re.S)
+        theirs = _provided(ob) - {"if", "for", "while", "switch"}
+        if (used - own) & theirs:
+            uses.append(other)
+    return defines, uses
+
+
+def stated_contract(name: str) -> tuple[list[str], list[str]] | None:
+    """The defines and sources a kernel source's header comment names, or None without one.
+    Each source starts: /* Build defines: A, B (wrapped). <newline> * Uses: x.cl, y.cl. */"""
+    m = _HEADER.match(kernel_source(name))
+    if m is None:
+        return None
+    defines = [d for d in re.split(r"[,\s*]+", m.group("defines")) if d and d != "none"]
+    uses = m.group("uses").strip()
+    used = [] if uses.startswith("nothing") else [u.strip() for u in uses.split(",")]
+    return defines, used

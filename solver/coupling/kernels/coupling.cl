@@ -1,3 +1,5 @@
+/* Build defines: SF_CLAMP, S_DT, S_T, S_TC, S_TPREV.
+ * Uses: common.cl. */
 /* Fluid-structure coupling through the dynamic boundary condition: structure particles live
  * twice, in the structure's own arrays (Total Lagrangian) and in the sorted fluid arrays (as
  * moving boundaries). Each evaluation copies the structure's positions and velocities into the

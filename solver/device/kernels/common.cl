@@ -1,4 +1,7 @@
-/* Types, particle codes, smoothing kernels and the equation of state.
+/* Build defines: DIM, GRAV_X, GRAV_Y, GRAV_Z, INV_H, KERNEL_AD, KERNEL_FK0, KERNEL_WENDLAND,
+ * USE_DOUBLE.
+ * Uses: nothing from other sources. */
+/* Types, vector helpers and the smoothing kernels every program starts with.
  * Every physical constant arrives as a build define (-DNAME=value), so one source serves
  * single and double precision and each case compiles only the physics it uses. */
 #if USE_DOUBLE

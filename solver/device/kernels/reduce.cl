@@ -1,3 +1,6 @@
+/* Build defines: CFL, COUPLED, C_DTMIN, C_NACTIVE, C_STEP, DT_HUGE, DT_MAX, DT_MIN, S_DT,
+ * S_DTCV, S_DTF, S_T, S_TC, S_TPREV.
+ * Uses: common.cl. */
 /* dt = CFL * min over particles of their own limit, reduced on the device in two stages;
  * the second stage also advances the simulated time (Kahan-compensated, so that single
  * precision keeps the clock over hundreds of thousands of steps). */

@@ -1,3 +1,6 @@
+/* Build defines: C_NACTIVE, C_OUTPOS, DIM, DMAX_X, DMAX_Y, DMAX_Z, DMIN_X, DMIN_Y, DMIN_Z,
+ * INTEGRATOR_VERLET, INV_CELL, NB, NCELLS, NCX, NCY, NCZ, OUT_MASK, OUT_POS.
+ * Uses: common.cl, eos.cl. */
 /* Neighbour search: a cell linked list of cells of size 2h, particles sorted by cell.
  * A counting sort (count, scan, scatter) followed by a sort by particle id inside each cell
  * makes the order deterministic: the same state gives the same order on any device, which

@@ -1,3 +1,5 @@
+/* Build defines: B_EOS, GAMMA_INT, GAMMA_REAL, INV_RHO0.
+ * Uses: common.cl. */
 /* Fluid equation of state (fluid scenes only). */
 
 /* Tait equation of state. */

@@ -1,3 +1,9 @@
+/* Build defines: BOUND_FORCE, C0, CODE_SHIFT, COUPLED, C_NACTIVE, DDT_COEF, DDT_FOURTAKAS,
+ * DDT_MOLTENI, DIM, ETA2, F_LOAD, GRAVITY_VERTICAL, GRAV_X, GRAV_Y, GRAV_Z, H, INV_B_EOS,
+ * INV_GAMMA, INV_H, INV_W_DP, KERNEL_AD, KERNEL_CUBIC, KERNEL_FK0, KERNEL_WENDLAND, MASS_F,
+ * N_PARTICLES, RHO0, SUPPORT2, TYPE_MASK, T_BODY, T_FLUID, USE_DOUBLE, VISCO_ARTIFICIAL,
+ * VISCO_LAMINAR, VISC_ALPHA, VISC_NU.
+ * Uses: common.cl, cells.cl. */
 /* Fluid interaction: continuity, momentum, viscosity and density diffusion for every active
  * particle over the neighbouring cells (3 contiguous rows in 2D, 9 in 3D). Boundary and
  * structure particles are dynamic boundaries here: they take the continuity sum over fluid

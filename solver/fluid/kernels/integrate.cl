@@ -1,3 +1,7 @@
+/* Build defines: C_NACTIVE, C_NAN, C_OUTPOS, C_OUTRHO, C_STEP, DIM, INTEGRATOR_SYMPLECTIC,
+ * INTEGRATOR_VERLET, NAN_STATE, NCELLS, OUT_NAN, OUT_POS, OUT_RHO, RHO0, RHO_OUT_MAX,
+ * RHO_OUT_MIN, S_DT, TYPE_MASK, T_FLUID, VERLET_STEPS.
+ * Uses: common.cl, eos.cl, cells.cl. */
 /* Time integration of fluid and dynamic-boundary particles, with dt read from the device
  * state (never from the host). Fluid particles whose density leaves the band or whose state
  * is not finite are flagged out; they are excluded at the next sort. */

@@ -1,3 +1,6 @@
+/* Build defines: BOUND_FORCE, C_NACTIVE, DIM, MASS_F, NCELLS, PROBE_STRIDE, SUPPORT2,
+ * TYPE_MASK, T_FLUID.
+ * Uses: common.cl, eos.cl, cells.cl. */
 /* Kernel interpolation at fixed points (point probes, water-level gauges): for each point
  * the sums over fluid neighbours of V W, V W p and V W v; the host divides (Shepard) and
  * drops points whose kernel sum is below the probe's cut-off. */

@@ -1,3 +1,8 @@
+/* Build defines: CODE_SHIFT, C_NACTIVE, DIM, HAS_CLAMP_MOTION, HAS_FLUID_MOTION, MO_C, MO_END,
+ * MO_K, MO_KIND, MO_LINEAR, MO_P, MO_ROT, MO_ROTSIN, MO_SER_LEN, MO_SER_OFF, MO_SER_STRIDE,
+ * MO_START, MO_STRIDE, MO_TSERIES, MS_COS, MS_D, MS_DD, MS_SIN, MS_STARTED, MS_STRIDE, MS_THD,
+ * S_DT, S_T, S_TC, S_TPREV, TYPE_MASK, T_MOVING.
+ * Uses: common.cl. */
 /* Prescribed motion of boundary particles (DualSPHysics' mvrect, mvrot, mvrotsinu, mvfile,
  * mvrotfile), evaluated on the device from the simulated time: a motion is a displacement
  * d(t) plus a rotation by theta(t) about an axis through c, applied to the reference

@@ -1,3 +1,8 @@
+/* Build defines: CELL_QUADRATURE, COUPLED, C_NAN, DIM, DT_HUGE, H, HOURGLASS,
+ * MODEL_PLANE_STRAIN, MODEL_PLANE_STRESS, M_CELLQ, M_EY, M_HG, M_LAMBDA, M_MODEL, M_MU, M_NU,
+ * M_PWAVE, M_RHO, M_STRIDE, NAN_INVERTED, NAN_STATE, PAIR_GRADIENTS, PERIODIC_Y, SF_BODY_SHIFT,
+ * SF_CLAMP, S_DT, VOL0.
+ * Uses: common.cl. */
 /* Total Lagrangian SPH for flexible bodies (O'Connor & Rogers 2021; Ganzenmueller 2015).
  * Structure particles (the bodies and the clamp particles within 2h of them) carry fixed
  * reference neighbour lists (CSR: pstart, pj), reference kernel gradients pgw = grad W0_ab and

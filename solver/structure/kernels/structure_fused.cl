@@ -1,3 +1,5 @@
+/* Build defines: CELL_QUADRATURE, CFL, DT_HUGE, HAS_CLAMP_MOTION, S_DT.
+ * Uses: common.cl, reduce.cl, motion.cl, structure.cl. */
 /* The whole symplectic structure step, many steps per launch, in one work-group.
  * A structure-only scene of a few thousand particles (CSM3: 699) does little work per pass,
  * and launching the 8 kernels of a step (two deformation and force passes, the two-stage dt
