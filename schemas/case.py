@@ -13,7 +13,14 @@ from collections.abc import Sequence
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import (
+    AliasChoices,
+    BaseModel,
+    ConfigDict,
+    Field,
+    field_validator,
+    model_validator,
+)
 
 Vec3 = Annotated[
     tuple[float, float, float],
@@ -214,8 +221,10 @@ class Numerics(Strict):
         description="Stop the run when more than this fraction of fluid particles is "
         "excluded [-], in (0, 1].",
     )
-    structure_subcycling: Literal["auto", "on", "off"] = Field(
+    body_subcycling: Literal["auto", "on", "off"] = Field(
         "auto",
+        # the name before flexible-body particles had one word everywhere
+        validation_alias=AliasChoices("body_subcycling", "structure_subcycling"),
         description=(
             "Coupled scenes: whether flexible bodies take k sub-steps per fluid step (k ="
             " ceil(fluid dt limit / structure dt limit), at most 64). 'auto' sub-cycles "

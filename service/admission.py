@@ -103,11 +103,11 @@ def admit(case: Case, settings: Settings) -> dict[str, Any]:
     if errors:
         raise Refused("the case is over budget", errors)
     if case.flexible_bodies:
-        rep["structure_stability"] = structure_stability(case, settings)
+        rep["body_stability"] = body_stability(case, settings)
     return _plain(rep)
 
 
-def structure_stability(case: Case, settings: Settings) -> dict[str, Any] | None:
+def body_stability(case: Case, settings: Settings) -> dict[str, Any] | None:
     """The flexible bodies' stable step, measured by `python -m solver check -` in a child
     process (it builds the solver on this host's default device; a crash there cannot take
     the API down). Refused when the case's cfl is above it. None when the measurement does
@@ -134,7 +134,7 @@ def structure_stability(case: Case, settings: Settings) -> dict[str, Any] | None
         raise RuntimeError(
             f"solver check exited with {child.returncode}: {child.stderr.strip()[-500:]}"
         )
-    return json.loads(child.stdout).get("structure_stability")
+    return json.loads(child.stdout).get("body_stability")
 
 
 def _plain(obj: Any) -> Any:

@@ -93,11 +93,9 @@ def _cmd_check(a: argparse.Namespace) -> int:
         # cfl refused), as `run` does: this builds the solver but takes no step; the report
         # reuses its scene and structure
         sim = build_simulation(case, base, device=a.device, precision=a.precision, warn=False)
-        rep = report(
-            sim.scene, a.precision, device_label=sim.device_info.label, model=sim.structure
-        )
+        rep = report(sim.scene, a.precision, device_label=sim.device_info.label, model=sim.bodies)
         if sim.stability is not None:
-            rep["structure_stability"] = sim.stability.as_dict()
+            rep["body_stability"] = sim.stability.as_dict()
     else:
         _, info = select_device(a.device)
         rep = report(build_scene(case, base), a.precision, device_label=info.label)

@@ -31,11 +31,11 @@ import scipy.sparse.linalg as sla
 from scipy.spatial import cKDTree
 
 from schemas.case import Case
+from solver.body.solver import BodySolver
 from solver.device.layout import MATERIAL
 from solver.device.opencl import select_device
 from solver.run.probes import nearest_body_particle
 from solver.setup.scene import build_scene
-from solver.structure.solver import StructureSolver
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "docs" / "validation"
@@ -91,9 +91,7 @@ def cell_centred(node_origin: list[float], dp: float) -> list[float]:
     return [node_origin[0] + dp / 2, node_origin[1], node_origin[2] + dp / 2]
 
 
-def linear_operator(
-    sol: StructureSolver, h: float, dp: float, eps_rel: float = 1e-6
-) -> sp.csr_matrix:
+def linear_operator(sol: BodySolver, h: float, dp: float, eps_rel: float = 1e-6) -> sp.csr_matrix:
     """K with f = -K u about the reference state, over the in-plane (2D) or all (3D) degrees
     of freedom of every structure particle (clamp columns included: they are zero motion)."""
     m = sol.model
@@ -139,7 +137,7 @@ def linear_operator(
     return k
 
 
-def lumped_mass(sol: StructureSolver, dp: float) -> np.ndarray:
+def lumped_mass(sol: BodySolver, dp: float) -> np.ndarray:
     """rho0 V0 of every structure particle, as tl_forces takes it."""
     return sol.model.materials[sol.model.body, MATERIAL.col("rho")] * sol.scene.case.particle_volume
 
@@ -148,7 +146,7 @@ def beam_response(case: Case, device: cl.Device) -> dict[str, float]:
     """Static tip deflection and first frequency of a 2D beam case from its linearisation."""
     t0 = time.perf_counter()
     scene = build_scene(case)
-    sol = StructureSolver(scene, device, "double")
+    sol = BodySolver(scene, device, "double")
     m = sol.model
     k = linear_operator(sol, scene.h, case.dp)
     free = np.repeat(~m.clamp, 2)

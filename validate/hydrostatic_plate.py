@@ -91,7 +91,7 @@ def plate_case(
             # ~15x the steps. Sub-cycled, the deflection is held to the analytic value
             # (tests/coupling/test_hydrostatic_plate.py). 'on': the CI plate is as dense as
             # the water, where 'auto' stops at 2 sub-steps
-            "structure_subcycling": "on",
+            "body_subcycling": "on",
         },
         "time": {"end": t_end, "output_interval": t_end / 4},
         "probes": [

@@ -98,7 +98,7 @@ def still_twin(integrator: str, subcycling: str = "off", stiffer: float = 1.0) -
     d["probes"] = []
     d["time"] = {"end": 0.3, "output_interval": 0.3}
     d["numerics"]["integrator"] = integrator
-    d["numerics"]["structure_subcycling"] = subcycling
+    d["numerics"]["body_subcycling"] = subcycling
     d["flexible_bodies"][0]["youngs_modulus"] *= stiffer
     return Case.model_validate(d)
 

@@ -199,7 +199,7 @@ def structure_rows() -> list[dict[str, Any]]:
     row("6 across", across=6, end=2.5, featflow=True)
     for hg in (0.1, 1.0):
         row(f"hourglass={hg}", hourglass_factor=hg, end=2.5, featflow=True)
-    # the stable step is measured on the operator (solver/structure/stability.py): cfl_max
+    # the stable step is measured on the operator (solver/body/stability.py): cfl_max
     # 0.966 for this drawing, 0.320 for the cell drawing; refused above 0.9 of it
     for cfl in (0.05, 0.2, 0.4, 0.8, 1.0):
         row(f"cfl={cfl}", cfl=cfl, end=2.5, featflow=True)

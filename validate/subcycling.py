@@ -1,5 +1,5 @@
 """Structure sub-cycling against the single-rate scheme at the slides' resolution
-(`make validate-subcycling`): the same case run twice, `structure_subcycling` off and on (or,
+(`make validate-subcycling`): the same case run twice, `body_subcycling` off and on (or,
 with --mode auto, the default's own choice of k), from one command. Reports the fluid steps,
 the sub-steps per fluid step, the wall-time ratio and the difference between the two flap-tip
 histories, as a Markdown record and a plot in docs/validation/.
@@ -66,7 +66,7 @@ def run_mode(
 ) -> dict[str, object]:
     path = ROOT / "cases" / f"{name}.json"
     d = json.loads(path.read_text())
-    d["numerics"]["structure_subcycling"] = "off" if mode == "control" else mode
+    d["numerics"]["body_subcycling"] = "off" if mode == "control" else mode
     if cfl is not None:
         d["numerics"]["cfl"] = cfl
     if precision is not None:
@@ -263,7 +263,7 @@ def main() -> None:
         "--mode",
         choices=("on", "auto"),
         default="on",
-        help="the sub-cycled run's structure_subcycling: 'on' (k from the two "
+        help="the sub-cycled run's body_subcycling: 'on' (k from the two "
         "limits) or 'auto' (the default's capped k; its record gets _auto)",
     )
     ap.add_argument(

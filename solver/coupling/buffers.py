@@ -5,12 +5,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from solver.body.model import BodyModel
 from solver.device.layout import S_LEN
 from solver.setup.scene import Scene
-from solver.structure.model import StructureModel
 
 
-def coupling_buffer_bytes(scene: Scene, model: StructureModel, real: type) -> dict[str, int]:
+def coupling_buffer_bytes(scene: Scene, model: BodyModel, real: type) -> dict[str, int]:
     """The buffers CoupledSolver adds to the fluid's and the structure's (bytes): the
     structure's clock, each particle id's slot in the sorted set, and what a step keeps to
     start again from (Verlet: the last step's fluid force; symplectic: the step-start

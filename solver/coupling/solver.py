@@ -14,6 +14,8 @@ import warnings
 import numpy as np
 import pyopencl as cl
 
+from solver.body.model import BodyModel
+from solver.body.solver import BodySolver
 from solver.coupling.buffers import coupling_buffer_bytes
 from solver.coupling.subcycling import (
     RISKY_SUBSTEPS,
@@ -29,8 +31,6 @@ from solver.device.state import DeviceState
 from solver.fluid.buffers import RED_GROUPS, RED_WG, round_up
 from solver.fluid.solver import FluidSolver
 from solver.setup.scene import Scene
-from solver.structure.model import StructureModel
-from solver.structure.solver import StructureSolver
 
 
 class CoupledSolver(StepLoop):
@@ -39,21 +39,21 @@ class CoupledSolver(StepLoop):
         scene: Scene,
         device: cl.Device,
         precision: str | None,
-        model: StructureModel,
+        model: BodyModel,
         engine: Engine | None = None,
     ) -> None:
         """engine: the scene's program, built once (build_simulation); made here if None."""
         self.scene, self.model = scene, model
         eng = engine or Engine.create(
             device,
-            build_spec(scene, precision, solid_dt=model.solid_dt(scene.h, scene.case.numerics.cfl)),
+            build_spec(scene, precision, body_dt=model.body_dt(scene.h, scene.case.numerics.cfl)),
         )
         self.engine, self.queue, self.spec = eng, eng.queue, eng.spec
         body_of = np.full(scene.n, -1, dtype=np.int64)
         free = ~model.clamp
         body_of[model.ids[free]] = model.body[free]
         self.fluid = FluidSolver(
-            scene, device, precision, engine=eng, solid_body=body_of, dt_groups=2 * RED_GROUPS
+            scene, device, precision, engine=eng, body_of_particle=body_of, dt_groups=2 * RED_GROUPS
         )
         f = self.fluid
         # The structure keeps its own clock (sub_clock sets it from the fluid's each step).
@@ -64,7 +64,7 @@ class CoupledSolver(StepLoop):
             rw | cl.mem_flags.COPY_HOST_PTR,
             hostbuf=np.zeros(extra["sstate"] // np.dtype(f.real).itemsize, dtype=f.real),
         )
-        self.struct = StructureSolver(
+        self.bodies = BodySolver(
             scene,
             device,
             precision,
@@ -74,7 +74,7 @@ class CoupledSolver(StepLoop):
             counters=f.buffer("counters"),
             partial=f.buffer("partial"),
         )
-        s = self.struct
+        s = self.bodies
         self.real, self.dim = f.real, f.dim
         self.slot = cl.Buffer(eng.ctx, rw, size=extra["slot"])
         ns, n = np.uint32(model.ns), np.uint32(scene.n)
@@ -85,7 +85,7 @@ class CoupledSolver(StepLoop):
             self.k_sync.append(
                 bound_kernel(
                     eng.program,
-                    "sync_solid",
+                    "sync_body",
                     ns,
                     s.buffer("sid"),
                     s.buffer("sflag"),
@@ -99,7 +99,7 @@ class CoupledSolver(StepLoop):
             self.k_sync_mean.append(
                 bound_kernel(
                     eng.program,
-                    "sync_solid_mean",
+                    "sync_body_mean",
                     ns,
                     s.buffer("sid"),
                     s.buffer("sflag"),
@@ -159,7 +159,7 @@ class CoupledSolver(StepLoop):
         )
         self.red_wg = RED_WG
         self._clocks: dict[tuple[int, int], cl.Kernel] = {}
-        self.struct.forces()  # its dt limit before the first step
+        self.bodies.forces()  # its dt limit before the first step
 
     def _go(self, k: cl.Kernel, g: tuple[int, ...]) -> None:
         cl.enqueue_nd_range_kernel(self.queue, k, g, self.l)
@@ -175,7 +175,7 @@ class CoupledSolver(StepLoop):
         self._sync()
         self.fluid.interact(with_dt)
         self._go(self.k_force, self.g_s)
-        self.struct.forces()
+        self.bodies.forces()
 
     def _clock(self, k: int, j: int) -> None:
         kern = self._clocks.get((k, j))
@@ -193,7 +193,7 @@ class CoupledSolver(StepLoop):
 
     def _dt(self) -> None:
         self.fluid.dt_partial()
-        self.struct.dt_partial()
+        self.bodies.dt_partial()
         cl.enqueue_nd_range_kernel(self.queue, self.k_dtf, (self.red_wg,), (self.red_wg,))
 
     def step(self) -> None:
@@ -202,7 +202,7 @@ class CoupledSolver(StepLoop):
             # structure never takes Verlet steps
             self._step_subcycled()
             return
-        f, s = self.fluid, self.struct
+        f, s = self.fluid, self.bodies
         f.sort()
         self._slots(f.parity)
         self._forces()
@@ -224,7 +224,7 @@ class CoupledSolver(StepLoop):
         step-start fluid force F^n, and the next step completes their velocity kick to the mean
         of F^n and F^(n+1) (complete_fluid_kick). Symplectic: a trial of the sub-steps under
         F^n gives the structure's mean position and velocity over the step, which the
-        corrector's interaction sees (sync_solid_mean); the sub-steps then run again from the
+        corrector's interaction sees (sync_body_mean); the sub-steps then run again from the
         step's start under the corrector's force, so the structure takes the exact reaction of
         the fluid's impulse. Holding the corrector's force with the structure seen at the
         step's start instead fed the flap's particle-scale modes (the deep rolling tank's twin,
@@ -246,7 +246,7 @@ class CoupledSolver(StepLoop):
         else:
             f.integrate("predictor")
             f.move(1)
-            q, st = self.queue, self.struct.b
+            q, st = self.queue, self.bodies.b
             cl.enqueue_copy(q, self.x_save, st["x"])
             cl.enqueue_copy(q, self.xlo_save, st["xlo"])
             cl.enqueue_copy(q, self.v_save, st["v"])
@@ -271,7 +271,7 @@ class CoupledSolver(StepLoop):
         velocities bit for bit (tests/coupling/test_fsi.py) for two launches fewer per sub-step."""
         for j in range(k):
             self._clock(k, j)
-            self.struct.substep()
+            self.bodies.substep()
 
     def _complete_kick(self) -> None:
         """Add dt^n/2 (F^(n+1) - F^n) to the structure's velocity (from the second step on)
@@ -296,13 +296,13 @@ class CoupledSolver(StepLoop):
 
     # ------------------------------------------------------------------ checkpoints
     def save_state(self) -> dict[str, np.ndarray]:
-        out = {**self.fluid.save_state(), **self.struct.save_state()}
+        out = {**self.fluid.save_state(), **self.bodies.save_state()}
         if self._kick_pending:
             out.update(snapshot_bytes(self.queue, {"afluid_prev": self.afluid_prev}, "coupled"))
         return out
 
     def load_state(self, data: dict[str, np.ndarray]) -> None:
-        self.struct.load_state(data)
+        self.bodies.load_state(data)
         if self.fluid.verlet and "coupled/afluid_prev" in data:
             cl.enqueue_copy(self.queue, self.afluid_prev, data["coupled/afluid_prev"])
             self._kick_pending = True
@@ -330,7 +330,7 @@ class CoupledSolver(StepLoop):
         if mk not in flex:
             return self.fluid.fluid_load(mk, point)
         body = flex.index(mk)
-        st = self.struct
+        st = self.bodies
         af = np.empty((self.model.ns, st.vw), st.real)
         x = np.empty((self.model.ns, st.vw), st.real)
         cl.enqueue_copy(self.queue, af, st.b["afluid"], is_blocking=False)
@@ -345,7 +345,7 @@ class CoupledSolver(StepLoop):
         return self.fluid.pressure(rho)
 
     def read_points(self, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return self.struct.read_points(idx)
+        return self.bodies.read_points(idx)
 
     def snapshot(self) -> dict[str, np.ndarray]:
         """The fluid arrays with the structure's end-of-step state copied in, plus the
@@ -354,6 +354,6 @@ class CoupledSolver(StepLoop):
         # sync into the current set: the step flipped parity, so use the other kernel
         self._go(self.k_sync[1 - f.parity], self.g_s)
         snap = f.snapshot()
-        ss = self.struct.snapshot()
-        snap["structure"] = ss
+        ss = self.bodies.snapshot()
+        snap["bodies"] = ss
         return snap

@@ -50,7 +50,7 @@ def _bodies_text(light: list[tuple[int, float]]) -> str:
 
 
 def subcycling_limit(scene: Scene) -> tuple[int, str]:
-    """The most structure sub-steps per fluid step that numerics.structure_subcycling allows
+    """The most structure sub-steps per fluid step that numerics.body_subcycling allows
     in this scene, and why. 'auto' stays inside what was measured stable: a symplectic fluid;
     at most RISKY_SUBSTEPS - 1 sub-steps when a body is light. A Verlet fluid sub-cycled at
     k = 2 left the still flap's particles 6 times faster than single-rate (median 0.014
@@ -59,25 +59,25 @@ def subcycling_limit(scene: Scene) -> tuple[int, str]:
     num = scene.case.numerics
     if not scene.n_fluid or not scene.case.flexible_bodies:
         return 1, "single-rate: the scene is not coupled"
-    if num.structure_subcycling == "off":
-        return 1, "single-rate: structure_subcycling off"
-    if num.structure_subcycling == "on":
-        return MAX_SUBSTEPS, f"structure_subcycling on: up to {MAX_SUBSTEPS} sub-steps"
+    if num.body_subcycling == "off":
+        return 1, "single-rate: body_subcycling off"
+    if num.body_subcycling == "on":
+        return MAX_SUBSTEPS, f"body_subcycling on: up to {MAX_SUBSTEPS} sub-steps"
     if num.integrator == "verlet":
         return 1, (
-            "single-rate: structure_subcycling auto does not sub-cycle a Verlet fluid "
+            "single-rate: body_subcycling auto does not sub-cycle a Verlet fluid "
             "(measured to feed a flap's particle-scale modes; 'on' forces it)"
         )
     light = _light_bodies(scene)
     if light:
         kmax = RISKY_SUBSTEPS - 1
         return kmax, (
-            f"structure_subcycling auto: at most {kmax} sub-steps, for the bodies "
+            f"body_subcycling auto: at most {kmax} sub-steps, for the bodies "
             f"less than {1 / RISKY_DENSITY_RATIO:g} times as dense as the fluid "
             f"{_bodies_text(light)} ('on' allows more, with a warning)"
         )
     return MAX_SUBSTEPS, (
-        f"structure_subcycling auto: up to {MAX_SUBSTEPS} sub-steps (every "
+        f"body_subcycling auto: up to {MAX_SUBSTEPS} sub-steps (every "
         f"body at least {1 / RISKY_DENSITY_RATIO:g} times as dense as the "
         "fluid)"
     )
@@ -91,13 +91,13 @@ def subcycling_warning(scene: Scene, k: int) -> str | None:
     if k < RISKY_SUBSTEPS or not light:
         return None
     return (
-        f"numerics.structure_subcycling: on takes k = {k} structure sub-steps per fluid "
+        f"numerics.body_subcycling: on takes k = {k} structure sub-steps per fluid "
         f"step with the light bodies {_bodies_text(light)}; with k >= {RISKY_SUBSTEPS} and "
         f"rho0 / density >= {RISKY_DENSITY_RATIO} sub-cycling was measured to feed the "
         "structure's particle-scale modes of a flap standing in a still tank (42 times "
         "the single-rate particle speeds at k = 3, 140 times at k = 4, in 0.3 s); with a "
         "symplectic fluid, not "
         "those of the dam break's plate (k = 4) or of a plate under a water column (k = "
-        "16), which a Verlet fluid rattles at k = 15; compare with structure_subcycling "
+        "16), which a Verlet fluid rattles at k = 15; compare with body_subcycling "
         "'auto' or 'off' before trusting the structure's history"
     )

@@ -91,7 +91,7 @@ class Columns:
         return out
 
 
-# mats[] per flexible body (structure.cl): Lame's lambda and mu, Young's modulus, Poisson's
+# mats[] per flexible body (body.cl): Lame's lambda and mu, Young's modulus, Poisson's
 # ratio, density, constitutive model code, hourglass factor, P-wave modulus, and the cell
 # quadrature's dp^2 / 12 (0 with the point quadrature).
 MATERIAL = Columns(

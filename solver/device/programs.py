@@ -78,8 +78,8 @@ KERNEL_HOME = {
     "integrate.cl": "fluid",
     "probes.cl": "fluid",
     "motion.cl": "motion",
-    "structure.cl": "structure",
-    "structure_fused.cl": "structure",
+    "body.cl": "body",
+    "body_fused.cl": "body",
     "coupling.cl": "coupling",
 }
 
@@ -90,7 +90,7 @@ def kernel_source(name: str) -> str:
 
 
 def build_spec(
-    scene: Scene, precision: str | None = None, solid_dt: float | None = None
+    scene: Scene, precision: str | None = None, body_dt: float | None = None
 ) -> BuildSpec:
     """The specialisation of the kernels for one scene: fluid code only when it has fluid,
     structure code only when it has flexible bodies."""
@@ -101,13 +101,13 @@ def build_spec(
     ad = scene.kernel_ad()
     g = scene.gravity()
     has_fluid = scene.n_fluid > 0
-    has_structure = bool(case.flexible_bodies)
+    has_bodies = bool(case.flexible_bodies)
     feats: set[str] = {f"kernel_{num.kernel}", f"integrator_{num.integrator}"}
     dts = [
         t
         for t in (
             (0.05 * h / scene.c0 * num.cfl) if has_fluid else None,
-            (0.05 * solid_dt) if solid_dt else None,
+            (0.05 * body_dt) if body_dt else None,
         )
         if t
     ]
@@ -147,16 +147,16 @@ def build_spec(
         d["BOUND_FORCE"] = "1" if bound_force else "0"
         if bound_force:
             feats.add("bound_force")
-    coupled = has_fluid and has_structure
+    coupled = has_fluid and has_bodies
     moving = {m.mk for m in case.motions}
     clamp_mks = {c for b in case.flexible_bodies for c in b.clamp_mks}
     fluid_motion = has_fluid and bool(moving)
-    clamp_motion = has_structure and bool(moving & clamp_mks)
+    clamp_motion = has_bodies and bool(moving & clamp_mks)
     d["HAS_FLUID_MOTION"] = "1" if fluid_motion else "0"
     d["HAS_CLAMP_MOTION"] = "1" if clamp_motion else "0"
     d["COUPLED"] = "1" if coupled else "0"
-    if has_structure:
-        feats.add("structure")
+    if has_bodies:
+        feats.add("bodies")
         d["VOL0"] = r(case.particle_volume)
         hg = any(b.hourglass_factor > 0 for b in case.flexible_bodies)
         d["HOURGLASS"] = "1" if hg else "0"
@@ -173,7 +173,7 @@ def build_spec(
             feats.add("periodic_y")
         if hg:
             feats.add("hourglass")
-        sources.append("structure.cl")
+        sources.append("body.cl")
     if coupled:
         feats.add("coupling")
         sources.append("coupling.cl")
@@ -183,8 +183,8 @@ def build_spec(
     sources.append("reduce.cl")
     if has_fluid:
         sources.append("probes.cl")
-    if has_structure and not coupled:
-        sources.append("structure_fused.cl")
+    if has_bodies and not coupled:
+        sources.append("body_fused.cl")
     return BuildSpec(
         defines=d,
         sources=tuple(sources),

@@ -37,7 +37,7 @@ class DeviceState:
     out_position: int
     out_density: int
     dt_floored: int
-    inverted: bool = False  # a flexible body's det F <= 0 somewhere (structure.cl)
+    inverted: bool = False  # a flexible body's det F <= 0 somewhere (body.cl)
 
 
 def read_device_state(

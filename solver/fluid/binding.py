@@ -179,6 +179,6 @@ def interact_args(self: FluidSolver, parity: int) -> list[object]:
         b["drho"],
         b["dtlim"],
     ]
-    if self.solid_body is not None:
-        args.append(b["solid_ratio"])
+    if self.body_of_particle is not None:
+        args.append(b["body_ratio"])
     return args

@@ -30,7 +30,7 @@ def fluid_buffers(
     real: type,
     dt_groups: int,
     scan_blocks: int,
-    solid: bool,
+    bodies: bool,
     motions: MotionTable | None,
 ) -> tuple[list[dict[str, int]], dict[str, np.ndarray | int]]:
     """Every device buffer of the fluid: the two particle sets a sort moves between (bytes
@@ -61,9 +61,9 @@ def fluid_buffers(
         "partial": dt_groups * rs,
         "block_sum": scan_blocks * 4,
     }
-    if solid:
+    if bodies:
         rho0 = scene.case.constants.rho0
-        b["solid_ratio"] = np.array(
+        b["body_ratio"] = np.array(
             [rho0 / fb.density for fb in scene.case.flexible_bodies], dtype=real
         )
     force_mks = rigid_force_mks(scene.case)

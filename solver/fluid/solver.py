@@ -47,12 +47,12 @@ class FluidSolver(StepLoop):
         precision: str | None = None,
         wg: int = WG,
         engine: Engine | None = None,
-        solid_body: np.ndarray | None = None,
+        body_of_particle: np.ndarray | None = None,
         dt_groups: int = RED_GROUPS,
         motions: MotionTable | None = None,
         scan: tuple[int, int] | None = None,
     ) -> None:
-        """solid_body: per scene particle, the flexible body it belongs to (-1: none); such
+        """body_of_particle: per scene particle, the flexible body it belongs to (-1: none); such
         particles are moving boundaries for the fluid (coupled scenes). scan: the cell scan's
         (blocks, work-group size), chosen from the device type unless given (tests)."""
         self.scene = scene
@@ -64,7 +64,7 @@ class FluidSolver(StepLoop):
         self.dim = scene.dim
         self.vw = 2 if self.dim == 2 else 4  # components per stored vector
         self.ctx, self.queue, self.device, self.program = eng.ctx, eng.queue, device, eng.program
-        self.solid_body = solid_body
+        self.body_of_particle = body_of_particle
         self.events: list[tuple[str, cl.Event]] | None = None  # (kernel, event) when profiling
         self.dt_groups = dt_groups  # partial minima reduced by dt_finish (more when coupled)
         self.moving = self.spec.defines.get("HAS_FLUID_MOTION") == "1"
@@ -100,7 +100,7 @@ class FluidSolver(StepLoop):
             self.real,
             self.dt_groups,
             self.scan_blocks,
-            self.solid_body is not None,
+            self.body_of_particle is not None,
             self.motions if self.moving else None,
         )
         self.sets = [{k: self._buf(v) for k, v in st.items()} for st in sets]
@@ -128,9 +128,9 @@ class FluidSolver(StepLoop):
             code[mv] = (T_MOVING | (mi[mv].astype(np.uint32) << CODE_SHIFT)).astype(np.uint32)
         for mk in self.force_mks:  # boundary particles whose fluid load a probe sums
             code[(ps.mk == mk) & ~ps.fluid] |= F_LOAD
-        if self.solid_body is not None:
-            sb = self.solid_body >= 0
-            body = self.solid_body[sb].astype(np.uint32)
+        if self.body_of_particle is not None:
+            sb = self.body_of_particle >= 0
+            body = self.body_of_particle[sb].astype(np.uint32)
             code[sb] = (T_BODY | (body << CODE_SHIFT)).astype(np.uint32)
         s = self.sets[0]
         cl.enqueue_copy(q, s["pos"], self._vec(ps.pos))

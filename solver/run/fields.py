@@ -11,7 +11,7 @@ from solver.run.output import ResultsWriter
 from solver.run.simulation import Simulation
 
 
-def point_arrays(real: type, fluid: bool, structure: bool = False) -> dict[str, tuple[object, int]]:
+def point_arrays(real: type, fluid: bool, bodies: bool = False) -> dict[str, tuple[object, int]]:
     if fluid:
         out = {
             "velocity": (real, 3),
@@ -21,7 +21,7 @@ def point_arrays(real: type, fluid: bool, structure: bool = False) -> dict[str, 
             "id": (np.int64, 1),
             "type": (np.int8, 1),
         }
-        if structure:
+        if bodies:
             out.update({"displacement": (real, 3), "von_mises": (real, 1), "det_F": (real, 1)})
         return out
     return {
@@ -39,7 +39,7 @@ def write_fields(sim: Simulation, writer: ResultsWriter, t: float) -> None:
     """One output step of the results: the fields point_arrays names, for every particle
     still in the run."""
     if not sim.has_fluid:
-        _write_structure_fields(sim, writer, t)
+        _write_body_only_fields(sim, writer, t)
         return
     s = sim.solver.snapshot()
     keep = (s["code"] & OUT_MASK) == 0
@@ -53,9 +53,9 @@ def write_fields(sim: Simulation, writer: ResultsWriter, t: float) -> None:
         "id": pid.astype(np.int64),
         "type": (s["code"][keep] & TYPE_MASK).astype(np.int8),
     }
-    if "structure" in s:
-        # structure fields by scene particle id (clamps first so that bodies win)
-        m, ss, n = sim.structure, s["structure"], sim.scene.n
+    if "bodies" in s:
+        # body fields by scene particle id (clamps first so that bodies win)
+        m, ss, n = sim.bodies, s["bodies"], sim.scene.n
         disp, vm, jd = np.zeros((n, 3)), np.zeros(n), np.ones(n)
         order = np.argsort(~m.clamp, kind="stable")
         ids = m.ids[order]
@@ -67,9 +67,9 @@ def write_fields(sim: Simulation, writer: ResultsWriter, t: float) -> None:
     writer.write_step(t, s["pos"][keep], data)
 
 
-def _write_structure_fields(sim: Simulation, writer: ResultsWriter, t: float) -> None:
+def _write_body_only_fields(sim: Simulation, writer: ResultsWriter, t: float) -> None:
     """Every particle: the structure's current state, the other boundaries at rest."""
-    m, ps, real = sim.structure, sim.scene.particles, sim.solver.real
+    m, ps, real = sim.bodies, sim.scene.particles, sim.solver.real
     s = sim.solver.snapshot()
     n = ps.n
     pos = ps.pos.copy()

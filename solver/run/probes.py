@@ -12,7 +12,7 @@ from typing import Protocol
 import numpy as np
 
 from schemas.case import BodyForceProbe, BodyPointProbe, Case, PointProbe, WaterLevelGauge
-from solver.structure.model import StructureModel
+from solver.body.model import BodyModel
 
 
 def next_multiple(t: float, interval: float, tol: float) -> float:
@@ -31,7 +31,7 @@ class Probed(Protocol):
         """Kernel sums (V W, V W p, V W v) at points, for point probes and gauges."""
 
     def read_points(self, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Positions and velocities of chosen structure particles (body_point)."""
+        """Positions and velocities of chosen body particles (body_point)."""
 
     def fluid_load(self, mk: int, point: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The fluid's force on a boundary mk and its moment about a point (body_force)."""
@@ -41,7 +41,7 @@ class Probed(Protocol):
 class _Probe:
     spec: PointProbe | WaterLevelGauge | BodyPointProbe | BodyForceProbe
     points: np.ndarray  # (M, 3); for body_point: the followed reference position
-    index: int = -1  # body_point: the nearest structure particle
+    index: int = -1  # body_point: the nearest body particle
     # body_point: x(X) = x_p + sum_b w_b (x_b - x_p) over p's neighbours (material_point)
     near: np.ndarray | None = None
     weights: np.ndarray | None = None
@@ -63,7 +63,7 @@ def surface_elevation(z: np.ndarray, ksum: np.ndarray, level: float) -> float:
 
 
 class ProbeSet:
-    def __init__(self, case: Case, structure: StructureModel | None = None) -> None:
+    def __init__(self, case: Case, bodies: BodyModel | None = None) -> None:
         self.dim = case.dimension
         self.probes: list[_Probe] = []
         for spec in case.probes:
@@ -78,10 +78,10 @@ class ProbeSet:
                 )
                 continue
             if isinstance(spec, BodyPointProbe):
-                assert structure is not None
-                idx = nearest_body_particle(case, structure, spec)
+                assert bodies is not None
+                idx = nearest_body_particle(case, bodies, spec)
                 near, w, shifts = material_point(
-                    structure, idx, np.asarray(spec.position), case.particle_volume
+                    bodies, idx, np.asarray(spec.position), case.particle_volume
                 )
                 self.probes.append(
                     _Probe(
@@ -215,7 +215,7 @@ class ProbeSet:
 
 
 def material_point(
-    structure: StructureModel, idx: int, position: np.ndarray, vol0: float
+    bodies: BodyModel, idx: int, position: np.ndarray, vol0: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """How a body_point probe follows the material point at `position` (reference), between
     particles too (a cell-centred body has none on its mid-line): from the nearest particle p
@@ -223,7 +223,7 @@ def material_point(
     G_pb as the kernels form it, i.e. weights w_b = V0 G_pb . (X - X_p) on p's neighbours
     (none when the point is a particle). Returns the neighbours, their weights and the
     y shift of each pair's offset (periodic scenes: x_b - x_p across the period)."""
-    m = structure
+    m = bodies
     p0, p1 = int(m.pstart[idx]), int(m.pstart[idx + 1])
     near = m.pj[p0:p1].astype(np.int64)
     g = m.pgw[p0:p1] @ m.lcorr[idx].T  # G_pb = L_p grad W0_pb (L = I with quadratic)
@@ -238,13 +238,13 @@ def material_point(
     return near, w, shifts
 
 
-def nearest_body_particle(case: Case, structure: StructureModel, spec: BodyPointProbe) -> int:
+def nearest_body_particle(case: Case, bodies: BodyModel, spec: BodyPointProbe) -> int:
     """Structure index of the body particle nearest the reference position (lowest index on a
     tie), among the bodies the probe names."""
-    cand = ~structure.clamp
+    cand = ~bodies.clamp
     if spec.body_mk is not None:
         k = [b.mk for b in case.flexible_bodies].index(spec.body_mk)
-        cand &= structure.body == k
+        cand &= bodies.body == k
     idx = np.flatnonzero(cand)
-    d = np.linalg.norm(structure.x0[idx] - np.asarray(spec.position), axis=1)
+    d = np.linalg.norm(bodies.x0[idx] - np.asarray(spec.position), axis=1)
     return int(idx[np.argmin(d)])

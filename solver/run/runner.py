@@ -68,13 +68,13 @@ class Runner:
         self.checkpoints = Checkpoints(self.out)
         self.end = end_time if end_time is not None else case.time.end
         self.progress = progress
-        self.probes = ProbeSet(case, self.sim.structure)
+        self.probes = ProbeSet(case, self.sim.bodies)
         self.on_progress: Callable[[DeviceState], None] | None = None
 
     # the built simulation's parts, by the names callers use
     scene = property(lambda self: self.sim.scene)
     solver = property(lambda self: self.sim.solver)
-    structure = property(lambda self: self.sim.structure)
+    bodies = property(lambda self: self.sim.bodies)
     stability = property(lambda self: self.sim.stability)
     precision = property(lambda self: self.sim.precision)
     dev_info = property(lambda self: self.sim.device_info)
@@ -91,11 +91,7 @@ class Runner:
             "h": self.scene.h,
             "c0": self.scene.c0,
             "counts_per_mk": json.dumps(self.scene.particles.counts_per_mk()),
-            **(
-                {"structure_stability": json.dumps(self.stability.as_dict())}
-                if self.stability
-                else {}
-            ),
+            **({"body_stability": json.dumps(self.stability.as_dict())} if self.stability else {}),
         }
 
     def _write_output(self, writer: ResultsWriter, t: float) -> None:
@@ -116,7 +112,7 @@ class Runner:
             ck.discard()
         writer = ResultsWriter(
             self.out,
-            point_arrays(sol.real, self.has_fluid, self.structure is not None),
+            point_arrays(sol.real, self.has_fluid, self.bodies is not None),
             self._attrs(),
             real=sol.real,
             append=self.resume,
@@ -148,8 +144,8 @@ class Runner:
         next_ck = next_multiple(st.time, ck_iv, tol) if ck_iv else math.inf
         n_fluid = self.scene.n_fluid
         dt_est = max(self.scene.first_dt(), 1e-12)
-        if self.structure is not None:
-            dt_est = self.structure.solid_dt(self.scene.h, case.numerics.cfl)
+        if self.bodies is not None:
+            dt_est = self.bodies.body_dt(self.scene.h, case.numerics.cfl)
         if st.step > 0 and st.dt > 0:
             # resumed: the batches go on as they were cut (a sub-cycled scene sets k from the
             # limits it reads between batches, so its trajectory depends on where they end)

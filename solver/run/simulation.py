@@ -1,4 +1,4 @@
-"""Build once, then run: a case becomes its scene, its structure model, the one solver its
+"""Build once, then run: a case becomes its scene, its bodies model, the one solver its
 physics needs and that body's measured stable step. `run`, `check`, the benches and the
 validations all start here, so they refuse the same cases for the same reasons."""
 
@@ -13,6 +13,10 @@ import numpy as np
 import pyopencl as cl
 
 from schemas.case import Case
+from solver.body.model import BodyModel, build_bodies
+from solver.body.solver import BodySolver
+from solver.body.stability import BodyStability, refuse_unstable
+from solver.body.stability import measure as measure_stability
 from solver.coupling.solver import CoupledSolver
 from solver.device.engine import Engine
 from solver.device.opencl import DeviceInfo, select_device
@@ -21,14 +25,10 @@ from solver.device.state import DeviceState
 from solver.fluid.solver import FluidSolver
 from solver.setup.check import fluid_cfl_warning, precision_guard
 from solver.setup.scene import Scene, build_scene
-from solver.structure.model import StructureModel, build_structure
-from solver.structure.solver import StructureSolver
-from solver.structure.stability import StructureStability, refuse_unstable
-from solver.structure.stability import measure as measure_stability
 
 
 class Solver(Protocol):
-    """What the run loop and the outputs ask of a solver (FluidSolver, StructureSolver and
+    """What the run loop and the outputs ask of a solver (FluidSolver, BodySolver and
     CoupledSolver each provide it; what probes ask is solver.run.probes.Probed)."""
 
     real: type
@@ -56,9 +56,9 @@ class Simulation:
     device: cl.Device
     device_info: DeviceInfo
     precision: str
-    structure: StructureModel | None
-    solver: FluidSolver | StructureSolver | CoupledSolver
-    stability: StructureStability | None
+    bodies: BodyModel | None
+    solver: FluidSolver | BodySolver | CoupledSolver
+    stability: BodyStability | None
 
     @property
     def has_fluid(self) -> bool:
@@ -80,19 +80,19 @@ def build_simulation(
     precision_guard(scene, precision)
     if warn and (msg := fluid_cfl_warning(scene)):
         warnings.warn(msg, stacklevel=2)
-    structure = build_structure(scene) if case.flexible_bodies else None
+    bodies = build_bodies(scene) if case.flexible_bodies else None
     # the one program of the scene, specialised and built once for the solvers to share
-    solid_dt = structure.solid_dt(scene.h, case.numerics.cfl) if structure else None
-    engine = Engine.create(dev, build_spec(scene, precision, solid_dt=solid_dt))
-    sol: FluidSolver | StructureSolver | CoupledSolver
-    if structure is not None and scene.n_fluid > 0:
-        sol = CoupledSolver(scene, dev, precision, structure, engine=engine)
-    elif structure is not None:
-        sol = StructureSolver(scene, dev, precision, structure, engine=engine)
+    body_dt = bodies.body_dt(scene.h, case.numerics.cfl) if bodies else None
+    engine = Engine.create(dev, build_spec(scene, precision, body_dt=body_dt))
+    sol: FluidSolver | BodySolver | CoupledSolver
+    if bodies is not None and scene.n_fluid > 0:
+        sol = CoupledSolver(scene, dev, precision, bodies, engine=engine)
+    elif bodies is not None:
+        sol = BodySolver(scene, dev, precision, bodies, engine=engine)
     else:
         sol = FluidSolver(scene, dev, precision, engine=engine)
     stability = None
-    if structure is not None:
-        stability = measure_stability(sol.struct if isinstance(sol, CoupledSolver) else sol)
+    if bodies is not None:
+        stability = measure_stability(sol.bodies if isinstance(sol, CoupledSolver) else sol)
         refuse_unstable(stability, case.numerics.cfl)
-    return Simulation(case, scene, dev, info, precision, structure, sol, stability)
+    return Simulation(case, scene, dev, info, precision, bodies, sol, stability)

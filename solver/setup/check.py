@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 
+from solver.body.model import BodyModel
 from solver.setup.scene import Scene
-from solver.structure.model import StructureModel
 
 
 def _nbytes(plan: dict[str, np.ndarray | int]) -> int:
@@ -15,19 +15,17 @@ def _nbytes(plan: dict[str, np.ndarray | int]) -> int:
     return sum(max(v, 16) if isinstance(v, int) else v.nbytes for v in plan.values())
 
 
-def estimate_memory(
-    scene: Scene, double: bool, model: StructureModel | None = None
-) -> dict[str, int]:
-    """Device bytes by part (fluid, structure, coupling), summed from the same buffer lists
+def estimate_memory(scene: Scene, double: bool, model: BodyModel | None = None) -> dict[str, int]:
+    """Device bytes by part (fluid, bodies, coupling), summed from the same buffer lists
     the solvers allocate from. A structure's reference pairs (indices, corrected gradients,
     hourglass weights) dominate a 3D body: 1.88 kB per particle in single precision
     (cases/cantilever3d_svk.json), against 0.16 kB per fluid or wall particle
     (cases/dambreak2d.json)."""
+    from solver.body.buffers import body_buffers
     from solver.coupling.buffers import coupling_buffer_bytes
     from solver.device.programs import build_spec
     from solver.fluid.buffers import memory_plan as fluid_memory_plan
     from solver.motion.table import build_motions
-    from solver.structure.buffers import structure_buffers
 
     real = np.float64 if double else np.float32
     case = scene.case
@@ -35,22 +33,20 @@ def estimate_memory(
     bodies = bool(case.flexible_bodies)
     coupled = bodies and scene.n_fluid > 0
     if bodies and model is None:
-        from solver.structure.model import build_structure
+        from solver.body.model import build_bodies
 
-        model = build_structure(scene)
+        model = build_bodies(scene)
     defs = build_spec(
         scene,
         "double" if double else "single",
-        solid_dt=model.solid_dt(scene.h, case.numerics.cfl) if model else None,
+        body_dt=model.body_dt(scene.h, case.numerics.cfl) if model else None,
     ).defines
     if model is not None:
         motions = (
             build_motions(case, scene.base_dir) if defs.get("HAS_CLAMP_MOTION") == "1" else None
         )
-        out["structure"] = _nbytes(
-            structure_buffers(
-                model, scene, real, defs.get("CELL_QUADRATURE") == "1", motions, coupled
-            )
+        out["bodies"] = _nbytes(
+            body_buffers(model, scene, real, defs.get("CELL_QUADRATURE") == "1", motions, coupled)
         )
     if scene.n_fluid:
         motions = (
@@ -152,7 +148,7 @@ def fluid_cfl_warning(scene: Scene) -> str | None:
     )
 
 
-def structure_substeps(scene: Scene, dt_fluid: float, dt_struct: float) -> tuple[int, str]:
+def body_substeps(scene: Scene, dt_fluid: float, dt_struct: float) -> tuple[int, str]:
     """k as CoupledSolver.choose_substeps picks it from the first step's limits (1 when the
     scene is single-rate), and why (solver.coupling.subcycling.subcycling_limit)."""
     from solver.coupling.subcycling import subcycling_limit, substeps_for
@@ -165,7 +161,7 @@ def report(
     scene: Scene,
     precision: str | None = None,
     device_label: str | None = None,
-    model: StructureModel | None = None,
+    model: BodyModel | None = None,
 ) -> dict[str, object]:
     """model: the scene's structure, when the caller has built it already (check's Runner)."""
     case = scene.case
@@ -178,11 +174,11 @@ def report(
     warnings_out = [w for w in (fluid_cfl_warning(scene),) if w]
     if case.flexible_bodies:
         if model is None:
-            from solver.structure.model import build_structure
+            from solver.body.model import build_bodies
 
-            model = build_structure(scene)
-        dts = model.solid_dt(scene.h, case.numerics.cfl)
-        substeps, substeps_why = structure_substeps(scene, dt0, dts)
+            model = build_bodies(scene)
+        dts = model.body_dt(scene.h, case.numerics.cfl)
+        substeps, substeps_why = body_substeps(scene, dt0, dts)
         if scene.n_fluid == 0:
             dt0, limit = dts, "structure sound speed"
         elif substeps > 1:
@@ -258,8 +254,8 @@ def report(
         "dt_limited_by": limit,
         "flexible_bodies": bodies,
         "estimated_steps": steps,
-        "structure_substeps_per_step": substeps,
-        "structure_subcycling": substeps_why,
+        "body_substeps_per_step": substeps,
+        "body_subcycling": substeps_why,
         "estimated_particle_steps": steps * scene.n,
         "estimated_wall_s": est_wall,
         "estimated_wall_note": cal_note,

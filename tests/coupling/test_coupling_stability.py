@@ -21,7 +21,7 @@ mid-step force held over the sub-steps, not yet corrected) 0.08 -> 0.74. The ful
 Verlet sub-cycled run with the held force reached structure speeds of 20-30 m/s and stalled
 at t = 1.87 s.
 
-Sub-cycled (structure_subcycling auto for symplectic, on for Verlet, which auto keeps
+Sub-cycled (body_subcycling auto for symplectic, on for Verlet, which auto keeps
 single-rate), on this twin with E x 4 (k = 2), median speed at 0.3 s against the bound
 0.021 m/s: single-rate 0.0023 (Verlet; symplectic 0.0028); symplectic with the corrector's
 force (fluid at mid-step, structure at the step's start) held over the sub-steps 2.09, the flap
@@ -74,7 +74,7 @@ def test_flap_in_a_still_tank_stays_still(
     if subcycling != "off":
         assert runner.solver.k == 2
     bound = start_up_bound(case)
-    speed = np.linalg.norm(runner.solver.struct.snapshot()["vel"], axis=1)
+    speed = np.linalg.norm(runner.solver.bodies.snapshot()["vel"], axis=1)
     assert np.median(speed) < bound, (
         f"median structure speed {np.median(speed):.4f} m/s "
         f"against the start-up bound g L / c = {bound:.4f} m/s"

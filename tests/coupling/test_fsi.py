@@ -18,10 +18,10 @@ import pyopencl as cl
 import pytest
 
 from schemas.case import Case
+from solver.body.model import build_bodies
 from solver.coupling.solver import CoupledSolver
 from solver.run.runner import Runner
 from solver.setup.scene import build_scene
-from solver.structure.model import build_structure
 
 from ..conftest import CASES, load_case_dict
 
@@ -30,7 +30,7 @@ def _momentum(sol: CoupledSolver) -> np.ndarray:
     snap = sol.fluid.snapshot()
     fl = (snap["code"] & 3) == 0
     pf = sol.scene.mass_fluid * snap["vel"][fl].sum(axis=0)
-    st = sol.struct
+    st = sol.bodies
     v = np.empty((st.ns, st.vw), st.real)
     cl.enqueue_copy(st.queue, v, st.b["v"], is_blocking=True)
     from solver.device.packing import unpack
@@ -83,13 +83,13 @@ def test_action_equals_reaction(ctx_factory, young: float) -> None:
                 "viscosity": {"kind": "artificial", "alpha": 0.1},
                 "density_diffusion": {"kind": "none"},
                 "density_band": [0.5, 2.0],
-                "structure_subcycling": "on",
+                "body_subcycling": "on",
             },
             "time": {"end": 1.0, "output_interval": 1.0},
         }
     )
     scene = build_scene(case)
-    sol = CoupledSolver(scene, ctx_factory().devices[0], "double", build_structure(scene))
+    sol = CoupledSolver(scene, ctx_factory().devices[0], "double", build_bodies(scene))
     p0 = _momentum(sol)
     assert p0[0] > 0.1
     for _ in range(12):
@@ -101,7 +101,7 @@ def test_action_equals_reaction(ctx_factory, young: float) -> None:
         np.testing.assert_allclose(p, p0, rtol=0, atol=1e-10 * abs(p0[0]))
     assert (sol.k > 1) == (young > 1e6)
     # the body was struck: it carries part of the momentum
-    snap = sol.struct.snapshot()
+    snap = sol.bodies.snapshot()
     assert snap["vel"][~sol.model.clamp][:, 0].mean() > 1e-3
 
 
@@ -114,7 +114,7 @@ def fsi_runs(tmp_path_factory) -> dict[str, dict]:
         d = json.loads((CASES / "dambreak2d_fsi.json").read_text())
         d["dp"] = 0.004
         d["flexible_bodies"][0]["allow_thin"] = True
-        d["numerics"]["structure_subcycling"] = mode
+        d["numerics"]["body_subcycling"] = mode
         d["time"] = {"end": 0.4, "output_interval": 0.05}
         path = tmp_path_factory.mktemp("fsi") / f"fsi_{mode}.h5"
         with warnings.catch_warnings():
@@ -170,8 +170,8 @@ def _old_substeps(self: CoupledSolver, k: int) -> None:
     """The sub-steps as they ran before 211267d: a force pass at each sub-step's start."""
     for j in range(k):
         self._clock(k, j)
-        self.struct.forces()
-        self.struct.substep()
+        self.bodies.forces()
+        self.bodies.substep()
 
 
 @pytest.mark.parametrize(("integrator", "subcycling"), [("verlet", "off"), ("symplectic", "auto")])
@@ -187,7 +187,7 @@ def test_substeps_need_no_force_pass_at_their_start(
 
     d = coarse_rolling_tank("deep").model_dump(mode="json")
     d["numerics"]["integrator"] = integrator
-    d["numerics"]["structure_subcycling"] = subcycling
+    d["numerics"]["body_subcycling"] = subcycling
     d["flexible_bodies"][0]["youngs_modulus"] *= 4
     d["time"] = {"end": 0.02, "output_interval": 0.005}
     case = Case.model_validate(d)
@@ -226,14 +226,14 @@ def test_check_reports_the_substeps_and_the_fluid_step_they_allow() -> None:
     from solver.setup.check import report
 
     d = load_case_dict("dambreak2d_fsi.json")
-    assert Case.model_validate(d).numerics.structure_subcycling == "auto"  # the default
+    assert Case.model_validate(d).numerics.body_subcycling == "auto"  # the default
     rep = {}
     for mode in ("off", "auto", "on"):
-        d["numerics"]["structure_subcycling"] = mode
+        d["numerics"]["body_subcycling"] = mode
         scene = build_scene(Case.model_validate(d), CASES)
         rep[mode] = report(scene)
     off, auto, on = rep["off"], rep["auto"], rep["on"]
-    assert [r["structure_substeps_per_step"] for r in (off, auto, on)] == [1, 2, 5]
+    assert [r["body_substeps_per_step"] for r in (off, auto, on)] == [1, 2, 5]
     assert on["first_dt"] == pytest.approx(scene.first_dt(), rel=1e-12)  # the fluid's own
     assert on["first_dt"] == pytest.approx(2.02e-5, rel=0.01)
     assert 4 * off["first_dt"] < on["first_dt"] <= 5 * off["first_dt"]
@@ -241,9 +241,9 @@ def test_check_reports_the_substeps_and_the_fluid_step_they_allow() -> None:
     assert "5 sub-steps" in on["dt_limited_by"] and off["dt_limited_by"] == "structure sound speed"
     assert "2 sub-steps" in auto["dt_limited_by"]
     assert on["estimated_steps"] < 0.25 * off["estimated_steps"]
-    assert "at most 2 sub-steps" in auto["structure_subcycling"]
-    assert "mk 2 (rho0 / density = 0.86)" in auto["structure_subcycling"]
-    assert off["structure_subcycling"] == "single-rate: structure_subcycling off"
+    assert "at most 2 sub-steps" in auto["body_subcycling"]
+    assert "mk 2 (rho0 / density = 0.86)" in auto["body_subcycling"]
+    assert off["body_subcycling"] == "single-rate: body_subcycling off"
     # k = 5 under a light plate: only 'on' goes there, and check warns
     assert off["warnings"] == [] and auto["warnings"] == []
     assert len(on["warnings"]) == 1 and "k = 5" in on["warnings"][0]
@@ -259,16 +259,17 @@ def test_auto_subcycling_stays_where_it_was_measured_stable() -> None:
     plate = report(
         build_scene(Case.model_validate(load_case_dict("hydrostatic_plate2d.json")), CASES)
     )
-    assert plate["structure_substeps_per_step"] > 2 and plate["warnings"] == []
-    assert "every body at least 2 times as dense" in plate["structure_subcycling"]
+    assert plate["body_substeps_per_step"] > 2 and plate["warnings"] == []
+    assert "every body at least 2 times as dense" in plate["body_subcycling"]
     for name in ("rolling_tank_deep.json", "rolling_tank_hanging.json"):
         d = load_case_dict(name)
         assert d["numerics"]["integrator"] == "verlet"
         tank = report(build_scene(Case.model_validate(d), CASES))
-        assert tank["structure_substeps_per_step"] == 1
-        assert "does not sub-cycle a Verlet fluid" in tank["structure_subcycling"]
-        d["numerics"]["structure_subcycling"] = "on"
+        assert tank["body_substeps_per_step"] == 1
+        assert "does not sub-cycle a Verlet fluid" in tank["body_subcycling"]
+        d["numerics"]["body_subcycling"] = "on"
         # at rest the flaps' limits are 2.4 (deep) and 1.5 (hanging) times below the fluid's
-        assert report(build_scene(Case.model_validate(d), CASES))[
-            "structure_substeps_per_step"
-        ] in (2, 3)
+        assert report(build_scene(Case.model_validate(d), CASES))["body_substeps_per_step"] in (
+            2,
+            3,
+        )

@@ -11,12 +11,12 @@ import pyopencl as cl
 import pytest
 
 from schemas.case import Case
+from solver.body.model import build_bodies
 from solver.device import layout as L
 from solver.device.engine import kernel_arg_names
 from solver.device.opencl import select_device
 from solver.device.programs import build_spec
 from solver.setup.scene import build_scene
-from solver.structure.model import build_structure
 
 from ..conftest import CASES, load_case_dict
 
@@ -72,8 +72,8 @@ def test_parsed_names_are_the_built_kernels_own(name: str) -> None:
     case = Case.model_validate(load_case_dict(name))
     scene = build_scene(case, CASES)
     device, _ = select_device(None)
-    dt = build_structure(scene).solid_dt(scene.h, case.numerics.cfl)
-    spec = build_spec(scene, solid_dt=dt).for_device(device)
+    dt = build_bodies(scene).body_dt(scene.h, case.numerics.cfl)
+    spec = build_spec(scene, body_dt=dt).for_device(device)
     ctx = cl.Context([device])
     prg = cl.Program(ctx, spec.source_text()).build(
         options=[*spec.options(), "-cl-kernel-arg-info"], cache_dir=False

@@ -8,9 +8,9 @@ from __future__ import annotations
 import pytest
 
 from schemas.case import Case
+from solver.body.model import build_bodies
 from solver.device.programs import KERNEL_HOME, build_spec, kernel_contract, stated_contract
 from solver.setup.scene import build_scene
-from solver.structure.model import build_structure
 
 from ..conftest import CASES, load_case_dict
 
@@ -31,8 +31,8 @@ def test_header_names_what_the_source_reads_and_uses(name: str) -> None:
 def test_a_program_lists_each_source_after_those_it_uses(case: str) -> None:
     c = Case.model_validate(load_case_dict(case))
     scene = build_scene(c, CASES)
-    dt = build_structure(scene).solid_dt(scene.h, c.numerics.cfl) if c.flexible_bodies else None
-    sources = build_spec(scene, solid_dt=dt).sources
+    dt = build_bodies(scene).body_dt(scene.h, c.numerics.cfl) if c.flexible_bodies else None
+    sources = build_spec(scene, body_dt=dt).sources
     for k, name in enumerate(sources):
         # a source the program leaves out is one whose use sits under a feature's #if
         later = [u for u in kernel_contract(name)[1] if u in sources[k + 1 :]]

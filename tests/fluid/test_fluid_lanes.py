@@ -21,11 +21,11 @@ import pyopencl as cl
 import pytest
 
 from schemas.case import Case
+from solver.body.model import build_bodies
 from solver.coupling.solver import CoupledSolver
 from solver.device.programs import build_program
 from solver.fluid.solver import FluidSolver
 from solver.setup.scene import build_scene
-from solver.structure.model import build_structure
 
 from ..conftest import CASES, load_case_dict
 
@@ -165,7 +165,7 @@ def test_lanes_equal_one_by_one_coupled(ctx_factory) -> None:
     """The dam break FSI: a moving gate, the plate as moving boundary particles that take
     the fluid's force (scaled by m_f / m_s)."""
     scene = build_scene(Case.model_validate(load_case_dict("dambreak2d_fsi.json")), CASES)
-    sol = CoupledSolver(scene, ctx_factory().devices[0], "single", build_structure(scene))
+    sol = CoupledSolver(scene, ctx_factory().devices[0], "single", build_bodies(scene))
     for _ in range(100):
         sol.step()
     _compare(sol.fluid, "single")

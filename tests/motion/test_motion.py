@@ -12,9 +12,9 @@ import math
 import numpy as np
 
 from schemas.case import Case
+from solver.body.solver import BodySolver
 from solver.fluid.solver import FluidSolver
 from solver.setup.scene import build_scene
-from solver.structure.solver import StructureSolver
 
 from ..conftest import clamp_block_dict, load_case_dict
 
@@ -82,7 +82,7 @@ def test_moving_clamp_carries_its_body_without_stress(ctx_factory) -> None:
     ramp = 0.5 * (1 - np.cos(np.pi * ts / 0.2))
     d = clamp_block_dict([[0.005 * r, 0.0, 0.003 * r] for r in ramp], ts.tolist())
     scene = build_scene(Case.model_validate(d))
-    sol = StructureSolver(scene, ctx_factory().devices[0], "double")
+    sol = BodySolver(scene, ctx_factory().devices[0], "double")
     st = sol.read_state()
     while st.time < 0.25:
         for _ in range(500):

@@ -92,7 +92,7 @@ def test_resumed_coupled_run_with_a_pending_kick_equals_uninterrupted(
     d = coarse_rolling_tank("deep").model_dump(mode="json")
     d["numerics"]["precision"] = "double"
     d["numerics"]["integrator"] = integrator
-    d["numerics"]["structure_subcycling"] = subcycling
+    d["numerics"]["body_subcycling"] = subcycling
     d["flexible_bodies"][0]["youngs_modulus"] *= 4
     d["time"] = {"end": 0.02, "output_interval": 0.005}
     case = Case.model_validate(d)

@@ -379,12 +379,12 @@ def test_device_kind_nobody_offers_is_refused(server) -> None:
 def test_unstable_structure_step_is_refused_at_submission(server) -> None:
     """A case `run` would refuse for its flexible bodies' stable step is refused up front,
     with `check`'s figures, and never queued; a stable one's validation reports the limit.
-    CSM3 as the XML draws it: cfl_max 0.966 (solver/structure/stability.py's table)."""
+    CSM3 as the XML draws it: cfl_max 0.966 (solver/body/stability.py's table)."""
     case = json.loads((ROOT / "cases" / "turek_hron_csm3.json").read_text())
     with server.client() as c:
         v = c.post("/v1/cases:validate", json=case)
         assert v.status_code == 200, v.text
-        st = v.json()["report"]["structure_stability"]
+        st = v.json()["report"]["body_stability"]
         assert st["cfl_max"] == pytest.approx(0.966, rel=0.01)
         before = c.get("/v1/jobs").json()["total"]
         case["numerics"]["cfl"] = 0.95

@@ -4,7 +4,7 @@ The service refuses cases over its memory budget from this estimate (service/adm
 so it must count every buffer. It used to count the fluid's arrays only: 0.11 of the
 allocation for cases/cantilever3d_svk.json, whose reference pairs dominate, and 0.62 for
 cases/turek_hron_csm3.json. The solvers now allocate from the same buffer lists the estimate
-sums (fluid_buffers, structure_buffers, coupling_buffer_bytes).
+sums (fluid_buffers, body_buffers, coupling_buffer_bytes).
 """
 
 from __future__ import annotations

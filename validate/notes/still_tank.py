@@ -1,6 +1,6 @@
 """The deep rolling tank's CI twin held still, 0.3 s: the median and largest speed of the
 flap's particles (the exact answer is rest), for the runs named on the command line, each as
-INTEGRATOR:SUBCYCLING:E_FACTOR (e.g. symplectic:on:9). The figures behind structure_subcycling
+INTEGRATOR:SUBCYCLING:E_FACTOR (e.g. symplectic:on:9). The figures behind body_subcycling
 'auto' (solver/coupling/subcycling.py, RISKY_SUBSTEPS) and
 tests/coupling/test_coupling_stability.py:
 
@@ -32,7 +32,7 @@ def measure(integrator: str, subcycling: str, stiffer: float) -> dict[str, float
         warnings.simplefilter("ignore")  # 'on' at k >= 3 warns: that is what is measured
         runner = Runner(case, Path(d) / "still.h5", base_dir=ROOT / "cases", progress=False)
         summary = runner.run()
-        v = np.linalg.norm(runner.solver.struct.snapshot()["vel"], axis=1)
+        v = np.linalg.norm(runner.solver.bodies.snapshot()["vel"], axis=1)
     return {
         "k": runner.solver.k,
         "steps": summary.steps,

@@ -10,7 +10,7 @@ __kernel void id_slots(const uint n, __global const uint *id, __global uint *slo
   if (i < n) slot[id[i]] = i;
 }
 
-__kernel void sync_solid(const uint ns, __global const uint *sid, __global const uint *sflag,
+__kernel void sync_body(const uint ns, __global const uint *sid, __global const uint *sflag,
                          __global const uint *slot, __global const vec *xs,
                          __global const vec *vs, __global vec *pos, __global vec *vel) {
   const uint s = get_global_id(0);
@@ -21,10 +21,10 @@ __kernel void sync_solid(const uint ns, __global const uint *sid, __global const
 }
 
 /* After the trial of a symplectic fluid step's structure sub-steps, the fluid's corrector sees
- * the structure at the mean of its step-start position (still in pos since sync_solid) and its
+ * the structure at the mean of its step-start position (still in pos since sync_body) and its
  * trial step-end one, moving at the trial's mean velocity over the step, dx / dt: the structure
  * particles' density then integrates the displacement the structure made. */
-__kernel void sync_solid_mean(const uint ns, __global const uint *sid, __global const uint *sflag,
+__kernel void sync_body_mean(const uint ns, __global const uint *sid, __global const uint *sflag,
                               __global const uint *slot, __global const vec *xs,
                               __global vec *pos, __global vec *vel, __global const real *state) {
   const uint s = get_global_id(0);

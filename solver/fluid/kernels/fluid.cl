@@ -115,19 +115,19 @@ inline realv kernel_fk_shape(const realv rr2) {
 #endif
 
 #if COUPLED
-#define INTERACT_SOLID , __global const real *solid_ratio
-#define INTERACT_SOLID_PASS , solid_ratio
+#define INTERACT_BODY , __global const real *body_ratio
+#define INTERACT_BODY_PASS , body_ratio
 #else
-#define INTERACT_SOLID
-#define INTERACT_SOLID_PASS
+#define INTERACT_BODY
+#define INTERACT_BODY_PASS
 #endif
 #define INTERACT_PARAMS                                                                    \
   __global const uint *counters, __global const vec *pos, __global const vec *vel,         \
       __global const real *rho, __global const real *press, __global const uint *code,     \
       __global const uint *pcell, __global const uint *begin, __global vec *ace,           \
-      __global real *drho, __global real *dtlim INTERACT_SOLID
+      __global real *drho, __global real *dtlim INTERACT_BODY
 #define INTERACT_PASS                                                                      \
-  counters, pos, vel, rho, press, code, pcell, begin, ace, drho, dtlim INTERACT_SOLID_PASS
+  counters, pos, vel, rho, press, code, pcell, begin, ace, drho, dtlim INTERACT_BODY_PASS
 
 /* with_dt: also each particle's time-step limit (dtlim), which only a step's first
  * interaction needs (the step's dt is reduced from it); a constant at each call, so the
@@ -300,7 +300,7 @@ inline void interact(INTERACT_PARAMS, const bool with_dt) {
     }
   } else {
 #if COUPLED
-    ace[i] = sa ? solid_ratio[codea >> CODE_SHIFT] * acc : (ba ? acc : (vec)(0));
+    ace[i] = sa ? body_ratio[codea >> CODE_SHIFT] * acc : (ba ? acc : (vec)(0));
 #else
     ace[i] = ba ? acc : (vec)(0);
 #endif

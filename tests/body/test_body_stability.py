@@ -1,5 +1,5 @@
 """The structure's stable Courant number, measured on its discrete operator
-(solver/structure/stability.py), against runs on either side of it.
+(solver/body/stability.py), against runs on either side of it.
 
 Reference: the symplectic (drift-kick-drift) scheme is stable for dt omega_max < 2 (e.g.
 Hairer, Lubich & Wanner, Geometric Numerical Integration, the Stormer-Verlet method on a
@@ -18,26 +18,26 @@ import numpy as np
 import pytest
 
 from schemas.case import Case
+from solver.body.solver import BodySolver
+from solver.body.stability import STABLE_FRACTION, measure
 from solver.device.opencl import select_device
 from solver.errors import CaseError, RunStopped
 from solver.run.runner import Runner
 from solver.setup.scene import build_scene
-from solver.structure.solver import StructureSolver
-from solver.structure.stability import STABLE_FRACTION, measure
 
 from ..conftest import CASES, ROOT, load_case_dict, minimum_between, point_a_trace
 
 T_RUN = 0.1  # s: about 2,600 steps at the limit
 
 
-def _solver(cfl: float, precision: str = "single") -> StructureSolver:
+def _solver(cfl: float, precision: str = "single") -> BodySolver:
     d = load_case_dict("turek_hron_csm3_quadratic.json")
     d["numerics"]["cfl"] = cfl
     scene = build_scene(Case.model_validate(d), CASES)
-    return StructureSolver(scene, select_device(None)[0], precision)
+    return BodySolver(scene, select_device(None)[0], precision)
 
 
-def _tip_and_speed_at(s: StructureSolver, t_end: float) -> tuple[float, float]:
+def _tip_and_speed_at(s: BodySolver, t_end: float) -> tuple[float, float]:
     """(uy of the particle nearest point A, interpolated to t_end; the largest particle
     speed there), stepping in blocks of 20 steps."""
     tip = int(np.argmin(np.linalg.norm(s.model.x0 - [0.6, 0.0, 0.2], axis=1)))
@@ -82,7 +82,7 @@ def test_quadratic_and_cell_lower_the_limit(cfl_max) -> None:
     cell-quadrature drawing: cfl_max 0.966 against 0.320 (the kernels' own operators; no
     closed form to compare with, the ratio is the point)."""
     scene = build_scene(Case.model_validate(load_case_dict("turek_hron_csm3.json")), CASES)
-    lin = measure(StructureSolver(scene, select_device(None)[0], "single")).cfl_max
+    lin = measure(BodySolver(scene, select_device(None)[0], "single")).cfl_max
     assert lin > 2.5 * cfl_max, (lin, cfl_max)
 
 
@@ -108,7 +108,7 @@ def test_check_reports_the_limit_and_refuses_above_it(cfl_max, tmp_case) -> None
         timeout=300,
     )
     assert r.returncode == 0, r.stderr
-    st = json.loads(r.stdout)["structure_stability"]
+    st = json.loads(r.stdout)["body_stability"]
     assert abs(st["cfl_max"] / cfl_max - 1) < 1e-6 and st["cfl_allowed"] < st["cfl_max"]
     d["numerics"]["cfl"] = 0.5
     r = subprocess.run(
@@ -156,11 +156,11 @@ def test_example_cases_are_within_their_stable_step(name: str, tmp_path) -> None
     assert r.stability is not None
 
 
-def _periodic_quadratic(clamp_neighbours: str) -> StructureSolver:
+def _periodic_quadratic(clamp_neighbours: str) -> BodySolver:
     d = load_case_dict("cantilever3d_svk_periodic_quadratic.json")
     d["flexible_bodies"][0]["clamp_neighbours"] = clamp_neighbours
     scene = build_scene(Case.model_validate(d), CASES)
-    return StructureSolver(scene, select_device(None)[0], "double")
+    return BodySolver(scene, select_device(None)[0], "double")
 
 
 def test_complete_clamp_neighbours_lift_the_3d_quadratic_limit() -> None:

@@ -129,7 +129,7 @@ inline void two_sum(const vec a, const vec b, __global vec *hi, __global vec *lo
 
 /* F_a = (- sum_b V0 x_ab (x) grad W0_ab) L_a, then P L / rho0^2 for the momentum sum.
  * Each pass is a per-particle function so that the kernels below and the fused step
- * (structure_fused.cl) run the same arithmetic. */
+ * (body_fused.cl) run the same arithmetic. */
 #define DEFORMATION_PARAMS                                                                     \
   __global const vec *x, __global const vec *xlo, __global const uint *pstart,                 \
       __global const uint *pj, __global const vec *pgw, __global const mat *lcorr,             \

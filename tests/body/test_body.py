@@ -18,12 +18,12 @@ import pytest
 import scipy.sparse.linalg as sla
 
 from schemas.case import Case
+from solver.body.model import build_bodies
+from solver.body.solver import BodySolver
 from solver.device.programs import build_spec
 from solver.errors import CaseError
 from solver.run.runner import Runner
 from solver.setup.scene import build_scene
-from solver.structure.model import build_structure
-from solver.structure.solver import StructureSolver
 from validate.reference import featflow_csm3
 
 from ..conftest import load_case_dict, minimum_between, point_a_trace
@@ -55,7 +55,7 @@ def _free_plate(dim: int) -> Case:
 @pytest.mark.parametrize("dim", [2, 3])
 def test_affine_patch_gives_exact_F(ctx_factory, dim: int) -> None:
     case = _free_plate(dim)
-    sol = StructureSolver(build_scene(case), ctx_factory().devices[0], "double")
+    sol = BodySolver(build_scene(case), ctx_factory().devices[0], "double")
     x0 = sol.model.x0
     a = np.eye(3)
     axes = [0, 2] if dim == 2 else [0, 1, 2]
@@ -88,7 +88,7 @@ def test_linearised_operator_is_symmetric_with_rigid_modes_in_its_null_space(
     d["flexible_bodies"][0]["energy_quadrature"] = quadrature or "point"
     case = Case.model_validate(d)
     scene = build_scene(case)
-    sol = StructureSolver(scene, ctx_factory().devices[0], "double")
+    sol = BodySolver(scene, ctx_factory().devices[0], "double")
     k = linear_operator(sol, scene.h, case.dp)
     scale = abs(k).max()
     assert abs(k - k.T).max() < 1e-6 * scale
@@ -132,7 +132,7 @@ def test_affine_patch_across_the_period_gives_exact_F(ctx_factory) -> None:
     d = _free_plate(3).model_dump()
     d["geometry"][0]["size"] = [0.05, 0.035, 0.03]  # 8 nodes across y
     d["periodicity"] = {"y": 0.04}
-    sol = StructureSolver(build_scene(Case.model_validate(d)), ctx_factory().devices[0], "double")
+    sol = BodySolver(build_scene(Case.model_validate(d)), ctx_factory().devices[0], "double")
     assert sol.model.pshift is not None and np.abs(sol.model.pshift).max() == 0.04
     a = np.array([[1.1, 0.0, 0.05], [0.0, 1.0, 0.0], [-0.08, 0.0, 0.93]])
     sol.set_positions(sol.model.x0 @ a.T + np.array([0.3, 0.0, -0.1]))
@@ -143,7 +143,7 @@ def test_affine_patch_across_the_period_gives_exact_F(ctx_factory) -> None:
 @pytest.mark.parametrize("dim", [2, 3])
 def test_rigid_rotation_gives_zero_stress(ctx_factory, dim: int) -> None:
     case = _free_plate(dim)
-    sol = StructureSolver(build_scene(case), ctx_factory().devices[0], "double")
+    sol = BodySolver(build_scene(case), ctx_factory().devices[0], "double")
     r = np.eye(3)
     r[0, 0], r[0, 2], r[2, 0], r[2, 2] = 0.0, -1.0, 1.0, 0.0  # 90 degrees about y
     sol.set_positions(sol.model.x0 @ r.T)
@@ -245,14 +245,14 @@ def test_thin_body_refused_with_count() -> None:
     d = load_case_dict("turek_hron_csm3.json")
     d["geometry"][1]["size"] = [0.4, 0.02, 0.01]  # 3 particles across at dp = 0.005
     with pytest.raises(CaseError, match="3 particle.*at least 4.*allow_thin"):
-        build_structure(build_scene(Case.model_validate(d)))
+        build_bodies(build_scene(Case.model_validate(d)))
 
 
 def test_clamp_that_misses_the_body_refused() -> None:
     d = load_case_dict("turek_hron_csm3.json")
     d["geometry"][0]["center"] = [0.2, 0.0, 0.5]  # the circle far from the beam
     with pytest.raises(CaseError, match=r"clamp_mks: clamp mk 0 has no particle within 2h"):
-        build_structure(build_scene(Case.model_validate(d)))
+        build_bodies(build_scene(Case.model_validate(d)))
 
 
 def test_free_body_is_allowed_and_reported() -> None:
@@ -265,14 +265,14 @@ def test_free_body_is_allowed_and_reported() -> None:
 
 def test_structure_only_scene_compiles_no_fluid_code() -> None:
     spec = build_spec(
-        build_scene(Case.model_validate(load_case_dict("turek_hron_csm3.json"))), solid_dt=1e-5
+        build_scene(Case.model_validate(load_case_dict("turek_hron_csm3.json"))), body_dt=1e-5
     )
-    assert "structure.cl" in spec.sources and "fluid.cl" not in spec.sources
+    assert "body.cl" in spec.sources and "fluid.cl" not in spec.sources
     assert "cells.cl" not in spec.sources and "eos.cl" not in spec.sources
     assert "fluid" not in spec.features and "B_EOS" not in spec.defines
     fluid = build_spec(build_scene(Case.model_validate(load_case_dict("dambreak2d.json"))))
-    assert "structure.cl" not in fluid.sources and "VOL0" not in fluid.defines
-    assert "structure" not in fluid.features
+    assert "body.cl" not in fluid.sources and "VOL0" not in fluid.defines
+    assert "bodies" not in fluid.features
 
 
 def test_structure_results_and_probe(tmp_path) -> None:
@@ -329,7 +329,7 @@ def test_hourglass_control_damps_zero_energy_modes(ctx_factory) -> None:
                 "time": {"end": 1.0, "output_interval": 1.0},
             }
         )
-        sol = StructureSolver(build_scene(case), dev, "double")
+        sol = BodySolver(build_scene(case), dev, "double")
         m = sol.model
         idx = np.rint(m.x0 / case.dp).astype(int)
         sign = (-1.0) ** (idx[:, 0] + idx[:, 2])

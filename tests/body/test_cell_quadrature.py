@@ -1,6 +1,6 @@
 """The cell quadrature of a flexible body's strain energy (energy_quadrature: cell).
 
-References: the energy it defines (structure.cl, strain_gradient_at): each particle's strain
+References: the energy it defines (body.cl, strain_gradient_at): each particle's strain
 energy integrated over its dp-cell with the Green-Lagrange strain varying linearly across it,
 sum_a V0 [W(E_a) + (dp^2/24) sum_k dE_a/dX_k : C : dE_a/dX_k], written here again in numpy,
 so that the kernel's forces must be its exact derivative; a finite-element solution of CSM3's
@@ -14,9 +14,9 @@ import pytest
 from pydantic import ValidationError
 
 from schemas.case import Case
+from solver.body.solver import BodySolver
 from solver.device.programs import build_spec
 from solver.setup.scene import build_scene
-from solver.structure.solver import StructureSolver
 from validate.reference import featflow_csm3
 
 from ..conftest import load_case_dict, minimum_between, point_a_trace
@@ -49,7 +49,7 @@ def _block(dim: int, quadrature: str = "cell", correction: str = "quadratic") ->
     )
 
 
-def _energy(x: np.ndarray, sol: StructureSolver, dp: float, cell: bool) -> float:
+def _energy(x: np.ndarray, sol: BodySolver, dp: float, cell: bool) -> float:
     """The body's strain energy at positions x (ns, 3), from the model's pair gradients."""
     m, dim = sol.model, sol.dim
     axes = [0, 2] if dim == 2 else [0, 1, 2]
@@ -109,7 +109,7 @@ def test_forces_are_the_derivative_of_the_cell_energy(ctx_factory, dim: int) -> 
     dev = ctx_factory().devices[0]
     for cell in (False, True):
         case = _block(dim, "cell" if cell else "point")
-        sol = StructureSolver(build_scene(case), dev, "double", fused=False)
+        sol = BodySolver(build_scene(case), dev, "double", fused=False)
         x = _deformed(sol.model.x0, dim)
         sol.set_positions(x)
         mass = case.flexible_bodies[0].density * case.dp**dim
@@ -139,7 +139,7 @@ def test_forces_of_a_bent_body_turn_with_it(ctx_factory, dim: int) -> None:
     rigid motion of the undeformed body says nothing here: dF/dX stays zero.)"""
     dev = ctx_factory().devices[0]
     case = _block(dim)
-    sol = StructureSolver(build_scene(case), dev, "double", fused=False)
+    sol = BodySolver(build_scene(case), dev, "double", fused=False)
     g = np.asarray(case.constants.gravity)
     x = _deformed(sol.model.x0, dim)
     sol.set_positions(x)
@@ -205,8 +205,8 @@ def test_csm3_cell_case_follows_featflow_over_two_periods(tmp_path) -> None:
 
 
 def test_build_defines_follow_the_quadrature() -> None:
-    cell = build_spec(build_scene(_block(2, "cell")), "double", solid_dt=1e-5)
-    point = build_spec(build_scene(_block(2, "point")), "double", solid_dt=1e-5)
+    cell = build_spec(build_scene(_block(2, "cell")), "double", body_dt=1e-5)
+    point = build_spec(build_scene(_block(2, "point")), "double", body_dt=1e-5)
     assert cell.defines["CELL_QUADRATURE"] == "1" and point.defines["CELL_QUADRATURE"] == "0"
     assert "cell_quadrature" in cell.features and "cell_quadrature" not in point.features
 

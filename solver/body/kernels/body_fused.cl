@@ -1,11 +1,11 @@
 /* Build defines: CELL_QUADRATURE, CFL, DT_HUGE, HAS_CLAMP_MOTION, S_DT.
- * Uses: common.cl, reduce.cl, motion.cl, structure.cl. */
+ * Uses: common.cl, reduce.cl, motion.cl, body.cl. */
 /* The whole symplectic structure step, many steps per launch, in one work-group.
  * A structure-only scene of a few thousand particles (CSM3: 699) does little work per pass,
  * and launching the 8 kernels of a step (two deformation and force passes, the two-stage dt
  * reduction, predictor, corrector) costs more than the passes themselves on PoCL. Here the
  * passes are separated by work-group barriers instead of launches; each runs the same
- * per-particle functions as the separate kernels (structure.cl, motion.cl, reduce.cl), so
+ * per-particle functions as the separate kernels (body.cl, motion.cl, reduce.cl), so
  * both paths give the same numbers bit for bit. The local size must be a power of two. */
 
 #if HAS_CLAMP_MOTION

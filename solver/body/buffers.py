@@ -1,4 +1,4 @@
-"""A structure's device memory plan: every buffer StructureSolver allocates, as one list
+"""A structure's device memory plan: every buffer BodySolver allocates, as one list
 the solver allocates from and `check`'s memory estimate sums, so the two cannot drift
 apart."""
 
@@ -6,16 +6,16 @@ from __future__ import annotations
 
 import numpy as np
 
+from solver.body.model import BodyModel
 from solver.device.layout import C_LEN, C_NACTIVE, S_LEN, SF_BODY_SHIFT, SF_CLAMP
 from solver.device.packing import pack, pack_mat, vec_width
 from solver.fluid.buffers import RED_GROUPS
 from solver.motion.table import MotionTable
 from solver.setup.scene import Scene
-from solver.structure.model import StructureModel
 
 
-def structure_buffers(
-    m: StructureModel,
+def body_buffers(
+    m: BodyModel,
     scene: Scene,
     real: type,
     cellq: bool,
@@ -23,7 +23,7 @@ def structure_buffers(
     coupled: bool,
 ) -> dict[str, np.ndarray | int]:
     """Every device buffer of a structure: an array to upload or a byte count to allocate.
-    StructureSolver allocates from it and check's memory estimate sums it, so that the two
+    BodySolver allocates from it and check's memory estimate sums it, so that the two
     cannot drift apart. In a coupled scene the time state and the dt partials are the
     fluid's (not listed)."""
     d, ns = scene.dim, m.ns
@@ -35,7 +35,7 @@ def structure_buffers(
     b: dict[str, np.ndarray | int] = {
         "x0": pack(m.x0, d, real),
         "x": pack(m.x0, d, real),
-        # the low part of each position (structure.cl, two_sum): x + xlo
+        # the low part of each position (body.cl, two_sum): x + xlo
         "xlo": np.zeros((ns, vw), real),
         "xlo_pre": np.zeros((ns, vw), real),
         "v": pack(scene.initial_velocity()[m.ids] * ~m.clamp[:, None], d, real),
@@ -64,7 +64,7 @@ def structure_buffers(
     if m.pgr is not None:
         b["pgr"] = pack(m.pgr, d, real)
     if cellq:
-        b["qgrad"] = ns * d * ms  # Q^k of structure.cl, d per particle
+        b["qgrad"] = ns * d * ms  # Q^k of body.cl, d per particle
     if motions is not None:
         smot = motions.per_particle(scene.particles.mk[m.ids])
         smot[~m.clamp] = -1

@@ -18,11 +18,11 @@ import numpy as np
 import pytest
 
 from schemas.case import Case
+from solver.body.model import build_bodies
+from solver.body.solver import BodySolver
 from solver.device.programs import build_spec
 from solver.run.probes import ProbeSet
 from solver.setup.scene import build_scene
-from solver.structure.model import build_structure
-from solver.structure.solver import StructureSolver
 
 from ..conftest import load_case_dict
 
@@ -73,7 +73,7 @@ def test_quadratic_displacement_gives_exact_F_where_linear_correction_does_not(
     dev = ctx_factory().devices[0]
     errs = {}
     for corr in ("linear", "quadratic"):
-        sol = StructureSolver(build_scene(_plate(dim, corr)), dev, "double")
+        sol = BodySolver(build_scene(_plate(dim, corr)), dev, "double")
         x, f_exact = _quadratic_map(sol.model.x0, dim)
         sol.set_positions(x)
         errs[corr] = np.abs(sol.deformation() - f_exact).max(axis=(1, 2))
@@ -90,8 +90,8 @@ def test_quadratic_correction_equals_linear_in_a_symmetric_interior(dim: int) ->
     """Where a particle's neighbourhood is point-symmetric the quadratic moments of grad W
     vanish and G_ab reduces to L_a grad W0_ab, so only the particles near a face change."""
     size = [0.045, 0.045, 0.045] if dim == 3 else None  # with an interior 2h from every face
-    lin = build_structure(build_scene(_plate(dim, "linear", size)))
-    quad = build_structure(build_scene(_plate(dim, "quadratic", size)))
+    lin = build_bodies(build_scene(_plate(dim, "linear", size)))
+    quad = build_bodies(build_scene(_plate(dim, "quadratic", size)))
     a = np.repeat(np.arange(lin.ns), np.diff(lin.pstart))
     g_lin = np.einsum("pij,pj->pi", lin.lcorr[a], lin.pgw)
     x0 = lin.x0
@@ -136,8 +136,8 @@ def test_quadratic_drawing_of_csm3_beam_is_within_2_percent_of_finite_elements(c
 
 
 def test_build_defines_follow_the_correction() -> None:
-    quad = build_spec(build_scene(_plate(2, "quadratic")), "double", solid_dt=1e-5)
-    lin = build_spec(build_scene(_plate(2, "linear")), "double", solid_dt=1e-5)
+    quad = build_spec(build_scene(_plate(2, "quadratic")), "double", body_dt=1e-5)
+    lin = build_spec(build_scene(_plate(2, "linear")), "double", body_dt=1e-5)
     assert quad.defines["PAIR_GRADIENTS"] == "1" and lin.defines["PAIR_GRADIENTS"] == "0"
     assert "quadratic_gradients" in quad.features
     assert "quadratic_gradients" not in lin.features
@@ -171,7 +171,7 @@ def test_body_point_between_particles_follows_its_material_point(correction: str
         {"kind": "body_point", "name": "on", "position": [0.03, 0.0, 0.015], "interval": 0.1},
     ]
     case = Case.model_validate(copy.deepcopy(d))
-    m = build_structure(build_scene(case))
+    m = build_bodies(build_scene(case))
     probes = ProbeSet(case, m)
     a = np.array([[0.9, 0.0, -0.3], [0.0, 1.0, 0.0], [0.25, 0.0, 1.1]])
     c = np.array([0.01, 0.0, -0.02])
@@ -190,7 +190,7 @@ def test_csm3_quadratic_case_loads_and_draws_a_rigid_root() -> None:
     """cases/turek_hron_csm3_quadratic.json: 4 rows across at dp 0.005, no body particle
     inside the clamp circle."""
     case = Case.model_validate(load_case_dict("turek_hron_csm3_quadratic.json"))
-    m = build_structure(build_scene(case))
+    m = build_bodies(build_scene(case))
     assert m.across == [4]
     body = m.x0[~m.clamp]
     r = np.hypot(body[:, 0] - 0.2, body[:, 2] - 0.2)

@@ -1,5 +1,5 @@
-"""The fused structure step (structure_fused.cl: whole symplectic steps in one work-group,
-many per launch) against the step as separate kernels (structure.cl, reduce.cl, motion.cl).
+"""The fused structure step (body_fused.cl: whole symplectic steps in one work-group,
+many per launch) against the step as separate kernels (body.cl, reduce.cl, motion.cl).
 Both run the same per-particle functions and the dt minimum does not depend on the order of
 its terms, so the two paths must agree bit for bit: any difference is a missing or misplaced
 pass or barrier, not round-off."""
@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 from schemas.case import Case
+from solver.body.solver import FUSED_MAX_PARTICLES, BodySolver
 from solver.setup.scene import build_scene
-from solver.structure.solver import FUSED_MAX_PARTICLES, StructureSolver
 
 from ..conftest import clamp_block_dict, load_case_dict
 
@@ -54,7 +54,7 @@ SCENES = {
 
 
 def _run(d: dict, precision: str, fused: bool, device, batches: tuple[int, ...]) -> tuple:
-    sol = StructureSolver(
+    sol = BodySolver(
         build_scene(Case.model_validate(copy.deepcopy(d))), device, precision, fused=fused
     )
     assert sol.fused is fused
@@ -82,7 +82,7 @@ def test_fused_step_equals_separate_kernels(ctx_factory, name: str) -> None:
 
 def test_fused_step_raises_the_nan_flag(ctx_factory) -> None:
     scene = build_scene(Case.model_validate(load_case_dict("turek_hron_csm3.json")))
-    sol = StructureSolver(scene, ctx_factory().devices[0], "single", fused=True)
+    sol = BodySolver(scene, ctx_factory().devices[0], "single", fused=True)
     v = np.zeros((sol.ns, 3))
     v[~sol.model.clamp] = np.nan
     sol.set_velocities(v)
@@ -93,8 +93,8 @@ def test_fused_step_raises_the_nan_flag(ctx_factory) -> None:
 def test_fused_step_chosen_for_small_structure_only_scenes(ctx_factory) -> None:
     dev = ctx_factory().devices[0]
     d = load_case_dict("turek_hron_csm3.json")
-    small = StructureSolver(build_scene(Case.model_validate(d)), dev, "single")
+    small = BodySolver(build_scene(Case.model_validate(d)), dev, "single")
     assert small.ns <= FUSED_MAX_PARTICLES and small.fused
     d["dp"] = d["dp"] / 4  # 16 across: about 10,000 particles
-    big = StructureSolver(build_scene(Case.model_validate(d)), dev, "single")
+    big = BodySolver(build_scene(Case.model_validate(d)), dev, "single")
     assert big.ns > FUSED_MAX_PARTICLES and not big.fused

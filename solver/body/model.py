@@ -27,7 +27,7 @@ MIN_ACROSS = 4
 
 
 @dataclass(frozen=True)
-class StructureModel:
+class BodyModel:
     ids: np.ndarray  # (ns,) scene particle index of each structure particle
     body: np.ndarray  # (ns,) body index
     clamp: np.ndarray  # (ns,) bool
@@ -50,7 +50,7 @@ class StructureModel:
     def ns(self) -> int:
         return int(self.ids.shape[0])
 
-    def solid_dt(self, h: float, cfl: float) -> float:
+    def body_dt(self, h: float, cfl: float) -> float:
         """cfl * h / c_s for the stiffest body, in the reference state."""
         m = self.materials
         cs = np.sqrt(m[:, MATERIAL.col("pwave")] / m[:, MATERIAL.col("rho")])
@@ -76,7 +76,7 @@ def material_row(b: FlexibleBody, dp: float) -> np.ndarray:
         model=MODEL_CODE[b.constitutive_model],
         hg=b.hourglass_factor,
         pwave=pwave,
-        # the cell quadrature's dp^2 / 12 (structure.cl, strain_gradient_at); 0: point sum
+        # the cell quadrature's dp^2 / 12 (body.cl, strain_gradient_at); 0: point sum
         cellq=dp * dp / 12 if b.energy_quadrature == "cell" else 0.0,
     )
 
@@ -91,7 +91,7 @@ def _particles_across(x: np.ndarray, axes: list[int], dp: float) -> int:
     return int(round((proj.max() - proj.min()) / dp)) + 1
 
 
-def build_structure(scene: Scene) -> StructureModel:
+def build_bodies(scene: Scene) -> BodyModel:
     case = scene.case
     ps = scene.particles
     dim, dp, h = case.dimension, case.dp, scene.h
@@ -209,7 +209,7 @@ def build_structure(scene: Scene) -> StructureModel:
         pgr = g[rev]
         gw = g
         lcorr = np.tile(np.eye(3), (ns, 1, 1))
-    return StructureModel(
+    return BodyModel(
         ids=ids,
         body=body,
         clamp=clamp,

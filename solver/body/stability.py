@@ -28,8 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from solver.body.solver import BodySolver
 from solver.errors import CaseError
-from solver.structure.solver import StructureSolver
 
 # Refused above this fraction of cfl_max: measured on CSM3 at 0.90 (quadratic) and 0.97
 # (cell) of it, the runs are correct; the power iteration approaches omega_max from below.
@@ -40,7 +40,7 @@ CHECK_EVERY = 10
 
 
 @dataclass(frozen=True)
-class StructureStability:
+class BodyStability:
     omega_max: float  # rad/s, at the reference configuration
     cfl_max: float  # the Courant number at which dt omega_max = 2
     iterations: int
@@ -54,7 +54,7 @@ class StructureStability:
         }
 
 
-def measure(s: StructureSolver) -> StructureStability:
+def measure(s: BodySolver) -> BodyStability:
     """omega_max by power iteration on central differences of the device's own accelerations
     about the reference positions (free particles only: clamps follow their motion), so
     every option the kernels were built with (correction, quadrature, hourglass, periodicity)
@@ -86,12 +86,12 @@ def measure(s: StructureSolver) -> StructureStability:
     s.set_positions(x0)
     s.forces()
     omega = math.sqrt(max(lam, 0.0))
-    dt_per_cfl = m.solid_dt(scene.h, 1.0)
+    dt_per_cfl = m.body_dt(scene.h, 1.0)
     cfl_max = 2.0 / (omega * dt_per_cfl) if omega > 0 else math.inf
-    return StructureStability(omega, cfl_max, it)
+    return BodyStability(omega, cfl_max, it)
 
 
-def refuse_unstable(st: StructureStability, cfl: float) -> None:
+def refuse_unstable(st: BodyStability, cfl: float) -> None:
     if cfl <= STABLE_FRACTION * st.cfl_max:
         return
     raise CaseError(
@@ -100,5 +100,5 @@ def refuse_unstable(st: StructureStability, cfl: float) -> None:
         f"state), the symplectic step needs dt omega < 2, so cfl_max = {st.cfl_max:.3g}; use "
         f"cfl <= {STABLE_FRACTION * st.cfl_max:.3g} ({STABLE_FRACTION:g} of it). Quadratic "
         "gradient correction and energy_quadrature 'cell' raise the highest frequency "
-        "(solver/structure/stability.py)"
+        "(solver/body/stability.py)"
     )

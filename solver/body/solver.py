@@ -10,6 +10,8 @@ from __future__ import annotations
 import numpy as np
 import pyopencl as cl
 
+from solver.body.buffers import body_buffers
+from solver.body.model import BodyModel, build_bodies
 from solver.device.engine import Engine, StepLoop, bound_kernel, set_arg_named, snapshot_bytes
 from solver.device.packing import pack, unpack, unpack_mat, vec_width
 from solver.device.programs import BuildSpec, build_spec
@@ -17,8 +19,6 @@ from solver.device.state import DeviceState, read_device_state
 from solver.fluid.buffers import RED_GROUPS, RED_WG, round_up
 from solver.motion.table import build_motions
 from solver.setup.scene import Scene
-from solver.structure.buffers import structure_buffers
-from solver.structure.model import StructureModel, build_structure
 
 WG = 64
 # The fused step runs on one work-group, so on one core of a CPU: it pays while launches
@@ -29,13 +29,13 @@ FUSED_MAX_PARTICLES = 2048
 FUSED_WG_CPU = 64
 
 
-class StructureSolver(StepLoop):
+class BodySolver(StepLoop):
     def __init__(
         self,
         scene: Scene,
         device: cl.Device,
         precision: str | None = None,
-        model: StructureModel | None = None,
+        model: BodyModel | None = None,
         engine: Engine | None = None,
         state: cl.Buffer | None = None,
         counters: cl.Buffer | None = None,
@@ -43,14 +43,14 @@ class StructureSolver(StepLoop):
         fused: bool | None = None,
     ) -> None:
         """In a coupled scene the engine, the time state and the counters are shared with the
-        fluid solver. fused: whole steps in one work-group (structure_fused.cl); None chooses
+        fluid solver. fused: whole steps in one work-group (body_fused.cl); None chooses
         it for structure-only scenes of at most FUSED_MAX_PARTICLES."""
         self.scene = scene
-        self.model = model or build_structure(scene)
+        self.model = model or build_bodies(scene)
         m = self.model
         eng = engine or Engine.create(
             device,
-            build_spec(scene, precision, solid_dt=m.solid_dt(scene.h, scene.case.numerics.cfl)),
+            build_spec(scene, precision, body_dt=m.body_dt(scene.h, scene.case.numerics.cfl)),
         )
         self.engine = eng
         self.spec: BuildSpec = eng.spec
@@ -86,7 +86,7 @@ class StructureSolver(StepLoop):
         m = self.model
         self.cellq = self.spec.defines.get("CELL_QUADRATURE") == "1"
         mt = build_motions(self.scene.case, self.scene.base_dir) if self.moving else None
-        plan = structure_buffers(m, self.scene, self.real, self.cellq, mt, self.coupled)
+        plan = body_buffers(m, self.scene, self.real, self.cellq, mt, self.coupled)
         self.b = {k: self._rw(v) if isinstance(v, int) else self._ro(v) for k, v in plan.items()}
         self.b["ctr_main"] = self.b["counters"]  # step count and NaN flag (shared if coupled)
         if self.coupled:
@@ -285,7 +285,7 @@ class StructureSolver(StepLoop):
             self._go(self.k_move[which])
 
     def steps(self, n: int) -> None:
-        """n steps: one launch of the fused step (structure_fused.cl) when it is on, else n
+        """n steps: one launch of the fused step (body_fused.cl) when it is on, else n
         times step()."""
         if not self.fused:
             super().steps(n)
@@ -344,13 +344,13 @@ class StructureSolver(StepLoop):
         # Coupled, a fluid step's dt reduction reads the limit of the last structure sub-step
         # (it depends on det F and on the acceleration): it crosses the checkpoint too.
         names = ["x", "xlo", "v"] + (["dtlim"] if self.coupled else ["state", "counters"])
-        return snapshot_bytes(self.queue, {n: self.b[n] for n in names}, "structure")
+        return snapshot_bytes(self.queue, {n: self.b[n] for n in names}, "bodies")
 
     def load_state(self, data: dict[str, np.ndarray]) -> None:
         # a checkpoint written before positions had a low part resumes with it zero
         self._zero_low_part()
         for key, a in data.items():
-            if key.startswith("structure/"):
+            if key.startswith("bodies/"):
                 cl.enqueue_copy(self.queue, self.b[key.split("/", 1)[1]], a)
         self.queue.finish()
 
