@@ -19,7 +19,6 @@ Writes docs/validation/csm3_operator.md.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import time
 from pathlib import Path
@@ -36,6 +35,7 @@ from solver.device.layout import MATERIAL
 from solver.device.opencl import select_device
 from solver.run.probes import nearest_body_particle
 from solver.setup.scene import build_scene
+from validate.cases import case_variant
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "docs" / "validation"
@@ -71,7 +71,7 @@ def csm3_case(
     circle left as free body particles (embedded: the circle drawn first, the beam overwrites
     it) or rigid (the circle drawn after the beam); linear or quadratic gradient correction;
     point or cell energy quadrature. The defaults are the case file's."""
-    d = json.loads((ROOT / "cases" / "turek_hron_csm3.json").read_text())
+    d = case_variant("turek_hron_csm3.json")
     d["dp"], d["coefh"] = dp, coefh
     d["numerics"]["precision"] = "double"
     d["geometry"][1]["size"][0] += extra

@@ -28,6 +28,7 @@ import numpy as np
 from schemas.case import Case
 from solver.run.runner import Runner
 from validate.beam_operator import cell_centred
+from validate.cases import case_variant
 from validate.periodic import deep_minima, last_period, period_at, period_between
 from validate.reference import featflow_csm3, featflow_csm3_values
 
@@ -49,7 +50,7 @@ CASES = {
 def case_dict(drawing: str, dp: float) -> dict:
     """The CSM3 case of a drawing at dp; the cell-centred one keeps its lattice half a dp off
     the beam's faces at any dp."""
-    d = json.loads((ROOT / "cases" / CASES[drawing]).read_text())
+    d = case_variant(CASES[drawing])
     if drawing != "xml":  # the file's origin is its node lattice's moved by dp / 2
         nodes = [o - d["dp"] / 2 if k != 1 else o for k, o in enumerate(d["lattice_origin"])]
         d["lattice_origin"] = cell_centred(nodes, dp)

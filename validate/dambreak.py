@@ -7,7 +7,6 @@ Z = front / L).
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
@@ -15,6 +14,7 @@ import h5py
 import numpy as np
 
 from schemas.case import Case
+from validate.cases import case_variant
 from validate.reference import koshizuka_oka_front
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -26,7 +26,7 @@ def dambreak_case(
 ) -> Case:
     """cases/dambreak2d.json at dp = L/frac (walls 3 layers, surfaces at x = 0, 4L, z = 0),
     run to T = t_end_nd."""
-    d = json.loads((ROOT / "cases" / "dambreak2d.json").read_text())
+    d = case_variant("dambreak2d.json")
     dp = L / frac
     d["dp"] = dp
     d["lattice_origin"] = [dp / 2, 0.0, dp / 2]

@@ -10,13 +10,13 @@ per unit length rho (rows dp): a smoke-test twin of the slides' flap, not a vali
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 import numpy as np
 
 from schemas.case import Case
+from validate.cases import case_variant
 
 ROOT = Path(__file__).resolve().parent.parent
 INTERIOR = (0.609, 0.3445)
@@ -51,7 +51,7 @@ def coarse_rolling_tank(
 ) -> Case:
     """cases/rolling_tank_{deep,hanging}.json at dp: walls 3 dp thick (3 or 4 layers, as the
     interior's sides fall on the lattice or not), flap 4 across."""
-    d = json.loads((ROOT / "cases" / f"rolling_tank_{name}.json").read_text())
+    d = case_variant(f"rolling_tank_{name}.json")
     w, hgt = INTERIOR
     body = d["flexible_bodies"][0]
     fluid = next(g for g in d["geometry"] if g["role"] == "fluid")

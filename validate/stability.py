@@ -32,6 +32,8 @@ from schemas.case import Case
 from solver.device.opencl import select_device
 from solver.errors import CaseError, RunStopped, validation_lines
 from solver.run.runner import Runner
+from validate.cache import RunCache
+from validate.cases import case_variant
 from validate.dambreak import dambreak_case, front, front_errors
 from validate.periodic import deep_minima, last_period, period_between
 from validate.reference import featflow_csm3
@@ -42,32 +44,23 @@ WORK = ROOT / "results" / "stability"
 L_FREE, T_BEAM, CLAMP_X = 0.351, 0.02, 0.249
 
 
-FRESH = False  # --fresh: rerun rows that results/stability holds
-
-
-def _key(group: str, label: str) -> Path:
-    safe = "".join(c if c.isalnum() else "_" for c in f"{group}_{label}")
-    return WORK / f"row_{safe}.json"
+# finished rows in results/stability (--fresh reruns them)
+CACHE = RunCache(WORK, prefix="row_", sanitise=True)
 
 
 def _cached(group: str, label: str) -> dict[str, Any] | None:
-    p = _key(group, label)
-    if FRESH or not p.is_file():
-        return None
-    return json.loads(p.read_text())
+    return CACHE.get(f"{group}_{label}")
 
 
 def _store(r: dict[str, Any]) -> None:
-    _key(r["group"], r["row"]).write_text(
-        json.dumps({k: v for k, v in r.items() if k != "out"}, default=str)
-    )
+    CACHE.put(f"{r['group']}_{r['row']}", {k: v for k, v in r.items() if k != "out"})
 
 
 def beam_case(**kw: Any) -> dict:
     """CSM3 with one setting changed; drawing "cell": cases/turek_hron_csm3_quadratic.json
     (cell-centred, quadratic gradients, cell quadrature) instead of the XML drawing."""
     name = "turek_hron_csm3_quadratic" if kw.get("drawing") == "cell" else "turek_hron_csm3"
-    d = json.loads((ROOT / "cases" / f"{name}.json").read_text())
+    d = case_variant(f"{name}.json")
     body = d["flexible_bodies"][0]
     for k in ("youngs_modulus", "poisson_ratio", "hourglass_factor", "density", "allow_thin"):
         if k in kw:
@@ -271,7 +264,7 @@ def _run_fluid(d: dict, label: str) -> dict[str, Any]:
 
 def precision_rows() -> list[dict[str, Any]]:
     rows = []
-    base = json.loads((ROOT / "cases" / "still_water2d.json").read_text())
+    base = case_variant("still_water2d.json")
     for prec, off in (("single", 0.0), ("single", 1e3), ("double", 1e3)):
         d = copy.deepcopy(base)
         d["numerics"]["precision"] = prec
@@ -341,8 +334,7 @@ def main() -> None:
 
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--fresh", action="store_true", help="rerun what results/stability holds")
-    global FRESH
-    FRESH = ap.parse_args().fresh
+    CACHE.fresh = ap.parse_args().fresh
     WORK.mkdir(parents=True, exist_ok=True)
     rows = structure_rows() + fluid_rows() + precision_rows()
     dev = select_device()[1].label  # the device Runner picks by default, as the rows ran

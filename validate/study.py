@@ -40,6 +40,7 @@ import numpy as np
 
 from schemas.case import Case
 from solver.run.runner import Runner
+from validate.cache import RunCache
 from validate.csm3 import case_dict as csm3_case_dict
 from validate.dambreak import dambreak_case, front, front_errors
 from validate.periodic import last_period
@@ -83,14 +84,11 @@ def featflow_window(end: float) -> dict[str, float]:
 
 def cached(label: str, fresh: bool) -> dict | None:
     """A finished run's figures (results/study/<label>.json), reused unless --fresh."""
-    p = WORK / f"{label}.json"
-    if fresh or not p.is_file():
-        return None
-    return json.loads(p.read_text())
+    return RunCache(WORK, fresh).get(label)
 
 
 def store(label: str, row: dict) -> None:
-    (WORK / f"{label}.json").write_text(json.dumps(row, indent=1))
+    RunCache(WORK).put(label, row, indent=1)
 
 
 def run_csm3(
