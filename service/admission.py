@@ -78,7 +78,7 @@ def admit(case: Case, settings: Settings) -> dict[str, Any]:
                 )
             ],
         )
-    from solver.setup.check import report
+    from solver.run.check import report
     from solver.setup.scene import build_scene
 
     try:

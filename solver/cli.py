@@ -81,7 +81,7 @@ def _cmd_run(a: argparse.Namespace) -> int:
 
 def _cmd_check(a: argparse.Namespace) -> int:
     from solver.device.opencl import select_device
-    from solver.setup.check import report
+    from solver.run.check import report
     from solver.setup.scene import build_scene
 
     case = _load(a.case)

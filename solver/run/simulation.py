@@ -23,7 +23,7 @@ from solver.device.opencl import DeviceInfo, select_device
 from solver.device.programs import build_spec
 from solver.device.state import DeviceState
 from solver.fluid.solver import FluidSolver
-from solver.setup.check import fluid_cfl_warning, precision_guard
+from solver.setup.refusals import fluid_cfl_warning, precision_guard
 from solver.setup.scene import Scene, build_scene
 
 

@@ -256,7 +256,7 @@ def test_clamp_that_misses_the_body_refused() -> None:
 
 
 def test_free_body_is_allowed_and_reported() -> None:
-    from solver.setup.check import report
+    from solver.run.check import report
 
     rep = report(build_scene(_free_plate(2)))
     assert rep["flexible_bodies"][0]["clamp_particles"] == 0
@@ -391,7 +391,7 @@ def test_stiff_body_in_single_precision_is_refused_up_front() -> None:
     """docs/stability.md: at (E/rho) eps32 / (dp |g|) = 0.36 the CSM3 tip signal in single
     precision is rounding noise (+92% mean); such a case is refused with the figures, and
     runs in double."""
-    from solver.setup.check import report
+    from solver.run.check import report
 
     d = load_case_dict("turek_hron_csm3.json")
     d["flexible_bodies"][0]["youngs_modulus"] = 1e8  # E/rho = 1e5: ratio 1.19

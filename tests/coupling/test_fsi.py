@@ -223,7 +223,7 @@ def test_check_reports_the_substeps_and_the_fluid_step_they_allow() -> None:
     'auto' (the default): the plate is less than twice as dense as the water (997 / 1161 =
     0.86), so k = 2 and the fluid takes two plate limits. 'off': every step is one plate
     limit."""
-    from solver.setup.check import report
+    from solver.run.check import report
 
     d = load_case_dict("dambreak2d_fsi.json")
     assert Case.model_validate(d).numerics.body_subcycling == "auto"  # the default
@@ -254,7 +254,7 @@ def test_auto_subcycling_stays_where_it_was_measured_stable() -> None:
     """'auto' sub-cycles a heavy body at any k (the aluminium plate under water, rho0 / density
     = 0.37: the plate's limit is far below the water's), keeps a Verlet fluid single-rate
     (the rolling tanks, as the slides run them), and says why in check's report."""
-    from solver.setup.check import report
+    from solver.run.check import report
 
     plate = report(
         build_scene(Case.model_validate(load_case_dict("hydrostatic_plate2d.json")), CASES)

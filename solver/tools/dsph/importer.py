@@ -198,7 +198,7 @@ def import_dsph(xml: Path, check_scene: bool = True) -> ImportResult:
     except ValidationError as exc:
         raise CaseError(validation_lines(exc, "the imported case is refused:")) from exc
     if check_scene:
-        from solver.setup.check import report
+        from solver.run.check import report
         from solver.setup.scene import build_scene
 
         try:  # the same checks as `python -m solver check`

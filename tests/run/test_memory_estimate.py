@@ -14,8 +14,8 @@ import pytest
 
 from schemas.case import Case
 from solver.fluid.buffers import SCAN_BLOCKS_CPU, SCAN_BLOCKS_GPU
+from solver.run.check import estimate_memory
 from solver.run.runner import Runner
-from solver.setup.check import estimate_memory
 
 from ..conftest import CASES, load_case_dict
 
