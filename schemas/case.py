@@ -22,8 +22,13 @@ from pydantic import (
     model_validator,
 )
 
+# Every number in a case is finite (Strict refuses NaN and infinities) and within a bound the
+# physics allows, so that no arithmetic on a case can overflow (a kilometre-scale scene at
+# most; any coordinate, velocity or acceleration beyond this is a mistake).
+MAX_COORD = 1e6
+Coord = Annotated[float, Field(ge=-MAX_COORD, le=MAX_COORD)]
 Vec3 = Annotated[
-    tuple[float, float, float],
+    tuple[Coord, Coord, Coord],
     Field(description="A point or vector [x, y, z] in metres (2D cases lie in the x-z plane)."),
 ]
 
@@ -31,7 +36,7 @@ Vec3 = Annotated[
 class Strict(BaseModel):
     """Base: unknown fields are errors, assignments are validated."""
 
-    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+    model_config = ConfigDict(extra="forbid", validate_assignment=True, allow_inf_nan=False)
 
 
 # ----------------------------------------------------------------------------- constants
@@ -253,7 +258,7 @@ class Numerics(Strict):
 
 
 class TimeControl(Strict):
-    end: float = Field(..., gt=0, description="Simulated end time [s], > 0.")
+    end: float = Field(..., gt=0, le=1e6, description="Simulated end time [s], in (0, 1e6].")
     output_interval: float = Field(..., gt=0, description="Time between output steps [s], > 0.")
 
 
@@ -491,7 +496,9 @@ class Case(Strict):
     name: str = Field("case", description="Short case name.")
     description: str = Field("", description="Free text.")
     dimension: Literal[2, 3] = Field(..., description="2 (x-z plane, gravity along -z) or 3.")
-    dp: float = Field(..., gt=0, description="Initial particle spacing [m], > 0.")
+    dp: float = Field(
+        ..., ge=1e-6, le=100, description="Initial particle spacing [m], 1e-6 to 100."
+    )
     coefh: float = Field(
         1.0, gt=0, le=4, description="h = coefh * sqrt(dimension) * dp [-], in (0, 4]."
     )

@@ -167,3 +167,27 @@ def test_check_estimates_wall_time_from_the_bench_calibration(tmp_path) -> None:
     n = rep["particles"]
     r = 1.0e6 + 1.0e6 * math.log(n / 1700) / math.log(25272 / 1700)
     assert abs(rep["estimated_wall_s"] / (rep["estimated_particle_steps"] / r) - 1) < 1e-9
+
+
+def test_non_finite_and_extreme_numbers_exit_2_naming_the_field(tmp_path) -> None:
+    """NaN or infinite numbers (JSON's NaN / Infinity literals) and numbers past what the
+    physics allows are refused before anything is built, naming the field (they gave an
+    OpenCL build traceback with -DC0=(nan.0f), or an OverflowError)."""
+    base = json.dumps(load_case_dict("still_water2d.json"))
+    d = load_case_dict("still_water2d.json")
+    cases = {
+        "constants.gravity": json.dumps(
+            {**d, "constants": {**d["constants"], "gravity": [0, 0, math.nan]}}
+        ),
+        "time.end": base.replace(f'"end": {json.dumps(d["time"]["end"])}', '"end": Infinity', 1),
+        "dp": json.dumps({**d, "dp": 5e-324}),
+        "geometry[0]": json.dumps(
+            {**d, "geometry": [{**d["geometry"][0], "point": [1e308, 0, 0]}, *d["geometry"][1:]]}
+        ),
+    }
+    for field, text in cases.items():
+        p = tmp_path / f"{field.replace('[', '_').replace(']', '')}.json"
+        p.write_text(text)
+        r = _solver("check", str(p))
+        assert r.returncode == 2, (field, r.stderr[-500:])
+        assert field in r.stderr and "Traceback" not in r.stderr, (field, r.stderr[-500:])

@@ -39,8 +39,19 @@ def _mutate(path: list, value: object) -> dict:
 
 
 BAD = [
-    (["dp"], 0.0, "dp", "greater than 0"),
-    (["dp"], -0.01, "dp", "greater than 0"),
+    (["dp"], 0.0, "dp", "greater than or equal to 0.000001"),
+    (["dp"], -0.01, "dp", "greater than or equal to 0.000001"),
+    (["dp"], 5e-324, "dp", "greater than or equal to 0.000001"),
+    (["dp"], 1e308, "dp", "less than or equal to 100"),
+    (["time", "end"], float("inf"), "time.end", "finite number"),
+    (["time", "end"], 1e12, "time.end", "less than or equal to 1000000"),
+    (["constants", "gravity"], [0.0, 0.0, float("nan")], "constants.gravity.2", "finite number"),
+    (
+        ["constants", "gravity"],
+        [0.0, 0.0, -1e308],
+        "constants.gravity.2",
+        "greater than or equal to -1000000",
+    ),
     (["constants", "gamma"], 1.0, "constants.gamma", "gamma must be > 1"),
     (["numerics", "cfl"], 0.0, "numerics.cfl", "(0, 1]"),
     (["numerics", "cfl"], 1.5, "numerics.cfl", "(0, 1]"),

@@ -395,3 +395,29 @@ def test_unstable_structure_step_is_refused_at_submission(server) -> None:
             assert err["field"] == "numerics.cfl", err
             assert "stable limit" in err["rule"] and "cfl <= 0.869" in err["rule"], err
         assert c.get("/v1/jobs").json()["total"] == before
+
+
+def test_non_finite_numbers_are_422_naming_the_field(server) -> None:
+    """JSON's NaN and Infinity literals, and numbers past the schema's bounds, are refused
+    as problem+json naming the field (they were HTTP 500s), on submit and on validate."""
+
+    def with_literal(path: tuple, literal: str) -> str:
+        d = small_dambreak()
+        node = d
+        for k in path[:-1]:
+            node = node[k]
+        node[path[-1]] = "__BAD__"
+        return json.dumps(d).replace('"__BAD__"', literal)
+
+    bad = {
+        "time.end": with_literal(("time", "end"), "Infinity"),
+        "constants.gravity": with_literal(("constants", "gravity", 2), "NaN"),
+        "dp": with_literal(("dp",), "5e-324"),
+    }
+    with server.client() as c:
+        for field, text in bad.items():
+            for route in ("/v1/cases:validate", "/v1/jobs"):
+                r = c.post(route, content=text, headers={"content-type": "application/json"})
+                assert r.status_code == 422, (field, route, r.text[:300])
+                assert r.headers["content-type"].startswith("application/problem+json")
+                assert any(e["field"].startswith(field) for e in r.json()["errors"]), r.text
