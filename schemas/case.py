@@ -493,7 +493,9 @@ Probe = Annotated[
 class Case(Strict):
     """A complete flexsph case."""
 
-    name: str = Field("case", description="Short case name.")
+    name: str = Field(
+        "case", max_length=128, description="Short case name, at most 128 characters."
+    )
     description: str = Field("", description="Free text.")
     dimension: Literal[2, 3] = Field(..., description="2 (x-z plane, gravity along -z) or 3.")
     dp: float = Field(

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import re
 import signal
 import sys
@@ -55,6 +56,7 @@ def _cmd_run(a: argparse.Namespace) -> int:
         else Path(a.case).stem
     )
     out = Path(a.output) if a.output else Path("results") / (stem + ".h5")
+    _check_run_arguments(a, out)
     runner = Runner(
         case,
         out,
@@ -114,10 +116,34 @@ def _cmd_devices(a: argparse.Namespace) -> int:
     return 0
 
 
+def _check_run_arguments(a: argparse.Namespace, out: Path) -> None:
+    """What run's own arguments must be, checked before anything is built."""
+    if a.end_time is not None and not (math.isfinite(a.end_time) and a.end_time > 0):
+        raise CaseError(f"--end-time: {a.end_time:g} must be a finite time > 0 [s]")
+    if a.checkpoint_interval is not None and not (
+        math.isfinite(a.checkpoint_interval) and a.checkpoint_interval > 0
+    ):
+        raise CaseError(f"--checkpoint-interval: {a.checkpoint_interval:g} must be > 0 [s]")
+    if out.is_dir():
+        raise CaseError(f"-o/--output: {out} is a directory; give the results file's path")
+    for parent in out.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise CaseError(f"-o/--output: {parent} is a file, so {out} cannot be made")
+            break
+
+
 def _cmd_probes(a: argparse.Namespace) -> int:
+    import h5py
+
     from solver.run.probe_export import export_csv
 
-    for path in export_csv(Path(a.results), Path(a.csv)):
+    src = Path(a.results)
+    if not src.is_file():
+        raise CaseError(f"results: no file at {src}")
+    if not h5py.is_hdf5(src):
+        raise CaseError(f"results: {src} is not an HDF5 results file")
+    for path in export_csv(src, Path(a.csv)):
         print(path)
     return 0
 

@@ -191,3 +191,23 @@ def test_non_finite_and_extreme_numbers_exit_2_naming_the_field(tmp_path) -> Non
         r = _solver("check", str(p))
         assert r.returncode == 2, (field, r.stderr[-500:])
         assert field in r.stderr and "Traceback" not in r.stderr, (field, r.stderr[-500:])
+
+
+def test_bad_run_and_probes_arguments_exit_2_without_a_traceback(tmp_path) -> None:
+    """Arguments that cannot work are refused before anything is built: a negative end
+    time (it ran 0 steps), an output that is a directory or lies under a file, and probes
+    of a missing or non-HDF5 file (these ended in tracebacks)."""
+    case = str(ROOT / "cases" / "still_water2d.json")
+    a_file = tmp_path / "plain.txt"
+    a_file.write_text("not hdf5")
+    runs = {
+        "--end-time": ["run", case, "--end-time", "-1", "-o", str(tmp_path / "o.h5")],
+        "-o/--output": ["run", case, "-o", str(tmp_path)],
+        "is a file": ["run", case, "-o", str(a_file / "o.h5")],
+        "no file at": ["probes", str(tmp_path / "missing.h5"), "--csv", str(tmp_path / "c")],
+        "not an HDF5": ["probes", str(a_file), "--csv", str(tmp_path / "c")],
+    }
+    for what, args in runs.items():
+        r = _solver(*args)
+        assert r.returncode == 2, (what, r.stderr[-400:])
+        assert what in r.stderr and "Traceback" not in r.stderr, (what, r.stderr[-400:])

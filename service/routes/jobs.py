@@ -129,8 +129,16 @@ def add_job_routes(v1: APIRouter, ctx: AppContext) -> None:
                     return
                 if not rows:
                     job = await run_in_threadpool(ctx.store.get, job_id)
+                    # gone, or ended with every event sent (a client resuming after the
+                    # final event, as browsers do, would otherwise wait for ever)
                     if job is None:
                         return
+                    if job.state in TERMINAL:
+                        # its final state event commits with the state: read once more
+                        more = await run_in_threadpool(ctx.store.events_after, job_id, last)
+                        if not more:
+                            return
+                        continue
                     if await request.is_disconnected():
                         return
                 await asyncio.sleep(EVENT_POLL_S)

@@ -19,6 +19,13 @@ from service.store import JobRow
 
 
 def add_result_routes(v1: APIRouter, ctx: AppContext) -> None:
+    @v1.api_route(
+        "/jobs/{job_id}/result",
+        methods=["HEAD"],
+        operation_id="head_result",
+        summary="The results file's headers (its length, type and name), without the body",
+        response_class=FileResponse,
+    )
     @v1.get(
         "/jobs/{job_id}/result",
         summary="The results file (HDF5, VTKHDF layout); HTTP Range supported",

@@ -39,6 +39,7 @@ def _mutate(path: list, value: object) -> dict:
 
 
 BAD = [
+    (["name"], "x" * 129, "name", "at most 128 characters"),
     (["dp"], 0.0, "dp", "greater than or equal to 0.000001"),
     (["dp"], -0.01, "dp", "greater than or equal to 0.000001"),
     (["dp"], 5e-324, "dp", "greater than or equal to 0.000001"),

@@ -80,12 +80,19 @@ def test_submit_follow_events_download_and_probes(server, tmp_path) -> None:
         # resumable: from the second event on, the stream repeats the rest exactly
         rest = _sse(c, job["id"], last_id=events[1][0])
         assert rest == events[2:]
+        # resumed after the final event (as a browser reconnects) it ends at once, empty
+        t0 = time.time()
+        assert _sse(c, job["id"], last_id=events[-1][0], timeout=30) == []
+        assert time.time() - t0 < 10
         j = c.get(f"/v1/jobs/{job['id']}").json()
         assert j["progress"]["fraction"] == 1.0 and j["progress"]["steps"] > 0
         assert j["timings"]["wall_s"] > 0
         # the results file, whole and by range
         full = c.get(f"/v1/jobs/{job['id']}/result")
         assert full.status_code == 200
+        head = c.head(f"/v1/jobs/{job['id']}/result")
+        assert head.status_code == 200 and head.content == b""
+        assert int(head.headers["content-length"]) == len(full.content)
         part = c.get(f"/v1/jobs/{job['id']}/result", headers={"Range": "bytes=0-7"})
         assert part.status_code == 206 and part.content == full.content[:8] == b"\x89HDF\r\n\x1a\n"
         path = tmp_path / "r.h5"
