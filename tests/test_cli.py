@@ -211,3 +211,16 @@ def test_bad_run_and_probes_arguments_exit_2_without_a_traceback(tmp_path) -> No
         r = _solver(*args)
         assert r.returncode == 2, (what, r.stderr[-400:])
         assert what in r.stderr and "Traceback" not in r.stderr, (what, r.stderr[-400:])
+
+
+def test_run_into_a_pipe_writes_no_carriage_returns(tmp_path) -> None:
+    r = _solver(
+        "run",
+        str(ROOT / "cases" / "still_water2d.json"),
+        "--end-time",
+        "0.01",
+        "-o",
+        str(tmp_path / "o.h5"),
+    )
+    assert r.returncode == 0, r.stderr[-400:]
+    assert "\r" not in r.stderr and "progress: t=" in r.stderr

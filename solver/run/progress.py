@@ -18,11 +18,18 @@ def format_duration(seconds: float) -> str:
     return f"{h:02d}:{m:02d}:{sec:02d}"
 
 
-class Progress:
-    """A one-line progress bar on stderr: simulated time, per cent, steps/s, ETA."""
+# A bar redrawn in place suits a terminal; written to a file or a pipe (a service log, CI)
+# it would be one endless line of carriage returns, so there it is a plain line this often.
+PLAIN_LINE_EVERY_S = 10.0
 
-    def __init__(self, end: float, enabled: bool) -> None:
+
+class Progress:
+    """Progress on stderr: simulated time, per cent, steps/s, ETA; a bar redrawn in place on
+    a terminal, plain lines elsewhere."""
+
+    def __init__(self, end: float, enabled: bool, tty: bool | None = None) -> None:
         self.end, self.enabled = end, enabled
+        self.tty = sys.stderr.isatty() if tty is None else tty
         self.t0 = time.perf_counter()
         self.last = 0.0
         self.start: tuple[float, int] | None = None  # (time, step) where this run began
@@ -33,7 +40,8 @@ class Progress:
 
     def update(self, st: DeviceState, force: bool = False) -> None:
         now = time.perf_counter()
-        if not self.enabled or (not force and now - self.last < 0.5):
+        every = 0.5 if self.tty else PLAIN_LINE_EVERY_S
+        if not self.enabled or (not force and now - self.last < every):
             return
         self.last = now
         el = now - self.t0
@@ -43,13 +51,13 @@ class Progress:
         done = st.time - t_start
         eta = el * max(self.end - st.time, 0.0) / done if done > 0 else math.inf
         eta_s = format_duration(eta)
-        bar = "#" * int(30 * frac)
-        sys.stderr.write(
-            f"\r[{bar:<30}] t={st.time:.4f}/{self.end:g} s {100 * frac:5.1f}% "
-            f"{sps:7.0f} steps/s ETA {eta_s} "
-        )
+        line = f"t={st.time:.4f}/{self.end:g} s {100 * frac:5.1f}% {sps:7.0f} steps/s ETA {eta_s}"
+        if self.tty:
+            sys.stderr.write(f"\r[{'#' * int(30 * frac):<30}] {line} ")
+        else:
+            sys.stderr.write(f"progress: {line}\n")
         sys.stderr.flush()
 
     def close(self) -> None:
-        if self.enabled:
+        if self.enabled and self.tty:
             sys.stderr.write("\n")

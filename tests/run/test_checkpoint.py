@@ -233,3 +233,16 @@ def test_a_resume_with_another_case_or_precision_is_refused_and_touches_nothing(
     with pytest.raises(CaseError, match="double precision, not single"):
         Runner(case, out, progress=False, precision="single", resume=True).run()
     assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before
+
+
+def test_progress_to_a_file_or_pipe_is_plain_lines(capsys) -> None:
+    """Off a terminal (a service log, CI) progress is whole lines, no carriage returns."""
+    from solver.device.state import DeviceState
+    from solver.run.progress import Progress
+
+    prog = Progress(1.0, True, tty=False)
+    prog.begin(DeviceState(0.0, 1e-4, 0, 10, False, 0, 0, 0))
+    prog.update(DeviceState(0.5, 1e-4, 500, 10, False, 0, 0, 0), force=True)
+    prog.close()
+    err = capsys.readouterr().err
+    assert "\r" not in err and err.startswith("progress: t=0.5000/1 s") and err.endswith("\n")
