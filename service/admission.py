@@ -12,9 +12,10 @@ from typing import Any
 
 import numpy as np
 
-from schemas.case import Box, Case, Cylinder, Particles, Sphere
+from schemas.case import Case, Particles
 from service.settings import Settings
 from solver.errors import CaseError, message_field
+from solver.setup.geometry import particle_upper_bound
 
 
 class Refused(ValueError):
@@ -36,29 +37,6 @@ def server_paths(case: Case) -> list[tuple[str, str]]:
         if getattr(m, "file", None) is not None:
             out.append((f"motions[{i}].file", f"{rule} (times and values)"))
     return out
-
-
-def particle_upper_bound(case: Case) -> int:
-    """Nodes each entry could draw, summed (overlaps counted twice): a cheap bound that keeps
-    an absurd case from being drawn at all."""
-    dp, dim = case.dp, case.dimension
-    axes = case.axes
-    total = 0.0
-    for g in case.geometry:
-        if isinstance(g, Box):
-            total += math.prod(math.floor(g.size[a] / dp) + 1 for a in axes)
-        elif isinstance(g, Sphere):
-            r = g.radius / dp + 1
-            total += (math.pi * r * r) if dim == 2 else (4 / 3 * math.pi * r**3)
-        elif isinstance(g, Cylinder):
-            r = g.radius / dp + 1
-            length = math.dist(g.point1, g.point2) / dp + 1
-            total += math.pi * r * r * length
-        else:
-            total += len(g.points or [])
-        if total > 1e12:
-            break
-    return int(min(total, 1e15))
 
 
 def admit(case: Case, settings: Settings) -> dict[str, Any]:

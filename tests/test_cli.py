@@ -224,3 +224,30 @@ def test_run_into_a_pipe_writes_no_carriage_returns(tmp_path) -> None:
     )
     assert r.returncode == 0, r.stderr[-400:]
     assert "\r" not in r.stderr and "progress: t=" in r.stderr
+
+
+def test_a_case_too_large_to_draw_is_refused_before_drawing(tmp_case) -> None:
+    """A geometry of about 1e15 particles is refused from its bound, in seconds, naming dp
+    (a 50-million-particle case was drawn for minutes before anything was said)."""
+    d = load_case_dict("still_water2d.json")
+    d["dimension"] = 3
+    d["coefh"] = 1.0
+    for g in d["geometry"]:
+        g["size"] = [1000.0, 1000.0, 1000.0]
+    d["dp"] = 1e-5
+    d["probes"] = []
+    r = _solver("check", str(tmp_case(d)))
+    assert r.returncode == 2 and "dp" in r.stderr and "over the" in r.stderr, r.stderr[-400:]
+
+
+def test_a_large_scene_is_announced_before_it_is_drawn(monkeypatch) -> None:
+    import warnings
+
+    import solver.setup.scene as scene_mod
+    from schemas.case import Case
+
+    monkeypatch.setattr(scene_mod, "LARGE_SCENE", 10)
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        scene_mod.build_scene(Case.model_validate(load_case_dict("still_water2d.json")))
+    assert any("drawing up to" in str(x.message) for x in w)

@@ -8,12 +8,14 @@ Entries are drawn in order and later ones overwrite earlier ones on the same nod
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from schemas.case import Box, Case, Cylinder, Particles, Sphere
+from solver.errors import CaseError
 
 EPS = 1e-6  # lattice tolerance, in units of dp
 
@@ -188,3 +190,45 @@ def generate(case: Case, base_dir: Path | None = None) -> ParticleSet:
     # Fluid first, then boundary; within a role keep drawing order (stable).
     order = np.argsort(~fluid, kind="stable")
     return ParticleSet(pos=pos[order], mk=mk[order], fluid=fluid[order])
+
+
+def particle_upper_bound(case: Case) -> int:
+    """Nodes each entry could draw, summed (overlaps counted twice): a cheap bound that keeps
+    an absurd case from being drawn at all."""
+    dp, dim = case.dp, case.dimension
+    axes = case.axes
+    total = 0.0
+    for g in case.geometry:
+        if isinstance(g, Box):
+            total += math.prod(math.floor(g.size[a] / dp) + 1 for a in axes)
+        elif isinstance(g, Sphere):
+            r = g.radius / dp + 1
+            total += (math.pi * r * r) if dim == 2 else (4 / 3 * math.pi * r**3)
+        elif isinstance(g, Cylinder):
+            r = g.radius / dp + 1
+            length = math.dist(g.point1, g.point2) / dp + 1
+            total += math.pi * r * r * length
+        else:
+            total += len(g.points or [])
+        if total > 1e12:
+            break
+    return int(min(total, 1e15))
+
+
+# Drawing holds a few hundred bytes per particle on the host (positions, mk, flags and the
+# lattice's index arrays): past this many the host runs out before any device is asked.
+MAX_PARTICLES = 1_000_000_000
+# Above this many, check and run say how many particles they are about to draw, since that
+# alone takes minutes.
+LARGE_SCENE = 5_000_000
+
+
+def refuse_unbounded(case: Case) -> int:
+    """The case's particle bound, refused over MAX_PARTICLES (naming dp) before drawing."""
+    bound = particle_upper_bound(case)
+    if bound > MAX_PARTICLES:
+        raise CaseError(
+            f"dp: the geometry holds up to {bound:,} particles at dp={case.dp:g}, over the "
+            f"{MAX_PARTICLES:,} that one host can draw; use a coarser dp"
+        )
+    return bound

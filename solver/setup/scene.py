@@ -7,6 +7,7 @@ tests agree on them.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -14,7 +15,13 @@ import numpy as np
 
 from schemas.case import Case
 from solver.errors import CaseError
-from solver.setup.geometry import GeometryError, ParticleSet, generate
+from solver.setup.geometry import (
+    LARGE_SCENE,
+    GeometryError,
+    ParticleSet,
+    generate,
+    refuse_unbounded,
+)
 from solver.setup.smoothing import normalisation
 
 
@@ -96,6 +103,13 @@ def build_scene(case: Case, base_dir: Path | None = None, cells_per_support: int
     Cells are 2h / cells_per_support wide; 2 (cells of size h, a 5 x 5 scan in 2D) measured
     as fast as or faster than 1 on PoCL for the 25k-particle dam break (solver/tools/bench.py).
     """
+    bound = refuse_unbounded(case)
+    if bound > LARGE_SCENE:
+        warnings.warn(
+            f"geometry: drawing up to {bound:,} particles (a few hundred bytes each on the "
+            "host; minutes on one core) before anything else is checked",
+            stacklevel=2,
+        )
     try:
         ps = generate(case, base_dir)
     except GeometryError as exc:
