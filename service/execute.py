@@ -16,6 +16,7 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 from schemas.api import JobState
@@ -73,6 +74,8 @@ class JobExecutor:
         self.slots = slots
         self.worker_id = worker_id
         self.stopping = threading.Event()
+        # puts a job back on the queue (the worker sets it to its queue's enqueue)
+        self.requeue: Callable[[str], None] | None = None
 
     def solver_command(
         self, job_dir: Path, device: int, end_time: float, resume: bool
@@ -178,12 +181,35 @@ class JobExecutor:
         if rc == 0:
             self.store.finish(job_id, self.worker_id, JobState.succeeded, None)
             return "succeeded"
+        if rc < 0:  # killed by a signal we did not send (the OOM killer, an operator)
+            return self._killed(job_id, -rc)
         reason = (
             (prog or {}).get("stopped")
-            or _last_error(d / "solver.log")
+            or _last_error(d / "solver.log", d)
             or f"solver exited with code {rc}"
         )
         self.store.finish(job_id, self.worker_id, JobState.failed, reason)
+        return "failed"
+
+    def _killed(self, job_id: str, signum: int) -> str:
+        """A solver killed from outside is retried from its checkpoint, as a lost worker's
+        job is, until max_attempts starts."""
+        try:
+            name = signal.Signals(signum).name
+        except ValueError:
+            name = f"signal {signum}"
+        job = self.store.get(job_id)
+        attempts = job.attempts if job else self.settings.max_attempts
+        why = f"the solver was killed by {name}"
+        if attempts < self.settings.max_attempts and self.requeue is not None:
+            if self.store.release(
+                job_id, self.worker_id, f"{why}; resumes from its latest checkpoint"
+            ):
+                self.requeue(job_id)
+            return "requeued"
+        self.store.finish(
+            job_id, self.worker_id, JobState.failed, f"{why}; gave up after {attempts} attempts"
+        )
         return "failed"
 
     @staticmethod
@@ -199,7 +225,10 @@ class JobExecutor:
             return child.wait()
 
 
-def _last_error(log: Path) -> str | None:
+def _last_error(log: Path, job_dir: Path) -> str | None:
+    """The solver's own reason (its last 'error:' or 'stopped:' line), with the job's folder
+    on this server written as 'the job's folder': a client is told what happened, not where
+    the server keeps its data. None where the solver gave no reason."""
     try:
         lines = log.read_text(errors="replace").splitlines()
     except OSError:
@@ -207,6 +236,5 @@ def _last_error(log: Path) -> str | None:
     for line in reversed(lines):
         s = line.strip()
         if s.startswith(("error:", "stopped:")):
-            return s
-    tail = [x for x in lines if x.strip()][-1:]
-    return tail[0][:500] if tail else None
+            return s.replace(str(job_dir.resolve()), "<job>").replace(str(job_dir), "<job>")[:500]
+    return None

@@ -39,6 +39,7 @@ def main() -> int:
     ex = JobExecutor(settings, store, slots, worker_id)
     q = make_queue(settings)
     q.runner = ex.run
+    ex.requeue = q.enqueue
     kinds = slots.kinds
     store.worker_seen(worker_id, kinds, n)
     stop = threading.Event()

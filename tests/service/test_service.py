@@ -234,6 +234,30 @@ def test_killed_worker_job_resumes_from_checkpoint(tmp_path) -> None:
         np.testing.assert_array_equal(got[k], want[k], err_msg=k)
 
 
+def test_killed_solver_is_retried_from_its_checkpoint(tmp_path) -> None:
+    """SIGKILL the solver child (as the OOM killer would): the worker puts the job back on
+    the queue and a second start resumes from the checkpoint and succeeds, where the job
+    failed at attempt 1 with the solver's start-up line (the server's data path) as its
+    error. What a client is told names the signal and no path."""
+    case = small_dambreak(end=0.5, dp=0.006, name="solver_killed")
+    with running(tmp_path / "data", FLEXSPH_WORKERS="1") as s, s.client() as c:
+        job_id = c.post("/v1/jobs", json=case).json()["id"]
+        ck = s.data_dir / "jobs" / job_id / "result.ckpt.npz"
+        j = wait_for(
+            c, job_id, {"running"}, cond=lambda j: ck.exists() and j["progress"]["fraction"] > 0.3
+        )
+        assert j["progress"]["fraction"] < 0.9, "the run ended before it could be killed"
+        for pid in solver_pids(job_id):
+            os.kill(pid, signal.SIGKILL)
+        done = wait_for(c, job_id, {"succeeded", "failed"})
+        assert done["state"] == "succeeded" and done["attempts"] == 2, done
+        events = _sse(c, job_id)
+    errors = [d.get("error") or "" for _, e, d in events if e == "state"]
+    told = [e for e in errors if "killed" in e]
+    assert told and "SIGKILL" in told[0] and "checkpoint" in told[0], errors
+    assert str(tmp_path) not in " ".join(errors)
+
+
 def test_restart_loses_no_job(tmp_path) -> None:
     data = tmp_path / "data"
     with running(data, FLEXSPH_WORKERS="1") as s, s.client() as c:
