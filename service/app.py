@@ -16,6 +16,7 @@ from fastapi import APIRouter, Depends, FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
+from fastapi_offline import FastAPIOffline
 from starlette.concurrency import run_in_threadpool
 from starlette.exceptions import HTTPException
 
@@ -58,7 +59,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                 await run_in_threadpool(sup.stop)
             monitor.stop()
 
-    app = FastAPI(
+    # the docs pages serve their own assets: no CDN, so they work offline and in the image
+    app = FastAPIOffline(
         title="flexsph",
         version=solver.__version__,
         lifespan=lifespan,

@@ -452,3 +452,20 @@ def test_non_finite_numbers_are_422_naming_the_field(server) -> None:
                 assert r.status_code == 422, (field, route, r.text[:300])
                 assert r.headers["content-type"].startswith("application/problem+json")
                 assert any(e["field"].startswith(field) for e in r.json()["errors"]), r.text
+
+
+def test_docs_pages_serve_their_own_assets(server) -> None:
+    """/docs and /redoc load nothing from a CDN (they were blank offline and in the image):
+    every script and stylesheet they name is served by the service itself."""
+    import re
+
+    for page in ("/docs", "/redoc"):
+        r = httpx.get(f"{server.url}{page}")
+        assert r.status_code == 200
+        refs = re.findall(r'(?:src|href)=["\']([^"\']+)["\']', r.text)
+        refs += re.findall(r"url: ['\"]([^'\"]+)['\"]", r.text)
+        assets = [u for u in refs if u.endswith((".js", ".css"))]
+        assert assets, r.text[:500]
+        for u in assets:
+            assert not u.startswith(("http://", "https://", "//")), (page, u)
+            assert httpx.get(f"{server.url}{u}").status_code == 200, (page, u)
