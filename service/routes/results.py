@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import numpy as np
-from fastapi import APIRouter, Query
+from fastapi import APIRouter, Query, Request
 from fastapi.responses import FileResponse, JSONResponse, Response
 from starlette.concurrency import run_in_threadpool
 
@@ -32,7 +32,7 @@ def add_result_routes(v1: APIRouter, ctx: AppContext) -> None:
         response_class=FileResponse,
         responses={200: {"content": {"application/x-hdf5": {}}}},
     )
-    async def result(job_id: str) -> FileResponse:
+    async def result(job_id: str, request: Request) -> FileResponse:
         job = await run_in_threadpool(ctx.job_or_404, job_id)
         if job.state not in TERMINAL:
             raise ApiError(
@@ -44,6 +44,7 @@ def add_result_routes(v1: APIRouter, ctx: AppContext) -> None:
         path = ctx.store.job_dir(job.id) / "result.h5"
         if not path.is_file():
             raise ApiError(404, "no results", f"the job {job.state.value} before writing any")
+        _check_range(request.headers.get("range"), path.stat().st_size)
         return FileResponse(path, media_type="application/x-hdf5", filename=f"{job.name}.h5")
 
     def probe_files(job: JobRow) -> dict[str, Path]:
@@ -117,3 +118,35 @@ def _read_csv(path: Path) -> tuple[list[str], np.ndarray]:
         dtype=float,
     )
     return header, rows.reshape(-1, len(header))
+
+
+def _check_range(header: str | None, size: int) -> None:
+    """A Range header the file cannot serve, refused as problem+json (Starlette answers such
+    requests in plain text): 400 where it is malformed, 416 where no range lies in the file."""
+    if header is None:
+        return
+    unit, _, spec = header.partition("=")
+    ranges = [r.strip() for r in spec.split(",")] if unit.strip() == "bytes" else []
+    ok = bool(ranges)
+    satisfiable = False
+    for r in ranges:
+        lo, dash, hi = r.partition("-")
+        if not dash or not (lo.isdigit() or hi.isdigit()) or (lo and not lo.isdigit()):
+            ok = False
+            break
+        if hi and not hi.isdigit():
+            ok = False
+            break
+        if lo and hi and int(lo) > int(hi):
+            ok = False
+            break
+        satisfiable |= (int(lo) < size) if lo else int(hi) > 0
+    if not ok:
+        raise ApiError(400, "malformed Range header", f"'{header[:100]}' is not bytes=start-end")
+    if not satisfiable:
+        raise ApiError(
+            416,
+            "range not satisfiable",
+            f"the file is {size} bytes",
+            headers={"Content-Range": f"bytes */{size}"},
+        )

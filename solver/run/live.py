@@ -22,6 +22,7 @@ class LiveFiles:
         self.root = Path(root)
         self.units = units
         (self.root / "probes").mkdir(parents=True, exist_ok=True)
+        self._base: tuple[float, float] | None = None  # (wall, sim_time) of the first report
 
     def probes(self, series: dict[str, dict[str, np.ndarray]], start: dict[str, int]) -> None:
         """Write rows start[name]: of each probe; start 0 (re)writes the file whole."""
@@ -50,10 +51,19 @@ class LiveFiles:
         stopped: str | None = None,
     ) -> None:
         """steps: the run's step count; steps_run: those taken by this process (a resumed
-        run's rate counts only its own)."""
+        run's rate counts only its own). The ETA is the simulated time left over the rate
+        since this process's first report: the start-up before it (the first launches, the
+        first output) and a resumed run's earlier segments take no part, where counting
+        them made early ETAs several times too long."""
         frac = min(1.0, sim_time / end) if end > 0 else 1.0
         sps = steps_run / wall if wall > 0 else 0.0
-        eta = wall * (1 - frac) / frac if frac > 0 else None
+        if self._base is None:
+            self._base = (wall, sim_time)
+        w0, t0 = self._base
+        rate = (sim_time - t0) / (wall - w0) if wall > w0 and sim_time > t0 else 0.0
+        eta = max(end - sim_time, 0.0) / rate if rate > 0 else None
+        if state != "running":
+            eta = 0.0 if state == "finished" else None
         doc = {
             "state": state,
             "sim_time": sim_time,

@@ -246,3 +246,21 @@ def test_progress_to_a_file_or_pipe_is_plain_lines(capsys) -> None:
     prog.close()
     err = capsys.readouterr().err
     assert "\r" not in err and err.startswith("progress: t=0.5000/1 s") and err.endswith("\n")
+
+
+def test_live_eta_counts_from_the_first_report(tmp_path) -> None:
+    """The live ETA is the time left over the rate since the first report: a start-up of
+    5 s before 0.1% of the run, then 0.1 s simulated per wall second, gives 9 s to go at
+    t = 0.101 of 1 s, not the 53 s that counting the start-up gave."""
+    import json
+
+    from solver.run.live import LiveFiles
+
+    live = LiveFiles(tmp_path, {})
+    live.progress(0.001, 1.0, 10, 5.0, steps_run=10)
+    assert json.loads((tmp_path / "progress.json").read_text())["eta_s"] is None
+    live.progress(0.101, 1.0, 1010, 6.0, steps_run=1010)
+    eta = json.loads((tmp_path / "progress.json").read_text())["eta_s"]
+    assert abs(eta - 8.99) < 1e-9
+    live.progress(1.0, 1.0, 9000, 15.0, steps_run=9000, state="finished")
+    assert json.loads((tmp_path / "progress.json").read_text())["eta_s"] == 0.0

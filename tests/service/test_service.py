@@ -90,6 +90,14 @@ def test_submit_follow_events_download_and_probes(server, tmp_path) -> None:
         # the results file, whole and by range
         full = c.get(f"/v1/jobs/{job['id']}/result")
         assert full.status_code == 200
+        # a range the file cannot serve is problem+json, as every other error
+        far = c.get(f"/v1/jobs/{job['id']}/result", headers={"Range": "bytes=999999999-"})
+        assert far.status_code == 416 and far.headers["content-type"].startswith(
+            "application/problem+json"
+        )
+        assert far.headers["content-range"] == f"bytes */{len(full.content)}"
+        odd = c.get(f"/v1/jobs/{job['id']}/result", headers={"Range": "chars=0-1"})
+        assert odd.status_code == 400 and odd.json()["title"] == "malformed Range header"
         head = c.head(f"/v1/jobs/{job['id']}/result")
         assert head.status_code == 200 and head.content == b""
         assert int(head.headers["content-length"]) == len(full.content)
