@@ -26,7 +26,7 @@ from schemas.api import (
 )
 from service.admission import Refused
 from service.context import AppContext
-from service.errors import ApiError, BodyLimit, problem
+from service.errors import ApiError, BodyLimit, HostCheck, problem
 from service.monitor import Monitor, WorkerSupervisor
 from service.queue import make_queue
 from service.routes.jobs import add_job_routes
@@ -69,6 +69,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         responses={401: {"model": Problem}, 422: {"model": Problem}},
     )
     app.add_middleware(BodyLimit, limit=settings.max_body_bytes)
+    if not settings.token:
+        hosts = {"localhost", "127.0.0.1", "::1", settings.host, *settings.allowed_hosts}
+        app.add_middleware(HostCheck, allowed=hosts)
 
     @app.exception_handler(HTTPException)
     async def _http(request: Request, exc: HTTPException) -> JSONResponse:

@@ -20,6 +20,7 @@ class AppContext:
     queue: JobQueue
     devices_cache: list[Device] = field(default_factory=list)
     devices_lock: threading.Lock = field(default_factory=threading.Lock)
+    streams: int = 0  # event streams open now (routes/jobs.py, at most settings.max_streams)
 
     def job_or_404(self, job_id: str) -> JobRow:
         job = self.store.get(job_id) if is_job_id(job_id) else None

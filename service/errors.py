@@ -42,6 +42,25 @@ def problem(
     return JSONResponse(body.model_dump(), status_code=status, media_type=PROBLEM, headers=headers)
 
 
+class HostCheck:
+    """400 problem+json for a Host header that names none of the allowed hosts (only
+    installed where no token guards the API: a page elsewhere could otherwise reach a
+    loopback service through a DNS name it points at 127.0.0.1)."""
+
+    def __init__(self, app: ASGIApp, allowed: set[str]) -> None:
+        self.app, self.allowed = app, allowed
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] in ("http", "websocket"):
+            host = dict(scope.get("headers", [])).get(b"host", b"").decode("latin-1")
+            name = host.rsplit(":", 1)[0] if not host.endswith("]") else host
+            if name.strip("[]") not in self.allowed:
+                r = problem(400, "host not allowed", f"Host '{host[:100]}' is not served here")
+                await r(scope, receive, send)
+                return
+        await self.app(scope, receive, send)
+
+
 class BodyLimit:
     """413 for a request body over the limit, whether announced or streamed."""
 

@@ -53,6 +53,14 @@ class Settings(BaseSettings):
         20, ge=1, description="Checkpoints over a run's simulated time (resume points)."
     )
     solver_nice: int = Field(10, ge=0, le=19, description="Niceness of solver children.")
+    max_streams: int = Field(
+        100, ge=1, description="Event streams open at once; past it a new one is a 503."
+    )
+    allowed_hosts: list[str] = Field(
+        default_factory=list,
+        description="Host headers accepted without a token besides the loopback names "
+        "(DNS rebinding: a page elsewhere must not reach the token-less loopback API).",
+    )
 
     @classmethod
     def settings_customise_sources(

@@ -19,6 +19,7 @@ from service.errors import ApiError
 from service.store import new_job_id
 
 EVENT_POLL_S = 0.25
+EVENT_POLL_MAX_S = 2.0
 
 
 def add_job_routes(v1: APIRouter, ctx: AppContext) -> None:
@@ -112,11 +113,28 @@ def add_job_routes(v1: APIRouter, ctx: AppContext) -> None:
         from sse_starlette.sse import EventSourceResponse
 
         await run_in_threadpool(ctx.job_or_404, job_id)
+        if ctx.streams >= ctx.settings.max_streams:
+            raise ApiError(
+                503,
+                "too many event streams",
+                f"{ctx.streams} are open, the most this service holds; poll the job instead",
+                headers={"Retry-After": "5"},
+            )
         raw = request.headers.get("last-event-id", "0").strip()
         last = int(raw) if raw.isdigit() and len(raw) < 19 else 0
 
         async def stream() -> AsyncIterator[dict[str, Any]]:
             nonlocal last
+            ctx.streams += 1
+            try:
+                async for ev in events_since():
+                    yield ev
+            finally:
+                ctx.streams -= 1
+
+        async def events_since() -> AsyncIterator[dict[str, Any]]:
+            nonlocal last
+            idle = EVENT_POLL_S
             while True:
                 rows = await run_in_threadpool(ctx.store.events_after, job_id, last)
                 ended = False
@@ -141,6 +159,8 @@ def add_job_routes(v1: APIRouter, ctx: AppContext) -> None:
                         continue
                     if await request.is_disconnected():
                         return
-                await asyncio.sleep(EVENT_POLL_S)
+                # an idle stream polls less and less often, up to EVENT_POLL_MAX_S
+                idle = EVENT_POLL_S if rows else min(2 * idle, EVENT_POLL_MAX_S)
+                await asyncio.sleep(idle)
 
         return EventSourceResponse(stream(), ping=10)

@@ -477,3 +477,43 @@ def test_docs_pages_serve_their_own_assets(server) -> None:
         for u in assets:
             assert not u.startswith(("http://", "https://", "//")), (page, u)
             assert httpx.get(f"{server.url}{u}").status_code == 200, (page, u)
+
+
+def test_stream_cap_and_host_check_without_a_token(tmp_path) -> None:
+    """Without a token the API answers only requests for its own host names (a DNS name
+    pointed at 127.0.0.1 by a page elsewhere is refused), and past FLEXSPH_MAX_STREAMS open
+    event streams a new one is a 503 with Retry-After, until one closes."""
+    import threading
+
+    with running(tmp_path / "data", FLEXSPH_WORKERS="0", FLEXSPH_MAX_STREAMS="1") as s:
+        evil = httpx.get(f"{s.url}/healthz", headers={"Host": "rebind.example"})
+        assert evil.status_code == 400 and evil.json()["title"] == "host not allowed"
+        assert httpx.get(f"{s.url}/healthz").status_code == 200
+        with s.client() as c:
+            job_id = c.post("/v1/jobs", json=small_dambreak()).json()["id"]  # stays queued
+            opened, done = threading.Event(), threading.Event()
+
+            def hold() -> None:
+                with httpx.Client(base_url=s.url, timeout=60) as h:
+                    with h.stream("GET", f"/v1/jobs/{job_id}/events") as r:
+                        lines = r.iter_lines()  # kept open: closing it ends the stream
+                        while not next(lines).startswith("data"):
+                            pass
+                        opened.set()
+                        done.wait(60)
+
+            t = threading.Thread(target=hold)
+            t.start()
+            assert opened.wait(60)
+            second = c.get(f"/v1/jobs/{job_id}/events", timeout=10)
+            assert second.status_code == 503 and second.headers["retry-after"] == "5"
+            done.set()
+            t.join(60)
+            t0 = time.time()
+            while time.time() - t0 < 30:  # the server notices the closed stream
+                with c.stream("GET", f"/v1/jobs/{job_id}/events", timeout=10) as r:
+                    if r.status_code == 200:
+                        break
+                time.sleep(0.5)
+            else:
+                raise AssertionError("the stream slot was not given back")
