@@ -78,11 +78,55 @@ def admit(case: Case, settings: Settings) -> dict[str, Any]:
                 f"budget is {settings.max_device_memory_bytes / 2**20:,.0f} MiB",
             )
         )
+    errors += budget_errors(case, rep, settings)
     if errors:
         raise Refused("the case is over budget", errors)
     if case.flexible_bodies:
         rep["body_stability"] = body_stability(case, settings)
     return _plain(rep)
+
+
+# Bytes a results file holds per particle and output step: positions, velocity, density,
+# pressure, mk, id, type (and a body's displacement, von Mises, det F) in single precision,
+# rounded up for HDF5's own overhead.
+RESULT_BYTES_PER_POINT = 64
+
+
+def budget_errors(case: Case, rep: dict[str, Any], settings: Settings) -> list[tuple[str, str]]:
+    """The per-job budgets on time (steps), output (results bytes) and probe samples, from
+    the check report, each naming the field that sets it."""
+    out = []
+    steps = int(rep.get("estimated_steps", 0))
+    if steps > settings.max_steps:
+        out.append(
+            (
+                "time.end",
+                f"about {steps:,} steps to {case.time.end:g} s; this service runs at most "
+                f"{settings.max_steps:,} per job",
+            )
+        )
+    outputs = math.floor(case.time.end / case.time.output_interval) + 1
+    size = outputs * int(rep["particles"]) * RESULT_BYTES_PER_POINT
+    if size > settings.max_output_bytes:
+        out.append(
+            (
+                "time.output_interval",
+                f"{outputs:,} output steps of {int(rep['particles']):,} particles make about "
+                f"{size / 2**30:,.1f} GiB; the budget is "
+                f"{settings.max_output_bytes / 2**30:,.1f} GiB per job",
+            )
+        )
+    samples = [math.floor(case.time.end / p.interval) + 1 for p in case.probes]
+    if sum(samples) > settings.max_probe_samples:
+        k = max(range(len(samples)), key=samples.__getitem__)
+        out.append(
+            (
+                f"probes[{k}].interval",
+                f"{sum(samples):,} probe samples in all ({samples[k]:,} of them this probe's); "
+                f"the budget is {settings.max_probe_samples:,} per job",
+            )
+        )
+    return out
 
 
 def body_stability(case: Case, settings: Settings) -> dict[str, Any] | None:

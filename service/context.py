@@ -5,8 +5,13 @@ from __future__ import annotations
 
 import threading
 from dataclasses import dataclass, field
+from typing import Any
+
+from starlette.concurrency import run_in_threadpool
 
 from schemas.api import Device, Job, Progress, Timings
+from schemas.case import Case
+from service.admission import admit
 from service.errors import ApiError
 from service.queue import JobQueue
 from service.settings import Settings
@@ -21,6 +26,24 @@ class AppContext:
     devices_cache: list[Device] = field(default_factory=list)
     devices_lock: threading.Lock = field(default_factory=threading.Lock)
     streams: int = 0  # event streams open now (routes/jobs.py, at most settings.max_streams)
+    admitting: int = 0  # cases being drawn and checked now (at most settings.max_admissions)
+
+    async def admit(self, case: Case) -> dict[str, Any]:
+        """The case's check report (service/admission.py), drawn in a thread; past
+        settings.max_admissions at once a 503, so that large cases cannot pile up in the
+        API process."""
+        if self.admitting >= self.settings.max_admissions:
+            raise ApiError(
+                503,
+                "too many cases being admitted",
+                f"{self.admitting} cases are being checked; submit again shortly",
+                headers={"Retry-After": "5"},
+            )
+        self.admitting += 1
+        try:
+            return await run_in_threadpool(admit, case, self.settings)
+        finally:
+            self.admitting -= 1
 
     def job_or_404(self, job_id: str) -> JobRow:
         job = self.store.get(job_id) if is_job_id(job_id) else None

@@ -53,6 +53,18 @@ class Settings(BaseSettings):
         20, ge=1, description="Checkpoints over a run's simulated time (resume points)."
     )
     solver_nice: int = Field(10, ge=0, le=19, description="Niceness of solver children.")
+    max_steps: int = Field(
+        50_000_000, gt=0, description="Estimated steps per job (time.end over the first dt)."
+    )
+    max_output_bytes: int = Field(
+        64 * 2**30, gt=0, description="Estimated results size per job [bytes]."
+    )
+    max_probe_samples: int = Field(
+        100_000_000, gt=0, description="Probe samples per job, all probes together."
+    )
+    max_admissions: int = Field(
+        4, ge=1, description="Cases drawn and checked at once; past it a submit is a 503."
+    )
     max_streams: int = Field(
         100, ge=1, description="Event streams open at once; past it a new one is a 503."
     )

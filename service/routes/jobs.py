@@ -13,7 +13,6 @@ from starlette.concurrency import run_in_threadpool
 
 from schemas.api import TERMINAL, DeviceKind, Job, JobList, JobState
 from schemas.case import Case
-from service.admission import admit
 from service.context import AppContext
 from service.errors import ApiError
 from service.store import new_job_id
@@ -30,7 +29,7 @@ def add_job_routes(v1: APIRouter, ctx: AppContext) -> None:
         summary="Submit a case; it is validated, budgeted and queued",
     )
     async def submit(case: Case, response: Response, device_kind: DeviceKind = "any") -> Job:
-        rep = await run_in_threadpool(admit, case, ctx.settings)
+        rep = await ctx.admit(case)
         if device_kind != "any":
             kinds = await run_in_threadpool(ctx.store.live_slots, ctx.settings.heartbeat_timeout_s)
             if device_kind not in kinds:

@@ -9,7 +9,6 @@ from starlette.concurrency import run_in_threadpool
 import solver
 from schemas.api import CheckReport, Device, Health, JobState
 from schemas.case import Case
-from service.admission import admit
 from service.context import AppContext
 from service.store import JobStore
 
@@ -21,7 +20,7 @@ def add_system_routes(v1: APIRouter, ctx: AppContext) -> None:
         summary="The solver's check report, without running",
     )
     async def validate(case: Case) -> CheckReport:
-        rep = await run_in_threadpool(admit, case, ctx.settings)
+        rep = await ctx.admit(case)
         rate = await run_in_threadpool(_host_rate, ctx.store)
         est = rep["estimated_particle_steps"] / rate if rate else None
         return CheckReport(report=rep, estimated_wall_s=est)

@@ -517,3 +517,50 @@ def test_stream_cap_and_host_check_without_a_token(tmp_path) -> None:
                 time.sleep(0.5)
             else:
                 raise AssertionError("the stream slot was not given back")
+
+
+def test_budgets_on_steps_output_and_probe_samples(server) -> None:
+    """A case is refused before it is queued when its estimated steps, results size or
+    probe samples pass the service's per-job budgets, naming the field that sets each
+    (time.end 1e12 was admitted and held a slot for ever; output_interval 1e-9 passed)."""
+    long = small_dambreak(end=1e5)
+    dense = small_dambreak(end=100.0)
+    dense["time"]["output_interval"] = 1e-5
+    probed = small_dambreak(end=100.0)
+    probed["probes"][0]["interval"] = 1e-6
+    with server.client() as c:
+        for case, field in (
+            (long, "time.end"),
+            (dense, "time.output_interval"),
+            (probed, "probes[0].interval"),
+        ):
+            r = c.post("/v1/jobs", json=case)
+            assert r.status_code == 422, (field, r.text[:300])
+            assert field in [e["field"] for e in r.json()["errors"]], r.text[:500]
+
+
+def test_admissions_past_the_bound_are_refused(tmp_path, monkeypatch) -> None:
+    """At most FLEXSPH_MAX_ADMISSIONS cases are drawn and checked at once (four cases just
+    under the particle budget held the API process at 2.6 GB); past it a 503."""
+    import asyncio
+
+    import service.context as context_mod
+    from service.errors import ApiError
+    from service.settings import Settings
+
+    def slow(case, settings):  # noqa: ANN001
+        time.sleep(0.5)
+        return {"particles": 1}
+
+    monkeypatch.setattr(context_mod, "admit", slow)
+    ctx = context_mod.AppContext(
+        Settings(data_dir=tmp_path, embedded_worker=False, max_admissions=1), None, None
+    )
+
+    async def two() -> list[object]:
+        return await asyncio.gather(ctx.admit(None), ctx.admit(None), return_exceptions=True)
+
+    first, second = asyncio.run(two())
+    assert first == {"particles": 1}
+    assert isinstance(second, ApiError) and second.status_code == 503
+    assert ctx.admitting == 0
