@@ -10,7 +10,7 @@ from __future__ import annotations
 import secrets
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
-from typing import Annotated
+from typing import Annotated, Any
 
 from fastapi import APIRouter, Depends, FastAPI, Request
 from fastapi.exceptions import RequestValidationError
@@ -21,12 +21,16 @@ from starlette.concurrency import run_in_threadpool
 from starlette.exceptions import HTTPException
 
 import solver
-from schemas.api import (
-    Problem,
-)
 from service.admission import Refused
 from service.context import AppContext
-from service.errors import ApiError, BodyLimit, HostCheck, problem
+from service.errors import (
+    ApiError,
+    BodyLimit,
+    HostCheck,
+    problem,
+    problem_media_types,
+    problems,
+)
 from service.monitor import Monitor, WorkerSupervisor
 from service.queue import make_queue
 from service.routes.jobs import add_job_routes
@@ -66,8 +70,14 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         lifespan=lifespan,
         description="SPH runs of free-surface flows with flexible structures, "
         "queued, watched and served. Errors are application/problem+json.",
-        responses={401: {"model": Problem}, 422: {"model": Problem}},
+        responses=problems(401),
     )
+    generate = app.openapi
+
+    def openapi() -> dict[str, Any]:
+        return problem_media_types(generate())
+
+    app.openapi = openapi  # type: ignore[method-assign]
     app.add_middleware(BodyLimit, limit=settings.max_body_bytes)
     if not settings.token:
         hosts = {"localhost", "127.0.0.1", "::1", settings.host, *settings.allowed_hosts}

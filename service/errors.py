@@ -3,6 +3,8 @@ every handler returns, and the request-body limit."""
 
 from __future__ import annotations
 
+from typing import Any
+
 from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
@@ -93,3 +95,33 @@ class BodyLimit:
     async def _refuse(self, scope: Scope, receive: Receive, send: Send) -> None:
         r = problem(413, "request body too large", f"the limit is {self.limit} bytes")
         await r(scope, receive, send)
+
+
+_TITLES = {
+    400: "Bad request",
+    401: "Unauthorized: a bearer token is needed",
+    404: "No such job or probe",
+    409: "The job is not in a state that allows this",
+    413: "Request body too large",
+    416: "Range not satisfiable",
+    422: "A field breaks a rule",
+    503: "Busy: retry after the Retry-After header's seconds",
+    507: "The data directory is full",
+}
+
+
+def problems(*codes: int) -> dict[int | str, dict[str, Any]]:
+    """The error responses a route documents, each a problem+json Problem."""
+    return {c: {"model": Problem, "description": _TITLES[c]} for c in codes}
+
+
+def problem_media_types(schema: dict[str, Any]) -> dict[str, Any]:
+    """Errors documented as application/problem+json, the type they are sent with (FastAPI
+    writes application/json for every documented model)."""
+    for ops in schema.get("paths", {}).values():
+        for op in ops.values():
+            for code, resp in op.get("responses", {}).items():
+                content = resp.get("content", {})
+                if str(code)[0] in "45" and "application/json" in content:
+                    resp["content"] = {PROBLEM: content.pop("application/json")}
+    return schema

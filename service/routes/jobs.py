@@ -14,7 +14,7 @@ from starlette.concurrency import run_in_threadpool
 from schemas.api import TERMINAL, DeviceKind, Job, JobList, JobState
 from schemas.case import Case
 from service.context import AppContext
-from service.errors import ApiError
+from service.errors import ApiError, problems
 from service.store import new_job_id
 
 EVENT_POLL_S = 0.25
@@ -24,6 +24,7 @@ EVENT_POLL_MAX_S = 2.0
 def add_job_routes(v1: APIRouter, ctx: AppContext) -> None:
     @v1.post(
         "/jobs",
+        responses=problems(413, 422, 503),
         status_code=202,
         response_model=Job,
         summary="Submit a case; it is validated, budgeted and queued",
@@ -77,12 +78,18 @@ def add_job_routes(v1: APIRouter, ctx: AppContext) -> None:
             items=[ctx.to_api(r) for r in rows], total=total, limit=limit, offset=offset, next=nxt
         )
 
-    @v1.get("/jobs/{job_id}", response_model=Job, summary="A job: state, progress, timings")
+    @v1.get(
+        "/jobs/{job_id}",
+        response_model=Job,
+        summary="A job: state, progress, timings",
+        responses=problems(404),
+    )
     async def get_job(job_id: str) -> Job:
         return ctx.to_api(await run_in_threadpool(ctx.job_or_404, job_id))
 
     @v1.post(
         "/jobs/{job_id}:cancel",
+        responses=problems(404, 409),
         response_model=Job,
         status_code=202,
         summary="Cancel a queued or running job",
@@ -95,7 +102,12 @@ def add_job_routes(v1: APIRouter, ctx: AppContext) -> None:
         assert out is not None
         return ctx.to_api(out)
 
-    @v1.delete("/jobs/{job_id}", status_code=204, summary="Remove an ended job and its files")
+    @v1.delete(
+        "/jobs/{job_id}",
+        status_code=204,
+        summary="Remove an ended job and its files",
+        responses=problems(404, 409),
+    )
     async def delete(job_id: str) -> Response:
         job = await run_in_threadpool(ctx.job_or_404, job_id)
         if job.state not in TERMINAL or not await run_in_threadpool(ctx.store.delete, job_id):
@@ -106,7 +118,7 @@ def add_job_routes(v1: APIRouter, ctx: AppContext) -> None:
         "/jobs/{job_id}/events",
         summary="Server-Sent Events: state and progress",
         response_class=Response,
-        responses={200: {"content": {"text/event-stream": {}}}},
+        responses={**problems(404, 503), 200: {"content": {"text/event-stream": {}}}},
     )
     async def events(job_id: str, request: Request) -> Response:
         from sse_starlette.sse import EventSourceResponse

@@ -14,13 +14,14 @@ from starlette.concurrency import run_in_threadpool
 
 from schemas.api import TERMINAL
 from service.context import AppContext
-from service.errors import ApiError
+from service.errors import ApiError, problems
 from service.store import JobRow
 
 
 def add_result_routes(v1: APIRouter, ctx: AppContext) -> None:
     @v1.api_route(
         "/jobs/{job_id}/result",
+        responses=problems(400, 404, 409, 416),
         methods=["HEAD"],
         operation_id="head_result",
         summary="The results file's headers (its length, type and name), without the body",
@@ -30,7 +31,7 @@ def add_result_routes(v1: APIRouter, ctx: AppContext) -> None:
         "/jobs/{job_id}/result",
         summary="The results file (HDF5, VTKHDF layout); HTTP Range supported",
         response_class=FileResponse,
-        responses={200: {"content": {"application/x-hdf5": {}}}},
+        responses={**problems(400, 404, 409, 416), 200: {"content": {"application/x-hdf5": {}}}},
     )
     async def result(job_id: str, request: Request) -> FileResponse:
         job = await run_in_threadpool(ctx.job_or_404, job_id)
@@ -51,7 +52,11 @@ def add_result_routes(v1: APIRouter, ctx: AppContext) -> None:
         d = ctx.store.job_dir(job.id) / "live" / "probes"
         return {p.stem: p for p in sorted(d.glob("*.csv"))} if d.is_dir() else {}
 
-    @v1.get("/jobs/{job_id}/probes", summary="The job's probes and their rows so far")
+    @v1.get(
+        "/jobs/{job_id}/probes",
+        summary="The job's probes and their rows so far",
+        responses=problems(404),
+    )
     async def probes(job_id: str) -> dict[str, Any]:
         job = await run_in_threadpool(ctx.job_or_404, job_id)
         out = []
@@ -73,7 +78,7 @@ def add_result_routes(v1: APIRouter, ctx: AppContext) -> None:
     @v1.get(
         "/jobs/{job_id}/probes/{name}",
         summary="One probe's time series, as far as written",
-        responses={200: {"content": {"text/csv": {}}}},
+        responses={**problems(404), 200: {"content": {"text/csv": {}}}},
     )
     async def probe(
         job_id: str, name: str, format: Annotated[str, Query(pattern="^(json|csv)$")] = "json"

@@ -10,12 +10,14 @@ import solver
 from schemas.api import CheckReport, Device, Health, JobState
 from schemas.case import Case
 from service.context import AppContext
+from service.errors import problems
 from service.store import JobStore
 
 
 def add_system_routes(v1: APIRouter, ctx: AppContext) -> None:
     @v1.post(
         "/cases:validate",
+        responses=problems(413, 422, 503),
         response_model=CheckReport,
         summary="The solver's check report, without running",
     )

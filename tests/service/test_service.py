@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 from schemas.case import Case
+from service.openapi import openapi_text
 from solver.run.probe_export import read_probes
 from solver.run.runner import Runner
 
@@ -564,3 +565,26 @@ def test_admissions_past_the_bound_are_refused(tmp_path, monkeypatch) -> None:
     assert first == {"particles": 1}
     assert isinstance(second, ApiError) and second.status_code == 503
     assert ctx.admitting == 0
+
+
+def test_openapi_documents_every_error_as_problem_json() -> None:
+    """The OpenAPI document lists each route's errors (404, 409, 413, 416, 503 ...) as
+    application/problem+json, the type they are sent with (it listed application/json and
+    left out 404/409/413/416)."""
+    doc = json.loads(openapi_text())
+    errors = {
+        (path, method, code): r
+        for path, ops in doc["paths"].items()
+        for method, op in ops.items()
+        for code, r in op["responses"].items()
+        if code[0] in "45"
+    }
+    assert all(list(r["content"]) == ["application/problem+json"] for r in errors.values())
+    for path, method, code in [
+        ("/v1/jobs/{job_id}:cancel", "post", "409"),
+        ("/v1/jobs/{job_id}", "get", "404"),
+        ("/v1/jobs", "post", "413"),
+        ("/v1/jobs/{job_id}/result", "get", "416"),
+        ("/v1/jobs/{job_id}/events", "get", "503"),
+    ]:
+        assert (path, method, code) in errors, (path, method, code)
