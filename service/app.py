@@ -8,6 +8,7 @@ Thin by design: the jobs table (service/store.py) holds the truth, huey carries 
 from __future__ import annotations
 
 import secrets
+import sqlite3
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 from typing import Annotated, Any
@@ -27,6 +28,7 @@ from service.errors import (
     ApiError,
     BodyLimit,
     HostCheck,
+    disk_full,
     problem,
     problem_media_types,
     problems,
@@ -93,6 +95,13 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     async def _invalid(request: Request, exc: RequestValidationError) -> JSONResponse:
         errs = [field_rule(tuple(e.get("loc", ())), str(e.get("msg", ""))) for e in exc.errors()]
         return problem(422, "invalid request", f"{len(errs)} field(s) break a rule", errs)
+
+    @app.exception_handler(OSError)
+    @app.exception_handler(sqlite3.OperationalError)
+    async def _storage(request: Request, exc: Exception) -> JSONResponse:
+        if disk_full(exc):
+            return problem(507, "the data directory is full", "free space on the server")
+        raise exc
 
     @app.exception_handler(Refused)
     async def _refused(request: Request, exc: Refused) -> JSONResponse:

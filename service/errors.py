@@ -97,6 +97,17 @@ class BodyLimit:
         await r(scope, receive, send)
 
 
+def disk_full(exc: BaseException) -> bool:
+    """Whether an error is the data directory running out of space (the OS's ENOSPC, or
+    SQLite's 'database or disk is full')."""
+    import errno
+    import sqlite3
+
+    if isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT):
+        return True
+    return isinstance(exc, sqlite3.OperationalError) and "disk is full" in str(exc)
+
+
 _TITLES = {
     400: "Bad request",
     401: "Unauthorized: a bearer token is needed",

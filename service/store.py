@@ -107,7 +107,13 @@ class JobStore:
         self.jobs_dir.mkdir(parents=True, exist_ok=True)
         self.path = self.data_dir / "jobs.db"
         with self._db() as db:
+            db.execute("PRAGMA journal_mode=WAL")  # kept in the file: set once
             db.executescript(SCHEMA)
+        # One connection held open for the store's life keeps the WAL's -wal and -shm files
+        # in place: SQLite removes them when its last connection closes, and a reader that
+        # must create them again cannot on a full disk (/healthz and every GET failed there).
+        self._keeper = sqlite3.connect(self.path, check_same_thread=False)
+        self._keeper.execute("SELECT 1 FROM jobs LIMIT 1").fetchall()
 
     @contextmanager
     def _db(self) -> Iterator[sqlite3.Connection]:
@@ -116,7 +122,6 @@ class JobStore:
         db = sqlite3.connect(self.path, timeout=30, isolation_level=None)
         db.row_factory = sqlite3.Row
         try:
-            db.execute("PRAGMA journal_mode=WAL")
             db.execute("PRAGMA busy_timeout=30000")
             yield db
         finally:
@@ -165,16 +170,20 @@ class JobStore:
     ) -> JobRow:
         d = self.job_dir(job_id)
         d.mkdir(parents=True)
-        tmp = d / "case.json.tmp"
-        tmp.write_text(case_json)
-        tmp.replace(d / "case.json")
-        with self._db() as db:
-            db.execute(
-                "INSERT INTO jobs(id, name, state, device_kind, particles, end_time, "
-                "created) VALUES (?, ?, 'queued', ?, ?, ?, ?)",
-                (job_id, name, device_kind, particles, end_time, time.time()),
-            )
-            self._state_event(db, job_id)
+        try:
+            tmp = d / "case.json.tmp"
+            tmp.write_text(case_json)
+            tmp.replace(d / "case.json")
+            with self._db() as db:
+                db.execute(
+                    "INSERT INTO jobs(id, name, state, device_kind, particles, end_time, "
+                    "created) VALUES (?, ?, 'queued', ?, ?, ?, ?)",
+                    (job_id, name, device_kind, particles, end_time, time.time()),
+                )
+                self._state_event(db, job_id)
+        except BaseException:
+            shutil.rmtree(d, ignore_errors=True)  # a job that was not created leaves no folder
+            raise
         job = self.get(job_id)
         assert job is not None
         return job

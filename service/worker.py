@@ -45,8 +45,13 @@ def main() -> int:
     stop = threading.Event()
 
     def alive() -> None:
+        # a failed beat (a full disk, a locked database) is logged and the next one tried:
+        # a liveness thread that died would leave the worker offering no device for good
         while not stop.wait(settings.heartbeat_s):
-            store.worker_seen(worker_id, kinds, n)
+            try:
+                store.worker_seen(worker_id, kinds, n)
+            except Exception:  # noqa: BLE001
+                log.exception("%s: could not record that it is alive", worker_id)
 
     threading.Thread(target=alive, daemon=True).start()
     log.info("%s: %d slot(s) on %s, queue %s", worker_id, n, devices, settings.queue)

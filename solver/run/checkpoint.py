@@ -12,6 +12,7 @@ import h5py
 import numpy as np
 
 from solver.errors import CaseError
+from solver.run.output import ensure_space
 
 
 class Checkpoints:
@@ -32,6 +33,7 @@ class Checkpoints:
         leave chunks of earlier steps unreadable (measured: 2 kills in 30 mid-write), so a
         resume starts from this copy. The copy goes first: a kill between the two leaves a
         copy newer than the state, which the resume cuts back to the state's step count."""
+        ensure_space(self.out, self.out.stat().st_size + sum(a.nbytes for a in state.values()))
         _replace_atomically(self.out, self.results_copy)
         data = dict(state)
         data["meta"] = np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8)

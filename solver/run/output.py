@@ -7,7 +7,12 @@ whole steps. Probe series live in `/probes/<name>` beside `/VTKHDF` (VTK ignores
 
 from __future__ import annotations
 
+import errno
 import json
+import shutil
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import h5py
@@ -42,6 +47,24 @@ def _create(g: h5py.Group, name: str, dtype: object, tail: tuple[int, ...] = ())
     )
 
 
+# Room an append is given: twice its arrays' bytes in memory (the dam break's file grows by
+# 0.55 of them a step, docs/benchmark.md) and a MiB to close the file cleanly.
+SPACE_FACTOR, SPACE_SLACK = 2, 2**20
+
+
+def ensure_space(path: Path, nbytes: int) -> None:
+    """Refuse a write the disk cannot take before HDF5 starts it: an append that runs out
+    of space part-way leaves the file damaged (HDF5 is not crash-safe; h5py even crashed)."""
+    free = shutil.disk_usage(path.parent).free
+    need = SPACE_FACTOR * nbytes + SPACE_SLACK
+    if free < need:
+        raise OSError(
+            errno.ENOSPC,
+            f"{path}: no space left on the device ({free:,} bytes free; the next write "
+            f"needs about {need:,})",
+        )
+
+
 class ResultsWriter:
     """Writes particle steps and probe series. A step cut short by an exception is dropped
     on the next append; a process killed inside an append can damage the file itself, which
@@ -60,7 +83,7 @@ class ResultsWriter:
         if append and self.path.exists():
             return
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        with h5py.File(self.path, "w") as f:
+        with self._open("w") as f:
             root = f.create_group("VTKHDF")
             root.attrs["Version"] = np.array(VTKHDF_VERSION, dtype=np.int64)
             root.attrs.create("Type", _ascii("PolyData"), dtype=h5py.string_dtype("ascii", 8))
@@ -90,9 +113,31 @@ class ResultsWriter:
             for k, v in attrs.items():
                 f.attrs[k] = v
 
+    @contextmanager
+    def _open(self, mode: str) -> Iterator[h5py.File]:
+        """The results file for one write, flushed before it closes, so that a write the
+        disk cannot take (ENOSPC) raises here as an OSError naming the file; HDF5 would
+        otherwise report it only while closing, as exceptions Python ignores."""
+        swallowed: list[object] = []
+        hook = sys.unraisablehook
+        sys.unraisablehook = swallowed.append  # h5py's close-time reports of the same error
+        try:
+            with h5py.File(self.path, mode) as f:
+                yield f
+                f.flush()
+        except (OSError, RuntimeError) as exc:
+            first = str(exc).split("\n")[0]
+            no_space = "No space left" in str(exc) or getattr(exc, "errno", None) == errno.ENOSPC
+            code = errno.ENOSPC if no_space else errno.EIO
+            why = "no space left on the device" if no_space else first
+            raise OSError(code, f"{self.path}: {why}") from None
+        finally:
+            sys.unraisablehook = hook
+
     def write_step(self, time: float, points: np.ndarray, data: dict[str, np.ndarray]) -> None:
         n = int(points.shape[0])
-        with h5py.File(self.path, "a") as f:
+        ensure_space(self.path, points.nbytes + sum(a.nbytes for a in data.values()))
+        with self._open("a") as f:
             root = f["VTKHDF"]
             steps = root["Steps"]
             k = int(steps.attrs["NSteps"])
@@ -156,7 +201,7 @@ class ResultsWriter:
     def truncate(self, nsteps: int, probe_rows: dict[str, int]) -> None:
         """Cut the file back to its first nsteps output steps and the given probe rows
         (what a checkpoint recorded), dropping what a run wrote after its checkpoint."""
-        with h5py.File(self.path, "a") as f:
+        with self._open("a") as f:
             steps = f["VTKHDF/Steps"]
             if int(steps.attrs["NSteps"]) < nsteps:
                 raise ValueError("results file holds fewer steps than the checkpoint")
@@ -177,7 +222,7 @@ class ResultsWriter:
         start: dict[str, int],
     ) -> None:
         """Append the probe rows from index start[name] on (rows before it are stored)."""
-        with h5py.File(self.path, "a") as f:
+        with self._open("a") as f:
             g = f.require_group("probes")
             for name, cols in series.items():
                 pg = g.require_group(name)
@@ -193,6 +238,6 @@ class ResultsWriter:
                 pg.attrs["rows"] = len(cols["time"])
 
     def set_attrs(self, attrs: dict[str, object]) -> None:
-        with h5py.File(self.path, "a") as f:
+        with self._open("a") as f:
             for k, v in attrs.items():
                 f.attrs[k] = json.dumps(v) if isinstance(v, dict | list) else v

@@ -241,8 +241,13 @@ class Runner:
                     self.on_progress(st)
         except KeyboardInterrupt:
             stopped = f"interrupted at t={st.time:.6g} s"
+        except OSError as exc:  # a results, probe or checkpoint write failed (a full disk)
+            stopped = f"could not write at t={st.time:.6g} s: {exc}"
         finally:
-            flush_probes()
+            try:
+                flush_probes()
+            except OSError as exc:
+                stopped = stopped or f"could not write the probes at t={st.time:.6g} s: {exc}"
             prog.update(st, force=True)
             prog.close()
         wall = time.perf_counter() - t0
@@ -267,7 +272,24 @@ class Runner:
         )
         # A resumed run's wall time is this segment's alone, so its rate counts its own steps.
         run_steps = st.step - step0
-        segs = segments(wall)
+        try:
+            self._record_timing(writer, summary, run_steps, wall, segments(wall), stopped)
+        except OSError as exc:  # the steps already written stay readable without it
+            stopped = stopped or f"could not write the run's timing: {exc}"
+        if stopped:
+            raise RunStopped(stopped)
+        ck.finished()
+        return summary
+
+    @staticmethod
+    def _record_timing(
+        writer: ResultsWriter,
+        summary: RunSummary,
+        run_steps: int,
+        wall: float,
+        segs: list[dict[str, object]],
+        stopped: str | None,
+    ) -> None:
         walls = [sg["wall_s"] for sg in segs]
         writer.set_attrs(
             {
@@ -281,10 +303,6 @@ class Runner:
                 "stopped": stopped or "",
             }
         )
-        if stopped:
-            raise RunStopped(stopped)
-        ck.finished()
-        return summary
 
 
 def run_case(path: Path, out: Path, **kw: object) -> RunSummary:

@@ -588,3 +588,36 @@ def test_openapi_documents_every_error_as_problem_json() -> None:
         ("/v1/jobs/{job_id}/events", "get", "503"),
     ]:
         assert (path, method, code) in errors, (path, method, code)
+
+
+def test_a_full_data_directory_is_507_and_reads_go_on(tmp_path) -> None:
+    """With the data directory full, a submit is a 507 problem+json (not a 500) and leaves
+    no job folder behind, while /healthz and reads keep answering. Checked on a small
+    tmpfs mounted here (skipped where mounting is not allowed)."""
+    data = tmp_path / "data"
+    data.mkdir()
+    r = subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", "size=8m", "tmpfs", str(data)], capture_output=True
+    )
+    if r.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs here ({r.stderr.decode().strip()[:80]})")
+    try:
+        with running(data, FLEXSPH_WORKERS="0") as s, s.client() as c:
+            with (data / "filler").open("wb") as f:  # fill the disk to the last block
+                try:
+                    while True:
+                        f.write(b"\0" * 65536)
+                        f.flush()
+                except OSError:
+                    pass
+            before = set((data / "jobs").iterdir()) if (data / "jobs").exists() else set()
+            r = c.post("/v1/jobs", json=small_dambreak())
+            assert r.status_code == 507, r.text[:300]
+            assert r.headers["content-type"].startswith("application/problem+json")
+            after = set((data / "jobs").iterdir()) if (data / "jobs").exists() else set()
+            assert after == before  # no orphan job folder
+            assert c.get("/healthz").status_code == 200
+            assert c.get("/v1/jobs").status_code == 200
+            (data / "filler").unlink()
+    finally:
+        subprocess.run(["umount", "-l", str(data)], capture_output=True)

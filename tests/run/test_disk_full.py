@@ -1,0 +1,44 @@
+"""A full disk: a run whose results no longer fit stops with that reason and keeps the
+steps it wrote (it ended in an HDF5 traceback). Checked on a small tmpfs, mounted here."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import h5py
+import pytest
+
+from ..conftest import ROOT
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    d = tmp_path / "disk"
+    d.mkdir()
+    r = subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", "size=2m", "tmpfs", str(d)], capture_output=True
+    )
+    if r.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs here ({r.stderr.decode().strip()[:80]})")
+    try:
+        yield d
+    finally:
+        subprocess.run(["umount", "-l", str(d)], capture_output=True)
+
+
+def test_a_full_disk_stops_the_run_with_the_reason_and_keeps_its_steps(small_disk) -> None:
+    out = small_disk / "dambreak.h5"
+    r = subprocess.run(
+        [sys.executable, "-m", "solver", "run", str(ROOT / "cases" / "dambreak2d.json")]
+        + ["-o", str(out), "--end-time", "0.4"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert r.returncode == 1, r.stderr[-800:]
+    assert "stopped: could not write" in r.stderr and "Traceback" not in r.stderr, r.stderr[-800:]
+    assert "No space left" in r.stderr or "space" in r.stderr.lower(), r.stderr[-800:]
+    with h5py.File(out, "r") as f:  # 2 MB holds a few of the 41 output steps
+        assert int(f["VTKHDF/Steps"].attrs["NSteps"]) >= 1
