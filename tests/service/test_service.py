@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import io
 import json
+import math
 import os
 import shutil
 import signal
@@ -621,3 +622,52 @@ def test_a_full_data_directory_is_507_and_reads_go_on(tmp_path) -> None:
             (data / "filler").unlink()
     finally:
         subprocess.run(["umount", "-l", str(data)], capture_output=True)
+
+
+def _numeric_paths(d, path=()):  # noqa: ANN001, ANN202
+    """Every number's place in a case dict (bools are not numbers here)."""
+    if isinstance(d, dict):
+        for k, v in d.items():
+            yield from _numeric_paths(v, (*path, k))
+    elif isinstance(d, list):
+        for i, v in enumerate(d):
+            yield from _numeric_paths(v, (*path, i))
+    elif isinstance(d, (int, float)) and not isinstance(d, bool):
+        yield path
+
+
+def test_no_number_anywhere_in_a_case_gives_a_server_error(server) -> None:
+    """Property test over the case: any one number of a valid case replaced by NaN, an
+    infinity, a huge, tiny, negative or zero value is answered 200 or 422 by
+    /v1/cases:validate (submit's admission is the same code), never a 5xx (they were 500s:
+    OverflowError, ZeroDivisionError). Derandomised: the same 60 cases every run."""
+    from hypothesis import HealthCheck, given, settings
+    from hypothesis import strategies as st
+
+    base = small_dambreak()
+    paths = list(_numeric_paths(base))
+    extreme = st.sampled_from(
+        [math.nan, math.inf, -math.inf, 1e308, -1e308, 5e-324, 1e-300, 0.0, -1.0, 2**63]
+    ) | st.floats(allow_nan=True, allow_infinity=True)
+
+    @settings(
+        max_examples=60,
+        deadline=None,
+        derandomize=True,
+        suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+    )
+    @given(st.sampled_from(paths), extreme)
+    def check(path, value) -> None:  # noqa: ANN001
+        d = json.loads(json.dumps(base))
+        node = d
+        for k in path[:-1]:
+            node = node[k]
+        node[path[-1]] = value
+        body = json.dumps(d)  # NaN and Infinity as JSON's literals
+        with server.client() as c:
+            r = c.post(
+                "/v1/cases:validate", content=body, headers={"content-type": "application/json"}
+            )
+            assert r.status_code in (200, 422), (path, value, r.status_code, r.text[:200])
+
+    check()
