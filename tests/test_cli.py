@@ -46,7 +46,7 @@ def test_check_reports_counts_and_dt() -> None:
     assert rep["counts_per_mk"]["10"] == {"count": 1200, "role": "fluid"}
     assert rep["counts_per_mk"]["0"]["count"] == 2 * 3 * 43 + 3 * 40
     assert rep["first_dt"] > 0 and rep["estimated_steps"] > 0
-    # a fluid-only scene: all of it is the fluid's (tests/setup/test_memory_estimate.py checks the
+    # a fluid-only scene: all of it is the fluid's (tests/run/test_memory_estimate.py checks the
     # figure against what the solvers allocate)
     assert (
         rep["estimated_device_memory_by_part"] == {"fluid": rep["estimated_device_memory_bytes"]}

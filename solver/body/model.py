@@ -37,7 +37,7 @@ class BodyModel:
     pgw: np.ndarray  # (npairs, 3) grad W0_ab
     phg: np.ndarray  # (npairs,) V0^2 E_Y W0_ab / |X_ab|^2 (hourglass)
     lcorr: np.ndarray  # (ns, 3, 3) kernel correction (identity out of plane in 2D)
-    materials: np.ndarray  # (nbodies, MATERIAL.row_length), columns device_layout.MATERIAL
+    materials: np.ndarray  # (nbodies, MATERIAL.row_length), columns solver.device.layout.MATERIAL
     across: list[int]  # particles across the thinnest direction, per body
     clamp_counts: list[int]
     body_counts: list[int]
@@ -58,7 +58,7 @@ class BodyModel:
 
 
 def material_row(b: FlexibleBody, dp: float) -> np.ndarray:
-    """A body's row of the material table (device_layout.MATERIAL)."""
+    """A body's row of the material table (solver.device.layout.MATERIAL)."""
     e, nu = b.youngs_modulus, b.poisson_ratio
     mu = e / (2 * (1 + nu))
     lam = e * nu / ((1 + nu) * (1 - 2 * nu)) if nu < 0.5 else math.inf

@@ -22,7 +22,7 @@ from solver.errors import CaseError
 
 @dataclass(frozen=True)
 class MotionTable:
-    table: np.ndarray  # (nmotions, MOTION.row_length), columns device_layout.MOTION
+    table: np.ndarray  # (nmotions, MOTION.row_length), columns solver.device.layout.MOTION
     series: np.ndarray  # concatenated series rows
     motion_of_mk: dict[int, int]
 

@@ -1,5 +1,5 @@
 """The quadratic gradient correction of flexible bodies (gradient_correction: quadratic,
-structure_model.quadratic_gradients) and the body_point probe between particles.
+body.model.quadratic_gradients) and the body_point probe between particles.
 
 References: a corrected gradient built to reproduce the monomials up to degree 2 gives the
 gradient of any quadratic field exactly (the moment conditions it is solved from), so a
