@@ -12,7 +12,7 @@ from starlette.concurrency import run_in_threadpool
 from schemas.api import Device, Job, Progress, Timings
 from schemas.case import Case
 from service.admission import admit
-from service.errors import ApiError
+from service.errors import ApiError, busy
 from service.queue import JobQueue
 from service.settings import Settings
 from service.store import JobRow, JobStore, is_job_id
@@ -33,11 +33,9 @@ class AppContext:
         settings.max_admissions at once a 503, so that large cases cannot pile up in the
         API process."""
         if self.admitting >= self.settings.max_admissions:
-            raise ApiError(
-                503,
+            raise busy(
                 "too many cases being admitted",
                 f"{self.admitting} cases are being checked; submit again shortly",
-                headers={"Retry-After": "5"},
             )
         self.admitting += 1
         try:

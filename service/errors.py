@@ -97,6 +97,11 @@ class BodyLimit:
         await r(scope, receive, send)
 
 
+def busy(title: str, detail: str) -> ApiError:
+    """A 503 that asks the client to come back (Retry-After, seconds)."""
+    return ApiError(503, title, detail, headers={"Retry-After": "5"})
+
+
 def disk_full(exc: BaseException) -> bool:
     """Whether an error is the data directory running out of space (the OS's ENOSPC, or
     SQLite's 'database or disk is full')."""

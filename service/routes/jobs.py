@@ -14,7 +14,7 @@ from starlette.concurrency import run_in_threadpool
 from schemas.api import TERMINAL, DeviceKind, Job, JobList, JobState
 from schemas.case import Case
 from service.context import AppContext
-from service.errors import ApiError, problems
+from service.errors import ApiError, busy, problems
 from service.store import new_job_id
 
 EVENT_POLL_S = 0.25
@@ -125,11 +125,9 @@ def add_job_routes(v1: APIRouter, ctx: AppContext) -> None:
 
         await run_in_threadpool(ctx.job_or_404, job_id)
         if ctx.streams >= ctx.settings.max_streams:
-            raise ApiError(
-                503,
+            raise busy(
                 "too many event streams",
                 f"{ctx.streams} are open, the most this service holds; poll the job instead",
-                headers={"Retry-After": "5"},
             )
         raw = request.headers.get("last-event-id", "0").strip()
         last = int(raw) if raw.isdigit() and len(raw) < 19 else 0

@@ -17,12 +17,13 @@ from solver.device.opencl import select_device
 from solver.fluid.solver import FluidSolver
 from solver.run.runner import MAX_BATCH, Runner
 from solver.setup.scene import build_scene
+from solver.tools import CHECKOUT
 
 L = 0.146
 
 
 def dambreak(dp_div: int, integrator: str) -> Case:
-    d = json.loads((Path(__file__).resolve().parents[2] / "cases" / "dambreak2d.json").read_text())
+    d = json.loads((CHECKOUT / "cases" / "dambreak2d.json").read_text())
     dp = L / dp_div
     d["dp"] = dp
     d["lattice_origin"] = [dp / 2, 0.0, dp / 2]
@@ -170,7 +171,7 @@ def main() -> None:
                 print(f"  {k:<22}{v:>9.3f} ms  {100 * v / r['wall_ms_per_step']:5.1f}%")
         return
     rows = []
-    cases = Path(__file__).resolve().parents[2] / "cases"
+    cases = CHECKOUT / "cases"
     for integrator in ("symplectic", "verlet"):
         for prec in ("single", "double"):
             # the calibration by size: the bench's scene, then smaller ones (printed, not

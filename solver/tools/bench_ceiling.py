@@ -29,8 +29,9 @@ from pathlib import Path
 import numpy as np
 
 from solver.device.layout import C_LEN, C_NACTIVE
+from solver.tools import CHECKOUT
 
-ROOT = Path(__file__).resolve().parents[2]  # the checkout: solver/tools/ -> .
+ROOT = CHECKOUT
 C_SOURCE = ROOT / "bench" / "interaction_ceiling.c"
 # arithmetic only: xorps/andps also appear for zeroing and sign flips, which says nothing
 FP_OPS = (

@@ -5,7 +5,6 @@ build defines and is written nowhere else, and the parameter names the host bind
 from __future__ import annotations
 
 import re
-from pathlib import Path
 
 import pyopencl as cl
 import pytest
@@ -18,9 +17,9 @@ from solver.device.opencl import select_device
 from solver.device.programs import build_spec
 from solver.setup.scene import build_scene
 
-from ..conftest import CASES, load_case_dict
+from ..conftest import CASES, ROOT, load_case_dict
 
-SOLVER = Path(__file__).resolve().parent.parent.parent / "solver"
+SOLVER = ROOT / "solver"
 # the arguments the solvers re-set by name in the time loop
 SET_BY_NAME = {
     "tl_steps": ("nsteps",),

@@ -9,26 +9,17 @@ import sys
 import h5py
 import pytest
 
-from ..conftest import ROOT
+from ..conftest import ROOT, small_disk
 
 
 @pytest.fixture
-def small_disk(tmp_path):
-    d = tmp_path / "disk"
-    d.mkdir()
-    r = subprocess.run(
-        ["mount", "-t", "tmpfs", "-o", "size=2m", "tmpfs", str(d)], capture_output=True
-    )
-    if r.returncode != 0:
-        pytest.skip(f"cannot mount a tmpfs here ({r.stderr.decode().strip()[:80]})")
-    try:
+def disk(tmp_path):
+    with small_disk(tmp_path / "disk", "2m") as d:
         yield d
-    finally:
-        subprocess.run(["umount", "-l", str(d)], capture_output=True)
 
 
-def test_a_full_disk_stops_the_run_with_the_reason_and_keeps_its_steps(small_disk) -> None:
-    out = small_disk / "dambreak.h5"
+def test_a_full_disk_stops_the_run_with_the_reason_and_keeps_its_steps(disk) -> None:
+    out = disk / "dambreak.h5"
     r = subprocess.run(
         [sys.executable, "-m", "solver", "run", str(ROOT / "cases" / "dambreak2d.json")]
         + ["-o", str(out), "--end-time", "0.4"],
@@ -39,6 +30,6 @@ def test_a_full_disk_stops_the_run_with_the_reason_and_keeps_its_steps(small_dis
     )
     assert r.returncode == 1, r.stderr[-800:]
     assert "stopped: could not write" in r.stderr and "Traceback" not in r.stderr, r.stderr[-800:]
-    assert "No space left" in r.stderr or "space" in r.stderr.lower(), r.stderr[-800:]
+    assert "no space left on the device" in r.stderr, r.stderr[-800:]
     with h5py.File(out, "r") as f:  # 2 MB holds a few of the 41 output steps
         assert int(f["VTKHDF/Steps"].attrs["NSteps"]) >= 1

@@ -12,7 +12,6 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import h5py
 import httpx
@@ -24,10 +23,10 @@ from service.openapi import openapi_text
 from solver.run.probe_export import read_probes
 from solver.run.runner import Runner
 
+from ..conftest import ROOT, small_disk
 from .service_util import WAIT_S, free_port, running, small_dambreak, solver_pids, wait_for
 
 TOKEN = "test-token-7f3a"
-ROOT = Path(__file__).resolve().parent.parent.parent
 
 
 def _sse(
@@ -217,18 +216,25 @@ def _datasets(path) -> dict[str, np.ndarray]:
     return out
 
 
+def submit_past_a_checkpoint(s, c, case: dict) -> tuple[str, dict]:  # noqa: ANN001
+    """Submit a case and wait until it runs a third of the way past a checkpoint (and not
+    so far that it ends before a test can kill something): its id and job."""
+    job_id = c.post("/v1/jobs", json=case).json()["id"]
+    ck = s.data_dir / "jobs" / job_id / "result.ckpt.npz"
+    j = wait_for(
+        c, job_id, {"running"}, cond=lambda j: ck.exists() and j["progress"]["fraction"] > 0.3
+    )
+    assert j["progress"]["fraction"] < 0.9, "the run ended before it could be killed"
+    return job_id, j
+
+
 def test_killed_worker_job_resumes_from_checkpoint(tmp_path) -> None:
     """SIGKILL the worker mid-run: the monitor re-queues the job, the restarted worker
     resumes it from its latest checkpoint, and the results equal an uninterrupted run's
     bit for bit (double precision, same device)."""
     case = small_dambreak(end=0.5, dp=0.006, precision="double", name="killed")
     with running(tmp_path / "data", FLEXSPH_WORKERS="1") as s, s.client() as c:
-        job_id = c.post("/v1/jobs", json=case).json()["id"]
-        ck = s.data_dir / "jobs" / job_id / "result.ckpt.npz"
-        j = wait_for(
-            c, job_id, {"running"}, cond=lambda j: ck.exists() and j["progress"]["fraction"] > 0.3
-        )
-        assert j["progress"]["fraction"] < 0.9, "the run ended before it could be killed"
+        job_id, j = submit_past_a_checkpoint(s, c, case)
         pid = int(j["worker"].rpartition(":")[2])
         os.kill(pid, signal.SIGKILL)
         done = wait_for(c, job_id, {"succeeded", "failed"})
@@ -251,12 +257,7 @@ def test_killed_solver_is_retried_from_its_checkpoint(tmp_path) -> None:
     error. What a client is told names the signal and no path."""
     case = small_dambreak(end=0.5, dp=0.006, name="solver_killed")
     with running(tmp_path / "data", FLEXSPH_WORKERS="1") as s, s.client() as c:
-        job_id = c.post("/v1/jobs", json=case).json()["id"]
-        ck = s.data_dir / "jobs" / job_id / "result.ckpt.npz"
-        j = wait_for(
-            c, job_id, {"running"}, cond=lambda j: ck.exists() and j["progress"]["fraction"] > 0.3
-        )
-        assert j["progress"]["fraction"] < 0.9, "the run ended before it could be killed"
+        job_id, j = submit_past_a_checkpoint(s, c, case)
         for pid in solver_pids(job_id):
             os.kill(pid, signal.SIGKILL)
         done = wait_for(c, job_id, {"succeeded", "failed"})
@@ -595,14 +596,7 @@ def test_a_full_data_directory_is_507_and_reads_go_on(tmp_path) -> None:
     """With the data directory full, a submit is a 507 problem+json (not a 500) and leaves
     no job folder behind, while /healthz and reads keep answering. Checked on a small
     tmpfs mounted here (skipped where mounting is not allowed)."""
-    data = tmp_path / "data"
-    data.mkdir()
-    r = subprocess.run(
-        ["mount", "-t", "tmpfs", "-o", "size=8m", "tmpfs", str(data)], capture_output=True
-    )
-    if r.returncode != 0:
-        pytest.skip(f"cannot mount a tmpfs here ({r.stderr.decode().strip()[:80]})")
-    try:
+    with small_disk(tmp_path / "data", "8m") as data:
         with running(data, FLEXSPH_WORKERS="0") as s, s.client() as c:
             with (data / "filler").open("wb") as f:  # fill the disk to the last block
                 try:
@@ -620,8 +614,6 @@ def test_a_full_data_directory_is_507_and_reads_go_on(tmp_path) -> None:
             assert c.get("/healthz").status_code == 200
             assert c.get("/v1/jobs").status_code == 200
             (data / "filler").unlink()
-    finally:
-        subprocess.run(["umount", "-l", str(data)], capture_output=True)
 
 
 def _numeric_paths(d, path=()):  # noqa: ANN001, ANN202

@@ -22,9 +22,9 @@ from solver.setup.geometry import generate
 from solver.tools.dsph.importer import ImportFailure, import_dsph
 from validate.reference import gate_lift
 
-from ..conftest import CASES, load_case_dict
+from ..conftest import CASES, ROOT, load_case_dict
 
-DATA = Path(__file__).resolve().parent.parent / "data"
+DATA = ROOT / "tests" / "data"
 CSM3_XML = DATA / "CaseTurekHronCSM3_Def.xml"
 DAMBREAK_XML = DATA / "CaseDambreak2D_FSI_Def.xml"
 
