@@ -15,28 +15,13 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import (
     AliasChoices,
-    BaseModel,
-    ConfigDict,
     Field,
     field_validator,
     model_validator,
 )
 
-# Every number in a case is finite (Strict refuses NaN and infinities) and within a bound the
-# physics allows, so that no arithmetic on a case can overflow (a kilometre-scale scene at
-# most; any coordinate, velocity or acceleration beyond this is a mistake).
-MAX_COORD = 1e6
-Coord = Annotated[float, Field(ge=-MAX_COORD, le=MAX_COORD)]
-Vec3 = Annotated[
-    tuple[Coord, Coord, Coord],
-    Field(description="A point or vector [x, y, z] in metres (2D cases lie in the x-z plane)."),
-]
-
-
-class Strict(BaseModel):
-    """Base: unknown fields are errors, assignments are validated."""
-
-    model_config = ConfigDict(extra="forbid", validate_assignment=True, allow_inf_nan=False)
+from schemas.base import Strict, Vec3
+from schemas.inout import InoutZone, Shifting, check_zones
 
 
 # ----------------------------------------------------------------------------- constants
@@ -240,6 +225,17 @@ class Numerics(Strict):
     initial_density: Literal["hydrostatic", "uniform"] = Field(
         "hydrostatic",
         description="Initial fluid density: hydrostatic under gravity, or rho0 everywhere.",
+    )
+    shifting: Shifting = Field(
+        default_factory=Shifting, description="Particle shifting (off unless asked for)."
+    )
+    particle_capacity: int | None = Field(
+        None,
+        ge=1,
+        le=2_000_000_000,
+        description="Scenes with inlet/outlet zones: particle slots on the device (drawn "
+        "plus room for created ones). Default: the drawn particles, the zones' buffer "
+        "particles once more, 5% of the fluid and 64 (solver/setup/zones.py).",
     )
 
     @field_validator("cfl")
@@ -536,6 +532,12 @@ class Case(Strict):
         default_factory=list, description="Flexible (Total Lagrangian SPH) bodies."
     )
     probes: list[Probe] = Field(default_factory=list, description="Probes and gauges.")
+    inout: list[InoutZone] = Field(
+        default_factory=list,
+        max_length=16,
+        description="Inlet/outlet zones: buffer layers of particles that feed or drain the "
+        "fluid (schemas/inout.py).",
+    )
 
     @property
     def h(self) -> float:
@@ -579,6 +581,7 @@ class Case(Strict):
         _check_initial_velocities(self, roles, bodies)
         _check_motions(self, roles, bodies)
         _check_probes(self, roles, bodies)
+        check_zones(self, roles)
         if self.time.output_interval > self.time.end:
             raise ValueError("time.output_interval must be <= time.end")
         if self.domain is not None:

@@ -77,7 +77,7 @@ class CoupledSolver(StepLoop):
         s = self.bodies
         self.real, self.dim = f.real, f.dim
         self.slot = cl.Buffer(eng.ctx, rw, size=extra["slot"])
-        ns, n = np.uint32(model.ns), np.uint32(scene.n)
+        ns, n = np.uint32(model.ns), np.uint32(f.n)  # every slot (zone scenes have spares)
         self.k_slots, self.k_sync, self.k_sync_mean = [], [], []
         for p in (0, 1):
             z = f.particle_set(1 - p)  # the set a step of parity p sorts into and advances
@@ -120,7 +120,7 @@ class CoupledSolver(StepLoop):
             f.buffer("ace"),
             s.buffer("afluid"),
         )
-        self.g_n = (round_up(scene.n, f.wg),)
+        self.g_n = (round_up(f.n, f.wg),)
         self.g_s = (round_up(model.ns, f.wg),)
         self._kick_pending = False
         if f.verlet:  # the fluid force of the last step, for complete_fluid_kick
@@ -205,6 +205,7 @@ class CoupledSolver(StepLoop):
         f, s = self.fluid, self.bodies
         f.sort()
         self._slots(f.parity)
+        f.inout_impose()
         self._forces()
         self._dt()
         self._clock(1, 0)
@@ -217,6 +218,7 @@ class CoupledSolver(StepLoop):
         s.integrate("corrector")
         f.move(2)
         s.move(2)
+        f.inout_update()
         f.flip_parity()
 
     def _step_subcycled(self) -> None:
@@ -233,6 +235,7 @@ class CoupledSolver(StepLoop):
         f, k = self.fluid, self.k
         f.sort()
         self._slots(f.parity)
+        f.inout_impose()
         self._sync()
         f.interact()
         self._go(self.k_force, self.g_s)  # F^n
@@ -260,6 +263,7 @@ class CoupledSolver(StepLoop):
             self._substeps(k)
             f.integrate("corrector")
             f.move(2)
+        f.inout_update()
         f.flip_parity()
 
     def _substeps(self, k: int) -> None:

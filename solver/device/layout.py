@@ -12,14 +12,21 @@ from dataclasses import dataclass
 
 import numpy as np
 
-# code[] (uint): type in bits 0-1; a moving boundary's motion index or a body particle's body
-# index from bit CODE_SHIFT
+# code[] (uint): type in bits 0-1; from bit CODE_SHIFT a moving boundary's motion index, a
+# body particle's body index, or for fluid the inlet/outlet zone (index + 1, ZONE_MASK wide)
+# whose buffer it is in (F_INOUT set) or last left; from ZONE_ORIGIN_SHIFT the zone (index + 1)
+# that created it (0: drawn), which gives a created particle its mk
 TYPE_MASK = 3
 T_FLUID, T_BOUND, T_MOVING, T_BODY = 0, 1, 2, 3
 OUT_POS, OUT_RHO, OUT_NAN = 4, 8, 16  # why a particle was excluded
-OUT_MASK = OUT_POS | OUT_RHO | OUT_NAN
+OUT_GONE = 128  # a slot without a particle: removed by a zone, or spare (zone scenes)
+OUT_MASK = OUT_POS | OUT_RHO | OUT_NAN | OUT_GONE
 F_LOAD = 32  # a boundary particle whose fluid load a body_force probe sums
+F_INOUT = 64  # a fluid particle in an inlet/outlet zone's buffer (fluid/kernels/inout.cl)
 CODE_SHIFT = 8
+ZONE_MASK, ZONE_ORIGIN_SHIFT = 255, 16
+# the results' `type` of a zone's buffer particle (the others are the T_* codes)
+TYPE_OUTPUT_INOUT = 4
 
 # sflag[] (uint), per structure particle: a clamp particle's flag, its body index from bit
 # SF_BODY_SHIFT
@@ -30,13 +37,24 @@ SF_BODY_SHIFT = 8
 S_DT, S_T, S_TC, S_TPREV, S_DTF, S_DTCV = 0, 1, 2, 3, 4, 5
 S_LEN = 8
 
-# counters[] (uint)
+# counters[] (uint); C_CREATED .. C_SPAWN are inlet/outlet zones' (fluid/kernels/inout.cl):
+# particles created and removed so far, spawns refused for want of a slot, the next new
+# particle's id, and the current step's spawns
 C_NACTIVE, C_STEP, C_NAN, C_OUTPOS, C_OUTRHO, C_DTMIN = 0, 1, 2, 3, 4, 5
-C_LEN = 8
+C_CREATED, C_REMOVED, C_NOSLOT, C_NEXTID, C_SPAWN = 6, 7, 8, 9, 10
+C_LEN = 12
 
 # counters[C_NAN] flags
 NAN_STATE = 1  # a particle's state became NaN or infinite
 NAN_INVERTED = 2  # a body particle's det F <= 0: its deformation folded over
+
+# Inlet/outlet zone codes stored in the zone table (ZONE columns)
+ZONE_VELOCITY = {"fixed": 0, "series": 1, "extrapolated": 2}
+ZONE_PROFILE = {"uniform": 0, "parabolic": 1}
+ZONE_DENSITY = {"fixed": 0, "hydrostatic": 1, "extrapolated": 2}
+ZONE_INPUT = {"convert": 0, "remove": 1}
+# numerics.shifting.mode codes: build define SHIFTING (0: none compiled), SH_* its values
+SHIFT_MODE = {"off": 0, "no_boundaries": 1, "no_fixed": 2, "full": 3}
 
 # Neighbours per SIMD step of the fluid interaction (NEIGHBOUR_LANES): one at a time, or 8
 # consecutive particles as vector lanes (programs.BuildSpec.for_device chooses).
@@ -144,6 +162,37 @@ MOTION_STATE = Columns(
     (("cos", 1), ("sin", 1), ("thd", 1), ("d", 3), ("dd", 3), ("started", 1)),
 )
 
+# ztab[] per inlet/outlet zone (fluid/kernels/inout.cl): a point of its inner face and the
+# unit normal into the fluid, the lateral bounds (the normal's axis unbounded), the depth
+# (layers dp), the face's centre and half widths (0 along the normal; the parabolic
+# profile's), the velocity mode, profile, speed, ramp time and series offset and length in
+# zser[], the density mode, value and free-surface height, refilling (1 or 0), and what
+# happens to fluid entering it.
+ZONE = Columns(
+    "Z",
+    (
+        ("face", 3),
+        ("normal", 3),
+        ("lo", 3),
+        ("hi", 3),
+        ("depth", 1),
+        ("mid", 3),
+        ("half", 3),
+        ("vmode", 1),
+        ("profile", 1),
+        ("speed", 1),
+        ("ramp", 1),
+        ("ser_off", 1),
+        ("ser_len", 1),
+        ("rmode", 1),
+        ("rho", 1),
+        ("zsurf", 1),
+        ("refill", 1),
+        ("input", 1),
+    ),
+    stride=32,
+)
+
 _UNSIGNED = (
     "TYPE_MASK",
     "T_FLUID",
@@ -153,8 +202,11 @@ _UNSIGNED = (
     "OUT_POS",
     "OUT_RHO",
     "OUT_NAN",
+    "OUT_GONE",
     "OUT_MASK",
     "F_LOAD",
+    "F_INOUT",
+    "ZONE_MASK",
     "SF_CLAMP",
     "NAN_STATE",
     "NAN_INVERTED",
@@ -175,6 +227,12 @@ _INDICES = (
     "C_OUTPOS",
     "C_OUTRHO",
     "C_DTMIN",
+    "ZONE_ORIGIN_SHIFT",
+    "C_CREATED",
+    "C_REMOVED",
+    "C_NOSLOT",
+    "C_NEXTID",
+    "C_SPAWN",
     "C_LEN",
 )
 
@@ -184,8 +242,16 @@ def layout_defines() -> dict[str, str]:
     codes as ints."""
     g = globals()
     out = {**{k: f"{g[k]}u" for k in _UNSIGNED}, **{k: str(g[k]) for k in _INDICES}}
-    for table in (MATERIAL, MOTION, MOTION_STATE):
+    for table in (MATERIAL, MOTION, MOTION_STATE, ZONE):
         out.update(table.defines())
     out.update({f"MODEL_{k.upper()}": str(v) for k, v in MODEL_CODE.items()})
     out.update({name: str(code) for name, code in MOTION_KIND.values()})
+    for prefix, codes in (
+        ("ZV", ZONE_VELOCITY),
+        ("ZP", ZONE_PROFILE),
+        ("ZR", ZONE_DENSITY),
+        ("ZI", ZONE_INPUT),
+        ("SH", SHIFT_MODE),
+    ):
+        out.update({f"{prefix}_{k.upper()}": str(v) for k, v in codes.items()})
     return out

@@ -18,7 +18,7 @@ import numpy as np
 import pyopencl as cl
 
 from schemas.case import Case
-from solver.device.layout import layout_defines
+from solver.device.layout import SHIFT_MODE, layout_defines
 from solver.setup.scene import Scene
 from solver.setup.smoothing import w_fk
 
@@ -76,6 +76,7 @@ KERNEL_HOME = {
     "cells.cl": "fluid",
     "fluid.cl": "fluid",
     "integrate.cl": "fluid",
+    "inout.cl": "fluid",
     "probes.cl": "fluid",
     "motion.cl": "motion",
     "body.cl": "body",
@@ -139,6 +140,12 @@ def build_spec(
         feats.add("fluid")
         d.update(_fluid_defines(scene, r))
         sources += ["eos.cl", "cells.cl", "fluid.cl", "integrate.cl"]
+        d.update(_open_boundary_defines(scene, r))
+        if case.inout:
+            feats.add("inout")
+            sources.append("inout.cl")
+        if num.shifting.mode != "off":
+            feats.add(f"shifting_{num.shifting.mode}")
         visc, ddt = num.viscosity, num.density_diffusion
         feats.add(f"visco_{visc.kind}")
         if ddt.kind != "none" and ddt.delta > 0:
@@ -190,8 +197,24 @@ def build_spec(
         sources=tuple(sources),
         double=double,
         features=frozenset(feats),
-        particles=scene.n,
+        particles=scene.slots,
     )
+
+
+def _open_boundary_defines(scene: Scene, r) -> dict[str, str]:  # noqa: ANN001
+    """Inlet/outlet zones and shifting: HAS_INOUT and SHIFTING are 0 in a scene without
+    them, which then compiles none of their code."""
+    case, sh = scene.case, scene.case.numerics.shifting
+    d = {
+        "HAS_INOUT": "1" if case.inout else "0",
+        "N_ZONES": f"{len(case.inout)}u",
+        "SHIFTING": str(SHIFT_MODE[sh.mode]),
+    }
+    if sh.mode != "off":
+        d["SHIFT_A"] = r(sh.coefficient)
+        tfs = sh.free_surface_threshold
+        d["SHIFT_TFS"] = r(-1.0 if tfs is None else tfs)
+    return d
 
 
 def rigid_force_mks(case: Case) -> list[int]:
@@ -235,6 +258,7 @@ def _fluid_defines(scene: Scene, r) -> dict[str, str]:  # noqa: ANN001
         "RHO_OUT_MIN": r(num.density_band[0] * rho0),
         "RHO_OUT_MAX": r(num.density_band[1] * rho0),
         "PROBE_STRIDE": str(2 + case.dimension),
+        "N_DRAWN": f"{scene.n}u",
     }
     if float(gamma).is_integer():
         d["GAMMA_INT"] = str(int(gamma))

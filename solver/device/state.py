@@ -9,12 +9,15 @@ import numpy as np
 import pyopencl as cl
 
 from solver.device.layout import (
+    C_CREATED,
     C_DTMIN,
     C_LEN,
     C_NACTIVE,
     C_NAN,
+    C_NOSLOT,
     C_OUTPOS,
     C_OUTRHO,
+    C_REMOVED,
     C_STEP,
     NAN_INVERTED,
     NAN_STATE,
@@ -38,6 +41,9 @@ class DeviceState:
     out_density: int
     dt_floored: int
     inverted: bool = False  # a flexible body's det F <= 0 somewhere (body.cl)
+    created: int = 0  # particles inlet/outlet zones made so far (inout.cl)
+    removed: int = 0  # and removed
+    no_slot: int = 0  # particles a zone could not make for want of a free slot
 
 
 def read_device_state(
@@ -58,4 +64,7 @@ def read_device_state(
         out_density=int(ct[C_OUTRHO]),
         dt_floored=int(ct[C_DTMIN]),
         inverted=bool(ct[C_NAN] & NAN_INVERTED),
+        created=int(ct[C_CREATED]),
+        removed=int(ct[C_REMOVED]),
+        no_slot=int(ct[C_NOSLOT]),
     )

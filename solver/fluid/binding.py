@@ -20,6 +20,7 @@ def bind_kernels(self: FluidSolver) -> None:
     b, n = self.b, np.uint32(self.n)
     rs = np.dtype(self.real).itemsize
     verlet = "velm1" in self.sets[0]
+    shift = [b["shift"]] if "shift" in b else []
     self.kernels = []
     for p in (0, 1):
         a, z = self.sets[p], self.sets[1 - p]
@@ -86,6 +87,7 @@ def bind_kernels(self: FluidSolver) -> None:
                 b["drho"],
                 z["velm1"],
                 z["rhom1"],
+                *shift,
             )
         else:
             ks["symplectic_predictor"] = self._k(
@@ -116,7 +118,10 @@ def bind_kernels(self: FluidSolver) -> None:
                 b["pos_pre"],
                 b["vel_pre"],
                 b["rho_pre"],
+                *shift,
             )
+        if self.zones:
+            _bind_zones(self, ks, z, verlet)
         if self.moving:
             for which in (1, 2):
                 ks[f"motion_eval{which}"] = self._k(
@@ -162,6 +167,47 @@ def bind_kernels(self: FluidSolver) -> None:
     self.g_n = (round_up(self.n, self.wg),)
 
 
+def _bind_zones(self: FluidSolver, ks: dict[str, cl.Kernel], z: dict, verlet: bool) -> None:
+    """The inlet/outlet kernels on the set a step advances (inout.cl)."""
+    b = self.b
+    old = [z["velm1"], z["rhom1"]] if verlet else []
+    nblk = np.uint32(self.scan_blocks)
+    ks["inout_impose"] = self._k(
+        "inout_impose",
+        b["counters"],
+        b["state"],
+        b["ztab"],
+        b["zser"],
+        z["pos"],
+        z["vel"],
+        z["rho"],
+        b["press"],
+        z["code"],
+        b["begin"],
+        *old,
+    )
+    ks["inout_classify"] = self._k(
+        "inout_classify", b["counters"], b["ztab"], z["pos"], z["code"], b["spawn"]
+    )
+    ks["inout_sums"] = self._k("inout_sums", nblk, b["counters"], b["spawn"], b["spawn_sum"])
+    ks["inout_spawn"] = self._k(
+        "inout_spawn",
+        nblk,
+        b["counters"],
+        b["spawn"],
+        b["spawn_sum"],
+        b["begin"],
+        b["ztab"],
+        z["pos"],
+        z["vel"],
+        z["rho"],
+        z["code"],
+        z["id"],
+        *old,
+    )
+    ks["inout_finish"] = self._k("inout_finish", nblk, b["counters"], b["spawn_sum"], b["begin"])
+
+
 def interact_args(self: FluidSolver, parity: int) -> list[object]:
     """interact_fluid's arguments for a step of this parity (it reads the set the sort
     wrote)."""
@@ -181,4 +227,6 @@ def interact_args(self: FluidSolver, parity: int) -> list[object]:
     ]
     if self.body_of_particle is not None:
         args.append(b["body_ratio"])
+    if "shift" in b:
+        args.append(b["shift"])
     return args

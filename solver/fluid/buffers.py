@@ -9,6 +9,7 @@ import numpy as np
 from solver.device.layout import C_LEN, MOTION_STATE, S_LEN
 from solver.device.packing import pack
 from solver.device.programs import rigid_force_mks
+from solver.fluid.zone_table import zone_table
 from solver.motion.table import MotionTable
 from solver.setup.scene import Scene
 
@@ -36,7 +37,7 @@ def fluid_buffers(
     """Every device buffer of the fluid: the two particle sets a sort moves between (bytes
     each), and the rest (bytes to allocate, or an array to upload). FluidSolver allocates
     from it and check's memory estimate sums it, so that the two cannot drift apart."""
-    n, rs = scene.n, np.dtype(real).itemsize
+    n, rs = scene.slots, np.dtype(real).itemsize
     dim = scene.dim
     vs = rs * (2 if dim == 2 else 4)
     ncells = scene.ncells[0] * scene.ncells[1] * scene.ncells[2]
@@ -54,8 +55,9 @@ def fluid_buffers(
         "cell": n * 4,
         "perm": n * 4,
         "pcell": n * 4,
-        "count": (ncells + 1) * 4,
-        "begin": (ncells + 2) * 4,
+        # cells, then the excluded (NCELLS) and the free slots (NCELLS + 1; cells.cl)
+        "count": (ncells + 2) * 4,
+        "begin": (ncells + 3) * 4,
         "state": S_LEN * rs,
         "counters": C_LEN * np.dtype(np.uint32).itemsize,
         "partial": dt_groups * rs,
@@ -68,11 +70,19 @@ def fluid_buffers(
         )
     force_mks = rigid_force_mks(scene.case)
     if force_mks:
-        group = np.zeros(n, dtype=np.uint8)
+        group = np.zeros(scene.n, dtype=np.uint8)  # by drawn id (probes.cl)
         for g, mk in enumerate(force_mks):
             group[scene.particles.mk == mk] = g + 1
         b["group_by_id"] = group
         b["group_load"] = 6 * rs
+    if scene.case.inout:
+        ztab, zser = zone_table(scene.case, scene.case.constants.rho0)
+        b["ztab"] = ztab.astype(real)
+        b["zser"] = zser.astype(real)
+        b["spawn"] = n * 4
+        b["spawn_sum"] = scan_blocks * 4
+    if scene.case.numerics.shifting.mode != "off":
+        b["shift"] = n * vs
     if motions is not None:
         b["x0_by_id"] = pack(scene.particles.pos, dim, real)
         b["mtab"] = motions.table.astype(real)

@@ -14,8 +14,11 @@ from solver.device.engine import Engine, StepLoop, bound_kernel, set_arg_named, 
 from solver.device.layout import (
     C_LEN,
     C_NACTIVE,
+    C_NEXTID,
     CODE_SHIFT,
+    F_INOUT,
     F_LOAD,
+    OUT_GONE,
     S_LEN,
     T_BODY,
     T_BOUND,
@@ -79,7 +82,8 @@ class FluidSolver(StepLoop):
         self.scan_blocks, self.scan_wg = scan or (
             (SCAN_BLOCKS_CPU, 1) if cpu else (SCAN_BLOCKS_GPU, min(64, device.max_work_group_size))
         )
-        self.n = scene.n
+        self.n = scene.slots  # device slots: the drawn particles, and room for zones' new ones
+        self.zones = bool(scene.case.inout)
         self.ncells = scene.ncells[0] * scene.ncells[1] * scene.ncells[2]
         self._alloc()
         self._upload_initial()
@@ -118,10 +122,22 @@ class FluidSolver(StepLoop):
     def _unvec(self, v: np.ndarray) -> np.ndarray:
         return unpack(v, self.dim)
 
+    def _pad(self, a: np.ndarray, fill: float | int) -> np.ndarray:
+        """A drawn particles' array padded to the device slots (zone scenes)."""
+        extra = self.n - a.shape[0]
+        if extra == 0:
+            return a
+        pad = np.full((extra, *a.shape[1:]), fill, dtype=a.dtype)
+        return np.concatenate([a, pad])
+
     def _upload_initial(self) -> None:
         sc, q = self.scene, self.queue
         ps = sc.particles
         code = np.where(ps.fluid, T_FLUID, T_BOUND).astype(np.uint32)
+        if sc.zone_of is not None:
+            zb = sc.zone_of >= 0
+            zc = (sc.zone_of[zb] + 1).astype(np.uint32) << CODE_SHIFT
+            code[zb] = (T_FLUID | F_INOUT | zc).astype(np.uint32)
         if self.moving:
             mi = self.motions.per_particle(ps.mk)
             mv = (mi >= 0) & ~ps.fluid
@@ -133,24 +149,30 @@ class FluidSolver(StepLoop):
             body = self.body_of_particle[sb].astype(np.uint32)
             code[sb] = (T_BODY | (body << CODE_SHIFT)).astype(np.uint32)
         s = self.sets[0]
-        cl.enqueue_copy(q, s["pos"], self._vec(ps.pos))
-        v0 = self._vec(sc.initial_velocity())
+        # spare slots: free (OUT_GONE), at the domain's corner, with an id no particle has
+        pos = self._pad(ps.pos, 0.0)
+        pos[ps.n :] = sc.dom_min
+        cl.enqueue_copy(q, s["pos"], self._vec(pos))
+        v0 = self._vec(self._pad(sc.initial_velocity(), 0.0))
+        rho0 = self._pad(sc.rho_init.astype(self.real), sc.case.constants.rho0)
         cl.enqueue_copy(q, s["vel"], v0)
-        cl.enqueue_copy(q, s["rho"], sc.rho_init.astype(self.real))
-        cl.enqueue_copy(q, s["code"], code)
-        cl.enqueue_copy(q, s["id"], np.arange(self.n, dtype=np.uint32))
+        cl.enqueue_copy(q, s["rho"], rho0)
+        cl.enqueue_copy(q, s["code"], self._pad(code, OUT_GONE))
+        ids = self._pad(np.arange(ps.n, dtype=np.uint32), np.iinfo(np.uint32).max)
+        cl.enqueue_copy(q, s["id"], ids)
         if "velm1" in s:
             cl.enqueue_copy(q, s["velm1"], v0)
-            cl.enqueue_copy(q, s["rhom1"], sc.rho_init.astype(self.real))
+            cl.enqueue_copy(q, s["rhom1"], rho0)
         cl.enqueue_copy(q, self.b["state"], np.zeros(S_LEN, dtype=self.real))
         # the cell counts start at zero once; each sort's scatter counts them back to zero
-        cl.enqueue_fill_buffer(q, self.b["count"], np.uint32(0), 0, (self.ncells + 1) * 4)
+        cl.enqueue_fill_buffer(q, self.b["count"], np.uint32(0), 0, (self.ncells + 2) * 4)
         # a load probe sampled at t = 0 reads ace before the first interaction
         cl.enqueue_fill_buffer(
             q, self.b["ace"], self.real(0), 0, self.n * self.vw * np.dtype(self.real).itemsize
         )
         counters = np.zeros(C_LEN, dtype=np.uint32)
-        counters[C_NACTIVE] = self.n
+        counters[C_NACTIVE] = ps.n
+        counters[C_NEXTID] = ps.n
         cl.enqueue_copy(q, self.b["counters"], counters)
         q.finish()
 
@@ -222,9 +244,26 @@ class FluidSolver(StepLoop):
             self._run(ks, f"motion_eval{which}", (self.n_motions,), None)
             self._run(ks, "motion", self.g_n, (self.wg,))
 
+    def inout_impose(self) -> None:
+        """After a sort: the zones' buffer particles take their imposed or extrapolated
+        velocity and density (inout.cl); nothing without zones."""
+        if self.zones:
+            self._run(self.kernels[self.parity], "inout_impose", self.g_n, (self.wg,))
+
+    def inout_update(self) -> None:
+        """After a step's last position update: particles cross zone faces, new ones are
+        created behind the inlets' and old ones removed (inout.cl); nothing without zones."""
+        if self.zones:
+            ks = self.kernels[self.parity]
+            self._run(ks, "inout_classify", self.g_n, (self.wg,))
+            self._run(ks, "inout_sums", (self.scan_blocks,), (self.scan_wg,))
+            self._run(ks, "inout_spawn", (self.scan_blocks,), (self.scan_wg,))
+            self._run(ks, "inout_finish", (1,), (1,))
+
     def step(self) -> None:
         """Enqueue one full time step; returns without waiting."""
         self.sort()
+        self.inout_impose()
         self.interact()
         self.reduce_dt()
         if self.verlet:
@@ -235,6 +274,7 @@ class FluidSolver(StepLoop):
             self.interact(with_dt=False)
             self.integrate("corrector")
         self.move(2)
+        self.inout_update()
         self.parity = 1 - self.parity
 
     # ------------------------------------------------------------------ host views

@@ -12,6 +12,34 @@ from solver.setup.refusals import fluid_cfl_warning, fluid_limit, precision_guar
 from solver.setup.scene import Scene
 
 
+def zone_report(scene: Scene, memory: int) -> dict[str, object]:
+    """The zones' buffers and the slots the device reserves for created particles."""
+    case = scene.case
+    per_zone = [
+        {
+            "name": z.name,
+            "mk": z.mk,
+            "direction": z.direction,
+            "buffer_particles": int((scene.zone_of == k).sum()),
+            "velocity": z.velocity.mode,
+            "density": z.density.mode,
+        }
+        for k, z in enumerate(case.inout)
+    ]
+    given = case.numerics.particle_capacity is not None
+    return {
+        "zones": per_zone,
+        "particle_slots": scene.slots,
+        "slots_policy": (
+            "numerics.particle_capacity"
+            if given
+            else "drawn particles + the buffers once more + max(64, 5% of the fluid) "
+            "(solver/setup/zones.py); a run that needs more stops and says so"
+        ),
+        "device_memory_per_slot_bytes": memory // max(scene.slots, 1),
+    }
+
+
 def _nbytes(plan: dict[str, np.ndarray | int]) -> int:
     # as the solvers allocate: a byte count of at least 16, or the array uploaded
     return sum(max(v, 16) if isinstance(v, int) else v.nbytes for v in plan.values())
@@ -152,6 +180,7 @@ def report(
                 "and output add to it"
             )
     roles = {g.mk: g.role for g in case.geometry}
+    roles.update({z.mk: f"buffer of zone '{z.name}'" for z in case.inout})
     return {
         "name": case.name,
         "dimension": case.dimension,
@@ -180,5 +209,6 @@ def report(
             "max": np.round(scene.dom_max, 9).tolist(),
         },
         "cells": list(scene.ncells),
+        "inout": zone_report(scene, sum(memory.values())) if case.inout else None,
         "warnings": warnings_out,
     }

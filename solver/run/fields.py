@@ -6,7 +6,17 @@ from __future__ import annotations
 
 import numpy as np
 
-from solver.device.layout import OUT_MASK, T_BODY, T_BOUND, T_FLUID, TYPE_MASK
+from solver.device.layout import (
+    F_INOUT,
+    OUT_MASK,
+    T_BODY,
+    T_BOUND,
+    T_FLUID,
+    TYPE_MASK,
+    TYPE_OUTPUT_INOUT,
+    ZONE_MASK,
+    ZONE_ORIGIN_SHIFT,
+)
 from solver.run.output import ResultsWriter
 from solver.run.simulation import Simulation
 
@@ -44,18 +54,21 @@ def write_fields(sim: Simulation, writer: ResultsWriter, t: float) -> None:
     s = sim.solver.snapshot()
     keep = (s["code"] & OUT_MASK) == 0
     pid = s["id"][keep]
+    code = s["code"][keep]
     real = sim.solver.real
     data = {
         "velocity": s["vel"][keep].astype(real),
         "density": s["rho"][keep].astype(real),
         "pressure": sim.solver.pressure(s["rho"][keep]).astype(real),
-        "mk": sim.scene.particles.mk[pid].astype(np.int32),
+        "mk": _mk(sim, pid, code),
         "id": pid.astype(np.int64),
-        "type": (s["code"][keep] & TYPE_MASK).astype(np.int8),
+        "type": np.where(code & F_INOUT, TYPE_OUTPUT_INOUT, code & TYPE_MASK).astype(np.int8),
     }
     if "bodies" in s:
         # body fields by scene particle id (clamps first so that bodies win)
         m, ss, n = sim.bodies, s["bodies"], sim.scene.n
+        pid = np.minimum(pid, n)  # particles a zone made: no body fields (the zero row)
+        n += 1
         disp, vm, jd = np.zeros((n, 3)), np.zeros(n), np.ones(n)
         order = np.argsort(~m.clamp, kind="stable")
         ids = m.ids[order]
@@ -65,6 +78,20 @@ def write_fields(sim: Simulation, writer: ResultsWriter, t: float) -> None:
         data["von_mises"] = vm[pid].astype(real)
         data["det_F"] = jd[pid].astype(real)
     writer.write_step(t, s["pos"][keep], data)
+
+
+def _mk(sim: Simulation, pid: np.ndarray, code: np.ndarray) -> np.ndarray:
+    """Each particle's mk: the drawn one's, or for a particle an inlet made (id beyond the
+    drawn ones) its zone's, from the code word (the zone index + 1 from ZONE_ORIGIN_SHIFT)."""
+    ps, n = sim.scene.particles, sim.scene.n
+    drawn = pid < n
+    mk = np.empty(len(pid), dtype=np.int32)
+    mk[drawn] = ps.mk[pid[drawn]]
+    if not drawn.all():
+        zmk = np.array([z.mk for z in sim.scene.case.inout], dtype=np.int32)
+        origin = (code[~drawn] >> ZONE_ORIGIN_SHIFT) & ZONE_MASK
+        mk[~drawn] = zmk[origin.astype(np.int64) - 1]
+    return mk
 
 
 def _write_body_only_fields(sim: Simulation, writer: ResultsWriter, t: float) -> None:

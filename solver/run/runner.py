@@ -35,6 +35,8 @@ class RunSummary:
     n_excluded: int
     stopped: str | None
     outputs: int
+    created: int = 0  # particles inlet/outlet zones made (mass in: times the particle mass)
+    removed: int = 0  # and removed (mass out)
 
     def as_dict(self) -> dict[str, object]:
         return dict(self.__dict__)
@@ -202,6 +204,14 @@ class Runner:
                         f"{' and '.join(why)}; try a smaller cfl or dp"
                     )
                     break
+                if st.no_slot:
+                    stopped = (
+                        f"inlet/outlet zones ran out of particle slots at t={st.time:.6g} s: "
+                        f"{st.no_slot} particles could not be created ({st.created} made, "
+                        f"{st.removed} removed so far); raise numerics.particle_capacity "
+                        f"(now {self.scene.slots})"
+                    )
+                    break
                 if n_fluid and excluded > case.numerics.max_excluded_fraction * n_fluid:
                     stopped = (
                         f"too many particles excluded at t={st.time:.6g} s: "
@@ -269,6 +279,8 @@ class Runner:
             n_excluded=st.out_position + st.out_density,
             stopped=stopped,
             outputs=n_out,
+            created=st.created,
+            removed=st.removed,
         )
         # A resumed run's wall time is this segment's alone, so its rate counts its own steps.
         run_steps = st.step - step0

@@ -23,6 +23,7 @@ from solver.setup.geometry import (
     refuse_unbounded,
 )
 from solver.setup.smoothing import normalisation
+from solver.setup.zones import add_zone_particles, default_capacity
 
 
 @dataclass(frozen=True)
@@ -42,6 +43,10 @@ class Scene:
     rho_init: np.ndarray  # (N,) initial densities
     free_surface_z: float
     base_dir: Path | None = None  # where the case file lies (relative data files)
+    # per drawn particle, the inlet/outlet zone whose buffer it starts in (-1: none)
+    zone_of: np.ndarray | None = None
+    # device particle slots: n, or with zones room for created particles (setup/zones.py)
+    capacity: int = 0
 
     @property
     def dim(self) -> int:
@@ -50,6 +55,16 @@ class Scene:
     @property
     def n(self) -> int:
         return self.particles.n
+
+    @property
+    def slots(self) -> int:
+        """Particle slots on the device (capacity; n without zones)."""
+        return max(self.capacity, self.n)
+
+    @property
+    def n_buffer(self) -> int:
+        """Drawn buffer particles of inlet/outlet zones."""
+        return 0 if self.zone_of is None else int((self.zone_of >= 0).sum())
 
     @property
     def n_fluid(self) -> int:
@@ -114,6 +129,18 @@ def build_scene(case: Case, base_dir: Path | None = None, cells_per_support: int
         ps = generate(case, base_dir)
     except GeometryError as exc:
         raise CaseError(f"geometry: {exc}") from exc
+    ps, zone_of = add_zone_particles(case, ps)
+    n_buffer = int((zone_of >= 0).sum())
+    capacity = ps.n
+    if case.inout:
+        capacity = case.numerics.particle_capacity or default_capacity(
+            ps.n, int(ps.fluid.sum()), n_buffer
+        )
+        if capacity < ps.n:
+            raise CaseError(
+                f"numerics.particle_capacity: {capacity} is below the {ps.n} particles drawn "
+                "(with the zones' buffers); give more, or leave it out for the default"
+            )
     const = case.constants
     h = case.h
     axes = case.axes
@@ -181,4 +208,6 @@ def build_scene(case: Case, base_dir: Path | None = None, cells_per_support: int
         rho_init=rho,
         free_surface_z=free_surface,
         base_dir=base_dir,
+        zone_of=zone_of,
+        capacity=capacity,
     )

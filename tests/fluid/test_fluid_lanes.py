@@ -86,7 +86,10 @@ def _pass(fs: FluidSolver, lanes: int, kernel: str = "interact_fluid") -> dict[s
     k.set_args(*fs.interact_args(fs.parity))
     cl.enqueue_nd_range_kernel(fs.queue, k, fs.g_n, (fs.wg,))
     n, out = fs.read_state().n_active, {}
-    for name, shape in (("ace", (fs.n, fs.vw)), ("drho", (fs.n,)), ("dtlim", (fs.n,))):
+    names = [("ace", (fs.n, fs.vw)), ("drho", (fs.n,)), ("dtlim", (fs.n,))]
+    if "shift" in fs.b:  # a shifted scene's concentration gradients (fluid.cl)
+        names.append(("shift", (fs.n, fs.vw)))
+    for name, shape in names:
         a = np.empty(shape, fs.real)
         cl.enqueue_copy(fs.queue, a, fs.b[name], is_blocking=True)
         out[name] = a[:n].astype(np.float64)
@@ -106,7 +109,7 @@ def _compare(fs: FluidSolver, precision: str) -> None:
             fs.queue, fs.b["dtlim"], fs.real(-1), 0, fs.n * np.dtype(fs.real).itemsize
         )
         second = _pass(fs, lanes, "interact_fluid_nodt")
-        for name in ("ace", "drho"):
+        for name in [k for k in full if k != "dtlim"]:
             np.testing.assert_array_equal(second[name], full[name], err_msg=f"{lanes}: {name}")
         assert (second["dtlim"] == -1).all(), f"{lanes}: the second pass wrote dtlim"
 
@@ -132,6 +135,8 @@ def _compare(fs: FluidSolver, precision: str) -> None:
                 "density_diffusion": {"kind": "molteni", "delta": 0.1},
             },
         ),
+        ("single", {"shifting": {"mode": "full", "free_surface_threshold": 1.5}}),
+        ("double", {"shifting": {"mode": "no_boundaries"}}),
     ],
 )
 def test_lanes_equal_one_by_one_2d(ctx_factory, precision: str, numerics: dict) -> None:

@@ -22,6 +22,8 @@ def _case(name: str) -> Case:
     d["numerics"]["precision"] = "double"
     if name == "still_water2d.json":
         d["time"] = {"end": 0.06, "output_interval": 0.01}
+    elif name == "channel_inout2d.json":  # long enough for the inlet to create particles
+        d["time"] = {"end": 1.0, "output_interval": 0.25}
     else:
         d["time"] = {"end": 0.03, "output_interval": 0.005}
     return Case.model_validate(d)
@@ -42,7 +44,9 @@ def _read(path) -> dict[str, np.ndarray]:
     return out
 
 
-@pytest.mark.parametrize("name", ["still_water2d.json", "turek_hron_csm3.json"])
+@pytest.mark.parametrize(
+    "name", ["still_water2d.json", "turek_hron_csm3.json", "channel_inout2d.json"]
+)
 def test_resumed_run_equals_uninterrupted(tmp_path, name: str) -> None:
     case = _case(name)
     whole = tmp_path / "whole.h5"

@@ -251,3 +251,28 @@ def test_fillbox_fills_the_void_connected_to_the_seed(tmp_path) -> None:
     assert counts == {0: 151, 240: 49 * 20}
     assert any("fillbox" in n and "980 nodes" in n for n in res.notes)
     json.dumps(res.case)  # inline points serialise
+
+
+def test_inout_zones_and_shifting_are_carried(tmp_path) -> None:
+    """tests/data/CaseChannelInout_Def.xml: DualSPHysics' FSI2 inout zones and Shifting
+    parameters with literal numbers. The zone faces are the planes of the boxfill faces the
+    mkfluid was drawn as; velocitytimes3 peaks v2 become parabolic mean speeds v2 / 1.5."""
+    res = import_dsph(DATA / "CaseChannelInout_Def.xml")
+    zin, zout = res.case["inout"]
+    assert zin["direction"] == "+x" and zout["direction"] == "-x"
+    assert zin["face"] == {"min": [0.0, 0.0, 0.01], "max": [0.0, 0.0, 0.39]}
+    assert zout["face"]["min"][0] == 1.0 and zin["layers"] == 8
+    assert zin["velocity"]["profile"] == "parabolic"
+    assert np.allclose(zin["velocity"]["values"], [0.0, 0.1, 0.2])
+    assert zin["density"] == {"mode": "extrapolated"} and zout["density"] == {"mode": "fixed"}
+    assert zout["velocity"] == {"mode": "extrapolated"}
+    assert (zin["input_treatment"], zout["input_treatment"]) == ("remove", "convert")
+    assert res.case["numerics"]["shifting"] == {
+        "mode": "full",
+        "coefficient": 20.0,
+        "free_surface_threshold": None,
+    }
+    assert any("refilling 2" in n for n in res.notes)
+    out = tmp_path / "chx.h5"
+    summary = Runner(Case.model_validate(res.case), out, progress=False).run()
+    assert summary.removed > 0  # the inlet's remove treatment and the outlet both act

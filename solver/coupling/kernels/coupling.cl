@@ -1,4 +1,4 @@
-/* Build defines: SF_CLAMP, S_DT, S_T, S_TC, S_TPREV.
+/* Build defines: N_DRAWN, SF_CLAMP, S_DT, S_T, S_TC, S_TPREV.
  * Uses: common.cl. */
 /* Fluid-structure coupling through the dynamic boundary condition: structure particles live
  * twice, in the structure's own arrays (Total Lagrangian) and in the sorted fluid arrays (as
@@ -7,7 +7,8 @@
 
 __kernel void id_slots(const uint n, __global const uint *id, __global uint *slot) {
   const uint i = get_global_id(0);
-  if (i < n) slot[id[i]] = i;
+  /* ids from N_DRAWN on (particles an inlet made) are fluid, which no structure looks up */
+  if (i < n && id[i] < N_DRAWN) slot[id[i]] = i;
 }
 
 __kernel void sync_body(const uint ns, __global const uint *sid, __global const uint *sflag,

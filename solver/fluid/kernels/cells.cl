@@ -1,11 +1,12 @@
 /* Build defines: C_NACTIVE, C_OUTPOS, DIM, DMAX_X, DMAX_Y, DMAX_Z, DMIN_X, DMIN_Y, DMIN_Z,
- * INTEGRATOR_VERLET, INV_CELL, NB, NCELLS, NCX, NCY, NCZ, OUT_MASK, OUT_POS.
+ * INTEGRATOR_VERLET, INV_CELL, NB, NCELLS, NCX, NCY, NCZ, OUT_GONE, OUT_MASK, OUT_POS.
  * Uses: common.cl, eos.cl. */
 /* Neighbour search: a cell linked list of cells of size 2h, particles sorted by cell.
  * A counting sort (count, scan, scatter) followed by a sort by particle id inside each cell
  * makes the order deterministic: the same state gives the same order on any device, which
- * is what restarts and precision comparisons need. Excluded particles go to cell NCELLS, the
- * last one, so the active particles are always [0, nactive). */
+ * is what restarts and precision comparisons need. Excluded particles go to cell NCELLS and
+ * free slots (OUT_GONE: removed by an inlet/outlet zone, or spare) to NCELLS + 1, so the
+ * active particles are always [0, nactive) and the free slots [begin[NCELLS + 1], n). */
 
 /* The cell holding p, or NCELLS when p lies outside the domain [DMIN, DMAX] (the cell grid
  * may reach a little past DMAX) or is not finite. */
@@ -68,7 +69,8 @@ __kernel void cell_index(const uint n, __global const vec *pos, __global uint *c
   const uint i = get_global_id(0);
   if (i >= n) return;
   uint c = code[i];
-  uint cid = NCELLS;
+  /* a slot without a particle goes to the very last cell, the free slots a zone fills */
+  uint cid = (c & OUT_GONE) ? NCELLS + 1u : NCELLS;
   if (!(c & OUT_MASK)) {
     const uint k = cell_of(pos[i]);
     if (k < NCELLS) {
@@ -82,13 +84,13 @@ __kernel void cell_index(const uint n, __global const vec *pos, __global uint *c
   atomic_inc(&count[cid]);
 }
 
-/* Exclusive scan of count[0..NCELLS] into begin[0..NCELLS+1] over nblocks
+/* Exclusive scan of count[0..NCELLS+1] into begin[0..NCELLS+2] over nblocks
  * contiguous blocks of cells, one work-item each: scan_sums adds up each block, scan_write
  * adds the sums before its block and scans the block from there. A single work-group with
  * barriers ran on one CPU core: 0.50 ms a step for the bench's 73,000 cells, 0.12 ms now. */
 /* The cells [k0, k1) of block b; false for a work-item past the last block. */
 inline bool scan_block(const uint b, const uint nblocks, uint *k0, uint *k1) {
-  const uint total = NCELLS + 1;
+  const uint total = NCELLS + 2u;
   const uint chunk = (total + nblocks - 1) / nblocks;
   *k0 = min(b * chunk, total);
   *k1 = min(*k0 + chunk, total);
@@ -114,8 +116,8 @@ __kernel void scan_write(const uint nblocks, __global const uint *count,
   uint acc = 0;
   for (uint k = 0; k < b; k++) acc += block_sum[k];
   for (uint k = k0; k < k1; k++) { begin[k] = acc; acc += count[k]; }
-  if (k0 < k1 && k1 == NCELLS + 1) {
-    begin[NCELLS + 1] = acc;
+  if (k0 < k1 && k1 == NCELLS + 2u) {
+    begin[NCELLS + 2u] = acc;
     counters[C_NACTIVE] = begin[NCELLS];
   }
 }
@@ -142,6 +144,10 @@ __kernel void sort_cells(const uint n, __global const uint *begin, __global cons
   const uint k0 = get_global_id(0);
   if (k0 >= n) return;
   const uint c = cell[perm[k0]];
+  if (c > NCELLS) { /* free slots: their order does not matter (inout.cl overwrites them) */
+    sorted_cell[k0] = c;
+    return;
+  }
   const uint b = begin[c];
   if (k0 != b) return;
   const uint e = begin[c + 1];

@@ -1,7 +1,8 @@
 /* Build defines: BOUND_FORCE, C0, CODE_SHIFT, COUPLED, C_NACTIVE, DDT_COEF, DDT_FOURTAKAS,
- * DDT_MOLTENI, DIM, ETA2, F_LOAD, GRAVITY_VERTICAL, GRAV_X, GRAV_Y, GRAV_Z, H, INV_B_EOS,
- * INV_GAMMA, INV_H, INV_W_DP, KERNEL_AD, KERNEL_CUBIC, KERNEL_FK0, KERNEL_WENDLAND, MASS_F,
- * N_PARTICLES, RHO0, SUPPORT2, TYPE_MASK, T_BODY, T_FLUID, USE_DOUBLE, VISCO_ARTIFICIAL,
+ * DDT_MOLTENI, DIM, ETA2, F_INOUT, F_LOAD, GRAVITY_VERTICAL, GRAV_X, GRAV_Y, GRAV_Z, H,
+ * HAS_INOUT, INV_B_EOS, INV_GAMMA, INV_H, INV_W_DP, KERNEL_AD, KERNEL_CUBIC, KERNEL_FK0,
+ * KERNEL_WENDLAND, MASS_F, N_PARTICLES, RHO0, SHIFTING, SHIFT_TFS, SH_NO_BOUNDARIES,
+ * SH_NO_FIXED, SUPPORT2, TYPE_MASK, T_BODY, T_BOUND, T_FLUID, USE_DOUBLE, VISCO_ARTIFICIAL,
  * VISCO_LAMINAR, VISC_ALPHA, VISC_NU.
  * Uses: common.cl, cells.cl. */
 /* Fluid interaction: continuity, momentum, viscosity and density diffusion for every active
@@ -121,13 +122,25 @@ inline realv kernel_fk_shape(const realv rr2) {
 #define INTERACT_BODY
 #define INTERACT_BODY_PASS
 #endif
+/* Particle shifting (SHIFTING: the neighbours it sums, SH_* codes): each fluid particle's
+ * concentration gradient grad C = sum V_b grad W_ab, or 0 where its position divergence
+ * sum V_b x_ba . grad W_ab is below SHIFT_TFS (a free surface; Lind et al. 2012, JCP 231),
+ * for the integrator's dr = -A h |u| dt grad C (integrate.cl; DualSPHysics' Shifting). */
+#if SHIFTING
+#define INTERACT_SHIFT , __global vec *shift
+#define INTERACT_SHIFT_PASS , shift
+#else
+#define INTERACT_SHIFT
+#define INTERACT_SHIFT_PASS
+#endif
 #define INTERACT_PARAMS                                                                    \
   __global const uint *counters, __global const vec *pos, __global const vec *vel,         \
       __global const real *rho, __global const real *press, __global const uint *code,     \
       __global const uint *pcell, __global const uint *begin, __global vec *ace,           \
-      __global real *drho, __global real *dtlim INTERACT_BODY
+      __global real *drho, __global real *dtlim INTERACT_BODY INTERACT_SHIFT
 #define INTERACT_PASS                                                                      \
-  counters, pos, vel, rho, press, code, pcell, begin, ace, drho, dtlim INTERACT_BODY_PASS
+  counters, pos, vel, rho, press, code, pcell, begin, ace, drho, dtlim INTERACT_BODY_PASS     \
+      INTERACT_SHIFT_PASS
 
 /* with_dt: also each particle's time-step limit (dtlim), which only a step's first
  * interaction needs (the step's dt is reduced from it); a constant at each call, so the
@@ -139,6 +152,19 @@ inline void interact(INTERACT_PARAMS, const bool with_dt) {
   const real rhoa = rho[i], pra = press[i];
   const real inv_rhoa = (real)1 / rhoa;
   const uint codea = code[i];
+#if HAS_INOUT
+  /* an inlet/outlet buffer particle: fluid to its neighbours, its own state imposed
+   * (inout.cl), so nothing of its own is summed */
+  if (codea & F_INOUT) {
+    ace[i] = (vec)(0);
+    drho[i] = (real)0;
+    if (with_dt) dtlim[i] = H / C0;
+#if SHIFTING
+    shift[i] = (vec)(0);
+#endif
+    return;
+  }
+#endif
   const bool fa = (codea & TYPE_MASK) == T_FLUID;
   /* A structure particle takes the fluid's pressure and viscous force on it (the exact
    * reaction of what the fluid feels from it), from its fluid neighbours only. */
@@ -153,6 +179,12 @@ inline void interact(INTERACT_PARAMS, const bool with_dt) {
   realv accx = ZERO, accz = ZERO, arc = ZERO, ddt = ZERO, visc_hi = ZERO, visc_lo = ZERO;
 #if DIM == 3
   realv accy = ZERO;
+#endif
+#if SHIFTING
+  realv shx = ZERO, shz = ZERO, divr = ZERO;
+#if DIM == 3
+  realv shy = ZERO;
+#endif
 #endif
 #if NEIGHBOUR_LANES > 1
   const uintv lane = (uintv)(0, 1, 2, 3, 4, 5, 6, 7);
@@ -228,6 +260,23 @@ inline void interact(INTERACT_PARAMS, const bool with_dt) {
         const realv inv_r2e = (real)1 / (rr2 + ETA2);
 #endif
         arc += inv_rhob * dv_gw;
+#if SHIFTING
+        if (fa) {
+#if SHIFTING == SH_NO_BOUNDARIES
+          const realv vs = fb ? inv_rhob : ZERO;
+#elif SHIFTING == SH_NO_FIXED
+          const realv vs = UMASK((codeb & TYPE_MASK) != T_BOUND) ? inv_rhob : ZERO;
+#else
+          const realv vs = inv_rhob;
+#endif
+          shx += vs * gwx;
+          shz += vs * gwz;
+#if DIM == 3
+          shy += vs * gwy;
+#endif
+          divr += vs * dx_gw;
+        }
+#endif
         const realv dot_rr2 = dvdx * inv_r2e;
         /* the largest |dot_rr2| as the largest and the smallest value: one select, no abs */
         if (with_dt) {
@@ -291,6 +340,20 @@ inline void interact(INTERACT_PARAMS, const bool with_dt) {
 #endif
   drho[i] = scale * (rhoa * HSUM(arc) + DDT_COEF * HSUM(ddt));
   const real dtcv = with_dt ? H / (C0 + H * RMAX(HMAX(visc_hi), -HMIN(visc_lo))) : (real)0;
+#if SHIFTING
+  if (fa) {
+    /* div r = sum V_b x_ba . grad_a W_ab = -scale sum dx_gw / rho_b */
+    const bool inner = -scale * HSUM(divr) >= SHIFT_TFS;
+#if DIM == 3
+    const vec gc = scale * (vec)(HSUM(shx), HSUM(shy), HSUM(shz), (real)0);
+#else
+    const vec gc = scale * (vec)(HSUM(shx), HSUM(shz));
+#endif
+    shift[i] = inner ? gc : (vec)(0);
+  } else {
+    shift[i] = (vec)(0); /* boundaries never shift; a defined value for every slot read */
+  }
+#endif
   if (fa) {
     const vec a = acc + gravity_vec();
     ace[i] = a;

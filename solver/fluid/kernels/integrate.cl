@@ -1,6 +1,7 @@
-/* Build defines: C_NACTIVE, C_NAN, C_OUTPOS, C_OUTRHO, C_STEP, DIM, INTEGRATOR_SYMPLECTIC,
- * INTEGRATOR_VERLET, NAN_STATE, NCELLS, OUT_NAN, OUT_POS, OUT_RHO, RHO0, RHO_OUT_MAX,
- * RHO_OUT_MIN, S_DT, TYPE_MASK, T_FLUID, VERLET_STEPS.
+/* Build defines: C_NACTIVE, C_NAN, C_OUTPOS, C_OUTRHO, C_STEP, DIM, H,
+ * INTEGRATOR_SYMPLECTIC, INTEGRATOR_VERLET, NAN_STATE, NCELLS, OUT_NAN, OUT_POS, OUT_RHO,
+ * RHO0, RHO_OUT_MAX, RHO_OUT_MIN, SHIFTING, SHIFT_A, S_DT, TYPE_MASK, T_FLUID,
+ * VERLET_STEPS.
  * Uses: common.cl, eos.cl, cells.cl. */
 /* Time integration of fluid and dynamic-boundary particles, with dt read from the device
  * state (never from the host). Fluid particles whose density leaves the band or whose state
@@ -56,7 +57,12 @@ __kernel void symplectic_corrector(__global uint *counters, __global const real 
                                    __global vec *pos, __global vec *vel, __global real *rho,
                                    __global uint *code, __global const vec *ace,
                                    __global const real *drho, __global const vec *pos_pre,
-                                   __global const vec *vel_pre, __global const real *rho_pre) {
+                                   __global const vec *vel_pre, __global const real *rho_pre
+#if SHIFTING
+                                   ,
+                                   __global const vec *shift
+#endif
+) {
   const uint i = get_global_id(0);
   if (i >= counters[C_NACTIVE]) return;
   const real dt = state[S_DT];
@@ -65,7 +71,10 @@ __kernel void symplectic_corrector(__global uint *counters, __global const real 
   if ((code[i] & TYPE_MASK) == T_FLUID) {
     const vec v0 = vel_pre[i];
     const vec v = v0 + dt * ace[i];
-    const vec p = pos_pre[i] + ((real)0.5 * dt) * (v0 + v);
+    vec p = pos_pre[i] + ((real)0.5 * dt) * (v0 + v);
+#if SHIFTING
+    p += (-SHIFT_A * H * RSQRT(VDOT(v, v)) * dt) * shift[i];
+#endif
     vel[i] = v;
     pos[i] = p;
     rho[i] = r;
@@ -81,7 +90,12 @@ __kernel void verlet_update(__global uint *counters, __global const real *state,
                             __global vec *pos, __global vec *vel, __global real *rho,
                             __global uint *code, __global const vec *ace,
                             __global const real *drho, __global vec *velm1,
-                            __global real *rhom1) {
+                            __global real *rhom1
+#if SHIFTING
+                            ,
+                            __global const vec *shift
+#endif
+) {
   const uint i = get_global_id(0);
   if (i >= counters[C_NACTIVE]) return;
   const real dt = state[S_DT];
@@ -92,7 +106,10 @@ __kernel void verlet_update(__global uint *counters, __global const real *state,
   if ((code[i] & TYPE_MASK) == T_FLUID) {
     const vec v = vel[i], a = ace[i];
     const vec vn = euler ? v + dt * a : velm1[i] + ((real)2 * dt) * a;
-    const vec p = pos[i] + dt * v + ((real)0.5 * dt * dt) * a;
+    vec p = pos[i] + dt * v + ((real)0.5 * dt * dt) * a;
+#if SHIFTING
+    p += (-SHIFT_A * H * RSQRT(VDOT(v, v)) * dt) * shift[i];
+#endif
     velm1[i] = v;
     vel[i] = vn;
     pos[i] = p;

@@ -1,5 +1,5 @@
-/* Build defines: BOUND_FORCE, C_NACTIVE, DIM, MASS_F, NCELLS, PROBE_STRIDE, SUPPORT2,
- * TYPE_MASK, T_FLUID.
+/* Build defines: BOUND_FORCE, C_NACTIVE, DIM, MASS_F, NCELLS, N_DRAWN, PROBE_STRIDE,
+ * SUPPORT2, TYPE_MASK, T_FLUID.
  * Uses: common.cl, eos.cl, cells.cl. */
 /* Kernel interpolation at fixed points (point probes, water-level gauges): for each point
  * the sums over fluid neighbours of V W, V W p and V W v; the host divides (Shepard) and
@@ -53,7 +53,8 @@ __kernel void group_load(__global const uint *counters, __global const uint *id,
   const uint lid = get_local_id(0), nl = get_local_size(0);
   real s[6] = {0, 0, 0, 0, 0, 0};
   for (uint i = lid; i < n; i += nl) {
-    if (group_by_id[id[i]] != group + 1u) continue;
+    const uint pid = id[i]; /* ids from N_DRAWN on: particles an inlet made, in no group */
+    if (pid >= N_DRAWN || group_by_id[pid] != group + 1u) continue;
     const vec f = ace[i], x = pos[i];
 #if DIM == 2
     const real rx = x.x - px, rz = x.y - pz;

@@ -20,7 +20,6 @@ from solver.tools.dsph.xml import (
 
 # Parameters whose one value is what flexsph does: (that value, why another is not carried).
 _SAME_AS_FLEXSPH: dict[str, tuple[float, str]] = {
-    "Shifting": (0, "particle shifting is not carried (flexsph has none)"),
     "ViscoBoundFactor": (1, "flexsph applies the same viscosity to boundary pairs"),
     "SavePosDouble": (0, "flexsph writes positions in the run's precision"),
 }
@@ -53,7 +52,7 @@ class Bodies:
         sp = self.root.find("execution/special")
         if sp is not None:
             for el in _elements(sp):
-                if el.tag != "flexstrucs":
+                if el.tag not in ("flexstrucs", "inout"):
                     self.note(el, "special feature not carried")
         if fs is None:
             return
@@ -122,6 +121,8 @@ class Bodies:
                 allowed = ", ".join(f"{k} ({n})" for k, n in options.items())
                 raise ImportFailure(f"{_where(p)}: {key} {v} is not one of {allowed}")
             num[target] = options[v]
+        elif key in ("Shifting", "ShiftCoef", "ShiftTFS"):
+            self.shifting(p, key, fval(), acc.num.setdefault("shifting", {}))
         elif key == "VerletSteps":
             num["verlet_steps"] = int(fval())
         elif key == "ViscoTreatment":

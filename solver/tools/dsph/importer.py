@@ -27,6 +27,7 @@ from schemas.case import Case, Primitive
 from solver.errors import CaseError, validation_lines
 from solver.tools.dsph.bodies import Bodies
 from solver.tools.dsph.drawing import Drawing
+from solver.tools.dsph.inout import Inout
 from solver.tools.dsph.motions import Motions
 from solver.tools.dsph.xml import (
     ImportFailure,
@@ -52,7 +53,7 @@ class ImportResult:
 
 
 # ----------------------------------------------------------------------------- XML helpers
-class _Importer(Drawing, Motions, Bodies):
+class _Importer(Drawing, Motions, Bodies, Inout):
     def __init__(self, xml: Path) -> None:
         self.xml = xml
         self.root = parse_xml(xml)
@@ -86,6 +87,7 @@ class _Importer(Drawing, Motions, Bodies):
         self.commands()
         self.motion()
         self.flexstrucs()
+        self.inout()
         self.parameters()
         casedef = self.find("casedef")
         assert casedef is not None
