@@ -37,11 +37,11 @@ SF_BODY_SHIFT = 8
 S_DT, S_T, S_TC, S_TPREV, S_DTF, S_DTCV = 0, 1, 2, 3, 4, 5
 S_LEN = 8
 
-# counters[] (uint); C_CREATED .. C_SPAWN are inlet/outlet zones' (fluid/kernels/inout.cl):
+# counters[] (uint); C_CREATED .. C_NEXTID are inlet/outlet zones' (fluid/kernels/inout.cl):
 # particles created and removed so far, spawns refused for want of a slot, the next new
-# particle's id, and the current step's spawns
+# particle's id
 C_NACTIVE, C_STEP, C_NAN, C_OUTPOS, C_OUTRHO, C_DTMIN = 0, 1, 2, 3, 4, 5
-C_CREATED, C_REMOVED, C_NOSLOT, C_NEXTID, C_SPAWN = 6, 7, 8, 9, 10
+C_CREATED, C_REMOVED, C_NOSLOT, C_NEXTID = 6, 7, 8, 9
 C_LEN = 12
 
 # counters[C_NAN] flags
@@ -232,7 +232,6 @@ _INDICES = (
     "C_REMOVED",
     "C_NOSLOT",
     "C_NEXTID",
-    "C_SPAWN",
     "C_LEN",
 )
 

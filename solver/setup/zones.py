@@ -16,7 +16,7 @@ import numpy as np
 
 from schemas.case import Case
 from schemas.inout import InoutZone, direction_vector, zone_box, zone_depth
-from solver.setup.geometry import EPS, ParticleSet, _nodes
+from solver.setup.geometry import EPS, ParticleSet, _encode, _nodes
 
 # Spare slots beyond the drawn particles and the zones' buffers, as a share of the fluid and
 # a floor: room for the count to rise while inflow runs ahead of outflow.
@@ -59,15 +59,13 @@ def add_zone_particles(case: Case, ps: ParticleSet) -> tuple[ParticleSet, np.nda
     keep = np.ones(ps.n, dtype=bool)
     for z in case.inout:
         keep &= ~(ps.fluid & in_zone(case, z, ps.pos))
-    bound_keys = {tuple(k) for k in np.rint((ps.pos[~ps.fluid] - org) / dp).astype(np.int64)}
+    bound_keys = _encode(np.rint((ps.pos[~ps.fluid] - org) / dp).astype(np.int64))
     new_pos, new_mk, new_zone = [], [], []
     for iz, z in enumerate(case.inout):
         lo, hi = zone_box(case, z)
         _, p = _nodes(np.asarray(lo, dtype=float), np.asarray(hi, dtype=float), case)
         p = p[in_zone(case, z, p)]
-        keys = np.rint((p - org) / dp).astype(np.int64)
-        free = np.array([tuple(k) not in bound_keys for k in keys], dtype=bool)
-        p = p[free]
+        p = p[~np.isin(_encode(np.rint((p - org) / dp).astype(np.int64)), bound_keys)]
         new_pos.append(p)
         new_mk.append(np.full(len(p), z.mk, dtype=np.int32))
         new_zone.append(np.full(len(p), iz, dtype=np.int32))

@@ -2,12 +2,12 @@
 
 Reference: plane Poiseuille flow, u(z) = 6 U (z/H)(1 - z/H) for mean speed U between walls at
 z = 0 and H (Re = U H / nu = 10; entrance length about 1.2 H, so the section x = 1.8..2.6 H
-is developed). Measured at dp = H/20 (docs/open-boundaries.md, 2026-12-23): the mean speed
-through the section equals U within 1%; the RMS error against the parabola is 9% of the peak
-at H/10, H/20 and H/40 alike, because the DBC walls slip (the first fluid layer moves at
-about a third of the mean speed instead of 15%): DBC's limit, not the zones' (mDBC is
-issue 39). The tolerances below sit above those figures by the run-to-run spread of the
-outputs (about 1%), and fail if the zones lose or gain mass, or the profile loses its shape.
+is developed). Measured (docs/open-boundaries.md, 2026-12-23): at dp = H/20 the mean speed
+through the section is 1.047 U; the RMS error against the parabola is 0.100, 0.089 and 0.110
+of the peak at H/10, H/20 and H/40, not falling with dp, because the DBC walls slip (the
+first fluid layer moves at about half the mean speed, where the parabola has 0.15 to 0.3):
+DBC's limit, not the zones' (mDBC is issue 39). The bounds below sit a little above the H/20
+figures; they fail if the zones lose or gain mass, or the profile loses its shape.
 """
 
 from __future__ import annotations
@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 from schemas.case import Case
+from solver.errors import RunStopped
 from solver.run.runner import Runner
 
 from .channel import H, U, channel_dict, poiseuille
@@ -113,6 +114,6 @@ def test_out_of_slots_stops_with_the_field(tmp_path) -> None:
 
     n = build_scene(Case.model_validate(d)).n
     d["numerics"]["particle_capacity"] = n + 20
-    with pytest.raises(Exception, match="numerics.particle_capacity"):
+    with pytest.raises(RunStopped, match="numerics.particle_capacity"):
         Runner(Case.model_validate(d), tmp_path / "o.h5", progress=False).run()
     assert (tmp_path / "o.h5").exists()  # what it wrote stays

@@ -20,9 +20,10 @@ import numpy as np
 
 from schemas.case import Case
 from solver.run.runner import Runner
+from solver.tools import CHECKOUT
 from validate.subcycling import best_lag
 
-ROOT = Path(__file__).resolve().parents[2]  # validate/notes/ -> the checkout
+ROOT = CHECKOUT  # validate/notes/ -> the checkout (one home: solver/tools)
 CASE = ROOT / "cases" / "dambreak2d_fsi.json"
 WORK = ROOT / "results" / "validate"
 
