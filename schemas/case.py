@@ -22,6 +22,7 @@ from pydantic import (
 
 from schemas.base import Strict, Vec3
 from schemas.inout import InoutZone, Shifting, check_zones
+from schemas.walls import BoundaryCondition, check_boundary_conditions
 
 
 # ----------------------------------------------------------------------------- constants
@@ -135,13 +136,24 @@ class InitialVelocity(Strict):
 
 
 class Periodicity(Strict):
+    x: float | None = Field(
+        None,
+        gt=0,
+        le=1e6,
+        description=(
+            "Period along x [m] (scenes with fluid, 2D or 3D): the fluid and the walls "
+            "repeat with it, over [domain.min.x, domain.min.x + period) or, without a "
+            "domain, from half a dp below the lowest particle. At least 5h."
+        ),
+    )
     y: float | None = Field(
         None,
         gt=0,
+        le=1e6,
         description=(
-            "Period along y [m] (3D structure-only scenes): the body is infinitely wide, "
-            "plane strain in effect. At least 4h, and the body's node count across y "
-            "times dp on a uniform lattice."
+            "Period along y [m] (3D): as x for scenes with fluid; in a structure-only scene "
+            "the body is infinitely wide, plane strain in effect. At least 4h, and the "
+            "body's node count across y times dp on a uniform lattice."
         ),
     )
 
@@ -485,6 +497,12 @@ Probe = Annotated[
 ]
 
 
+# Outputs and probe samples over time.end, at most: a guard that keeps their counts finite
+# integers (an interval of 5e-324 s overflowed them); the service's budgets are far tighter
+# (service/admission.py).
+MAX_OUTPUTS = MAX_PROBE_SAMPLES = 10**12
+
+
 # ----------------------------------------------------------------------------- the case
 class Case(Strict):
     """A complete flexsph case."""
@@ -538,6 +556,12 @@ class Case(Strict):
         description="Inlet/outlet zones: buffer layers of particles that feed or drain the "
         "fluid (schemas/inout.py).",
     )
+    boundary_conditions: list[BoundaryCondition] = Field(
+        default_factory=list,
+        max_length=64,
+        description="How the fluid sees walls, by mk: DBC (the default) or mDBC with a slip "
+        "mode (schemas/walls.py).",
+    )
 
     @property
     def h(self) -> float:
@@ -549,6 +573,10 @@ class Case(Strict):
     def axes(self) -> tuple[int, ...]:
         """The coordinates particles move along: x and z in 2D (y is out of the plane)."""
         return (0, 2) if self.dimension == 2 else (0, 1, 2)
+
+    def period(self, axis: int) -> float | None:
+        """The period along axis 0 (x) or 1 (y), None where it is not periodic (z never is)."""
+        return (self.periodicity.x, self.periodicity.y, None)[axis]
 
     @property
     def particle_volume(self) -> float:
@@ -582,8 +610,20 @@ class Case(Strict):
         _check_motions(self, roles, bodies)
         _check_probes(self, roles, bodies)
         check_zones(self, roles)
+        check_boundary_conditions(self, roles)
         if self.time.output_interval > self.time.end:
             raise ValueError("time.output_interval must be <= time.end")
+        if self.time.end / self.time.output_interval > MAX_OUTPUTS:
+            raise ValueError(
+                f"time.output_interval: {self.time.output_interval:g} s gives more than "
+                f"{MAX_OUTPUTS:.0e} outputs over time.end = {self.time.end:g} s"
+            )
+        for i, p in enumerate(self.probes):
+            if self.time.end / p.interval > MAX_PROBE_SAMPLES:
+                raise ValueError(
+                    f"probes[{i}].interval: {p.interval:g} s gives more than "
+                    f"{MAX_PROBE_SAMPLES:.0e} samples over time.end = {self.time.end:g} s"
+                )
         if self.domain is not None:
             why = self.probe_outside(self.domain.min, self.domain.max)
             if why:
@@ -610,25 +650,38 @@ def _check_roles(case: Case) -> dict[int, str]:
 
 
 def _check_periodicity(case: Case, roles: dict[int, str]) -> None:
-    period = case.periodicity.y
-    if period is None:
-        return
-    if case.dimension != 3:
-        raise ValueError(
-            "periodicity.y: needs dimension 3 (2D scenes are the x-z "
-            "plane; use plane_strain for an infinitely wide body)"
-        )
-    if "fluid" in roles.values():
-        raise ValueError(
-            "periodicity.y: periodic fluid is not supported; only "
-            "structure-only scenes may be periodic"
-        )
-    if period < 4 * case.h:
-        raise ValueError(
-            f"periodicity.y: the period {period:g} m is below 4h = "
-            f"{4 * case.h:.4g} m (a particle would meet two images of "
-            "one neighbour)"
-        )
+    fluid = "fluid" in roles.values()
+    for axis in (0, 1):
+        period = case.period(axis)
+        if period is None:
+            continue
+        name = f"periodicity.{'xy'[axis]}"
+        if axis == 1 and case.dimension != 3:
+            raise ValueError(
+                f"{name}: needs dimension 3 (2D scenes are the x-z "
+                "plane; use plane_strain for an infinitely wide body)"
+            )
+        if not fluid and axis == 0:
+            raise ValueError(
+                f"{name}: a structure-only scene is periodic along y only (an "
+                "infinitely wide body); x periodicity is for scenes with fluid"
+            )
+        if fluid and case.flexible_bodies:
+            raise ValueError(
+                f"{name}: periodic fluid with flexible bodies is not supported yet; "
+                "periodic fluid runs with walls (fixed or moving), and bodies alone"
+            )
+        if fluid and case.inout:
+            raise ValueError(
+                f"{name}: periodic fluid and inlet/outlet zones together are not supported"
+            )
+        least = 5 if fluid else 4
+        if period < least * case.h:
+            raise ValueError(
+                f"{name}: the period {period:g} m is below {least}h = "
+                f"{least * case.h:.4g} m (a particle would meet two images of "
+                "one neighbour)"
+            )
 
 
 def _check_bodies(case: Case, roles: dict[int, str]) -> set[int]:

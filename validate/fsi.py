@@ -200,6 +200,8 @@ CASES = {
     "dambreak2d_fsi": ("plate_tip", "plate_force"),
     "rolling_tank_deep": ("flap_tip", "flap_force"),
     "rolling_tank_hanging": ("flap_tip", "flap_force"),
+    "turek_hron_fsi2": ("point_A", "force_flag"),
+    "dambreak2d_fsi_mdbc": ("plate_tip", "plate_force"),
 }
 
 
@@ -290,14 +292,26 @@ def main() -> None:
     ap.add_argument(
         "--fresh", action="store_true", help="start from t = 0 even where a checkpoint exists"
     )
+    ap.add_argument(
+        "--walls",
+        choices=["case", "dbc"],
+        default="case",
+        help="'dbc': drop the case's boundary_conditions (every wall DBC) and record as "
+        "<case>_dbc, to compare with its mDBC walls",
+    )
     a = ap.parse_args()
     OUT.mkdir(parents=True, exist_ok=True)
     work = ROOT / "results" / "validate"
     work.mkdir(parents=True, exist_ok=True)
     for name in a.cases.split(","):
         path = ROOT / "cases" / f"{name}.json"
-        case = Case.model_validate(json.loads(path.read_text()))
-        out = work / f"{name}.h5"
+        d = json.loads(path.read_text())
+        record = a.record
+        if a.walls == "dbc":
+            d.pop("boundary_conditions", None)
+            record = record or f"{name}_dbc"
+        case = Case.model_validate(d)
+        out = work / f"{record or name}.h5"
         if a.plot_only:
             ss = build_scene(case, path.parent)
             why = subcycling_limit(ss)[1] if case.flexible_bodies else None
@@ -326,7 +340,7 @@ def main() -> None:
             name,
             out,
             how + (subcycling_text(why, k) if why else "") + (f" {a.note}" if a.note else ""),
-            record=a.record,
+            record=record,
         )
         print(f"{name}: {how} -> {png}")
 

@@ -76,7 +76,9 @@ KERNEL_HOME = {
     "cells.cl": "fluid",
     "fluid.cl": "fluid",
     "integrate.cl": "fluid",
+    "extrapolate.cl": "fluid",
     "inout.cl": "fluid",
+    "mdbc.cl": "fluid",
     "probes.cl": "fluid",
     "motion.cl": "motion",
     "body.cl": "body",
@@ -141,6 +143,13 @@ def build_spec(
         d.update(_fluid_defines(scene, r))
         sources += ["eos.cl", "cells.cl", "fluid.cl", "integrate.cl"]
         d.update(_open_boundary_defines(scene, r))
+        mdbc = scene.ghost is not None
+        d["MDBC"] = "1" if mdbc else "0"
+        if mdbc:
+            feats.add("mdbc")
+            d["MDBC_FIRST"] = f"{scene.ghost_first}u"
+        if case.inout or mdbc:
+            sources.append("extrapolate.cl")
         if case.inout:
             feats.add("inout")
             sources.append("inout.cl")
@@ -187,6 +196,8 @@ def build_spec(
     if fluid_motion or clamp_motion:
         feats.add("motion")
         sources.append("motion.cl")
+    if has_fluid and scene.ghost is not None:
+        sources.append("mdbc.cl")  # after motion.cl: a moving wall's ghost takes its transform
     sources.append("reduce.cl")
     if has_fluid:
         sources.append("probes.cl")
@@ -243,6 +254,12 @@ def _fluid_defines(scene: Scene, r) -> dict[str, str]:  # noqa: ANN001
         "DMIN_Y": r(scene.dom_min[1]),
         "DMIN_Z": r(scene.dom_min[2]),
         "INV_CELL": r(1.0 / scene.cell_size),
+        "INV_CELL_X": r(scene.inv_cell(0)),
+        "INV_CELL_Y": r(scene.inv_cell(1)),
+        "PERIODIC_X": "1" if case.period(0) else "0",
+        "PERIODIC_Y": "1" if case.period(1) else "0",
+        "PERIOD_X": r(case.period(0) or 0.0),
+        "PERIOD_Y": r(case.period(1) or 0.0),
         "DMAX_X": r(scene.dom_max[0]),
         "DMAX_Y": r(scene.dom_max[1]),
         "DMAX_Z": r(scene.dom_max[2]),

@@ -122,6 +122,22 @@ def bind_kernels(self: FluidSolver) -> None:
             )
         if self.zones:
             _bind_zones(self, ks, z, verlet)
+        if "gtab" in b:
+            motion = [b["mtab"], b["mstate"]] if self.moving else []
+            ks["mdbc_impose"] = self._k(
+                "mdbc_impose",
+                b["counters"],
+                z["code"],
+                z["id"],
+                z["pos"],
+                z["vel"],
+                z["rho"],
+                b["press"],
+                b["begin"],
+                b["gtab"],
+                b["vseen"],
+                *motion,
+            )
         if self.moving:
             for which in (1, 2):
                 ks[f"motion_eval{which}"] = self._k(
@@ -229,4 +245,6 @@ def interact_args(self: FluidSolver, parity: int) -> list[object]:
         args.append(b["body_ratio"])
     if "shift" in b:
         args.append(b["shift"])
+    if "vseen" in b:
+        args.append(b["vseen"])
     return args

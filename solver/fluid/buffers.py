@@ -6,7 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from solver.device.layout import C_LEN, MOTION_STATE, S_LEN
+from schemas.walls import mdbc_slip
+from solver.device.layout import C_LEN, MOTION_STATE, S_LEN, SLIP_MODE
 from solver.device.packing import pack
 from solver.device.programs import rigid_force_mks
 from solver.fluid.zone_table import zone_table
@@ -83,12 +84,28 @@ def fluid_buffers(
         b["spawn_sum"] = scan_blocks * 4
     if scene.case.numerics.shifting.mode != "off":
         b["shift"] = n * vs
+    if scene.ghost is not None:
+        b["gtab"] = ghost_table(scene).astype(real)
+        b["vseen"] = n * vs
     if motions is not None:
         b["x0_by_id"] = pack(scene.particles.pos, dim, real)
         b["mtab"] = motions.table.astype(real)
         b["mser"] = motions.series.astype(real)
         b["mstate"] = MOTION_STATE.row_length * motions.table.shape[0] * rs
     return [dict(one), dict(one)], b
+
+
+def ghost_table(scene: Scene) -> np.ndarray:
+    """mdbc.cl's gtab: per boundary particle its ghost node and slip code (0: none)."""
+    slip = mdbc_slip(scene.case)
+    mk = scene.particles.mk[scene.ghost_first :]
+    code = np.zeros(len(mk))
+    for m, s in slip.items():
+        code[mk == m] = SLIP_MODE[s]
+    out = np.zeros((len(mk), 4))
+    out[:, :3] = scene.ghost
+    out[:, 3] = np.where(scene.ghost_active, code, 0.0)
+    return out
 
 
 def memory_plan(

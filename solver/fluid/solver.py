@@ -18,6 +18,7 @@ from solver.device.layout import (
     CODE_SHIFT,
     F_INOUT,
     F_LOAD,
+    MOTION_STATE,
     OUT_GONE,
     S_LEN,
     T_BODY,
@@ -84,6 +85,7 @@ class FluidSolver(StepLoop):
         )
         self.n = scene.slots  # device slots: the drawn particles, and room for zones' new ones
         self.zones = bool(scene.case.inout)
+        self.mdbc = scene.ghost is not None
         self.ncells = scene.ncells[0] * scene.ncells[1] * scene.ncells[2]
         self._alloc()
         self._upload_initial()
@@ -170,6 +172,9 @@ class FluidSolver(StepLoop):
         cl.enqueue_fill_buffer(
             q, self.b["ace"], self.real(0), 0, self.n * self.vw * np.dtype(self.real).itemsize
         )
+        if self.moving:  # no motion has started before the first step (mdbc.cl reads it)
+            nbytes = self.n_motions * MOTION_STATE.row_length * np.dtype(self.real).itemsize
+            cl.enqueue_fill_buffer(q, self.b["mstate"], self.real(0), 0, nbytes)
         counters = np.zeros(C_LEN, dtype=np.uint32)
         counters[C_NACTIVE] = ps.n
         counters[C_NEXTID] = ps.n
@@ -212,6 +217,8 @@ class FluidSolver(StepLoop):
         """with_dt=False: a step's second pass, which leaves dtlim as the first one wrote it
         (the step's dt is reduced after the first)."""
         name = "interact_fluid" if with_dt else "interact_fluid_nodt"
+        if self.mdbc:  # walls take their state from the fluid as it is now (mdbc.cl)
+            self._run(self.kernels[self.parity], "mdbc_impose", self.g_n, (self.wg,))
         self._run(self.kernels[self.parity], name, self.g_n, (self.wg,))
 
     def dt_partial(self) -> None:
@@ -337,6 +344,8 @@ class FluidSolver(StepLoop):
         # Rebuild the cell tables (sorting sorted particles keeps their order).
         self.sort()
         self.parity = 1 - self.parity
+        if self.moving:  # the motions' transforms at the restored time, as its last step left them
+            self._run(self.kernels[self.parity], "motion_eval2", (self.n_motions,), None)
         self.queue.finish()
 
     def interpolate(self, points3: np.ndarray) -> np.ndarray:

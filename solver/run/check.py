@@ -40,6 +40,36 @@ def zone_report(scene: Scene, memory: int) -> dict[str, object]:
     }
 
 
+def wall_report(scene: Scene) -> dict[str, object] | None:
+    """mDBC walls and periodic axes: what each wall mk is and how many of its particles take
+    a ghost node (those within 2h of their wall, solver/setup/mdbc.py); None where every
+    wall is DBC and nothing is periodic."""
+    case = scene.case
+    periodic = {"xy"[a]: case.period(a) for a in (0, 1) if case.period(a)}
+    if scene.ghost is None and not periodic:
+        return None
+    out: dict[str, object] = {}
+    if periodic:
+        out["periodic"] = {
+            ax: {"period": p, "from": float(scene.dom_min["xy".index(ax)])}
+            for ax, p in periodic.items()
+        }
+    if scene.ghost is not None:
+        mk = scene.particles.mk[scene.ghost_first :]
+        active = scene.ghost_active
+        out["mdbc"] = [
+            {
+                "mks": bc.mks,
+                "slip": bc.slip,
+                "ghost_nodes": int((active & np.isin(mk, bc.mks)).sum()),
+                "particles": int(np.isin(mk, bc.mks).sum()),
+            }
+            for bc in case.boundary_conditions
+            if bc.method == "mdbc"
+        ]
+    return out
+
+
 def _nbytes(plan: dict[str, np.ndarray | int]) -> int:
     # as the solvers allocate: a byte count of at least 16, or the array uploaded
     return sum(max(v, 16) if isinstance(v, int) else v.nbytes for v in plan.values())
@@ -210,5 +240,6 @@ def report(
         },
         "cells": list(scene.ncells),
         "inout": zone_report(scene, sum(memory.values())) if case.inout else None,
+        "walls": wall_report(scene),
         "warnings": warnings_out,
     }

@@ -31,6 +31,8 @@ class ParticleSet:
     pos: np.ndarray  # (N, 3) float64
     mk: np.ndarray  # (N,) int32
     fluid: np.ndarray  # (N,) bool
+    # (N,) int32: the geometry entry that drew each particle (-1: an inlet/outlet buffer's)
+    entry: np.ndarray
 
     @property
     def n(self) -> int:
@@ -164,6 +166,7 @@ def generate(case: Case, base_dir: Path | None = None) -> ParticleSet:
     pos = np.zeros((0, 3))
     mk = np.zeros(0, dtype=np.int32)
     fluid = np.zeros(0, dtype=bool)
+    entry = np.zeros(0, dtype=np.int32)
     org, dp = np.asarray(case.lattice_origin), case.dp
     for i, g in enumerate(case.geometry):
         if isinstance(g, Box):
@@ -187,9 +190,10 @@ def generate(case: Case, base_dir: Path | None = None) -> ParticleSet:
         pos = np.concatenate([pos[survive], p])
         mk = np.concatenate([mk[survive], np.full(len(p), g.mk, dtype=np.int32)])
         fluid = np.concatenate([fluid[survive], np.full(len(p), g.role == "fluid")])
+        entry = np.concatenate([entry[survive], np.full(len(p), i, dtype=np.int32)])
     # Fluid first, then boundary; within a role keep drawing order (stable).
     order = np.argsort(~fluid, kind="stable")
-    return ParticleSet(pos=pos[order], mk=mk[order], fluid=fluid[order])
+    return ParticleSet(pos=pos[order], mk=mk[order], fluid=fluid[order], entry=entry[order])
 
 
 def particle_upper_bound(case: Case) -> int:

@@ -22,6 +22,7 @@ from solver.setup.geometry import (
     generate,
     refuse_unbounded,
 )
+from solver.setup.mdbc import ghost_nodes
 from solver.setup.smoothing import normalisation
 from solver.setup.zones import add_zone_particles, default_capacity
 
@@ -47,6 +48,11 @@ class Scene:
     zone_of: np.ndarray | None = None
     # device particle slots: n, or with zones room for created particles (setup/zones.py)
     capacity: int = 0
+    # mDBC scenes: per boundary particle (drawn index ghost_first + k), its ghost node and
+    # whether it takes one (setup/mdbc.py); None where every wall is DBC
+    ghost: np.ndarray | None = None
+    ghost_active: np.ndarray | None = None
+    ghost_first: int = 0
 
     @property
     def dim(self) -> int:
@@ -73,6 +79,12 @@ class Scene:
     def kernel_ad(self) -> float:
         """The smoothing kernel's normalisation alpha_D (KERNEL_AD in the kernels)."""
         return normalisation(self.case.numerics.kernel, self.h, self.dim)
+
+    def inv_cell(self, axis: int) -> float:
+        """1 / the cell width along an axis: the cell size, or along a periodic axis the
+        period over its (whole) number of cells."""
+        period = self.case.period(axis)
+        return self.ncells[axis] / period if period else 1.0 / self.cell_size
 
     def gravity(self) -> np.ndarray:
         return np.asarray(self.case.constants.gravity, dtype=float)
@@ -110,6 +122,32 @@ def _derived_domain(case: Case, pos: np.ndarray, h: float) -> tuple[np.ndarray, 
     if case.dimension == 2:
         dmin[1] = dmax[1] = 0.0
     return dmin, dmax
+
+
+def _periodic_axis(
+    case: Case, ps: ParticleSet, a: int, cell: float, cells_per_support: int
+) -> tuple[float, float, int]:
+    """A periodic axis's interval [lo, lo + period) (lo: domain.min, or half a dp below the
+    lowest particle) and its cells, each at least the support's 2h / cells_per_support."""
+    period, name = case.period(a), f"periodicity.{'xyz'[a]}"
+    lo = case.domain.min[a] if case.domain is not None else ps.pos[:, a].min() - 0.5 * case.dp
+    hi = lo + period
+    n = int(math.floor(period / cell * (1 + 1e-12)))
+    if n < 2 * cells_per_support + 1:
+        raise CaseError(
+            f"{name}: the period {period:g} m holds {n} cells of {cell:g} m; the neighbour "
+            f"search needs at least {2 * cells_per_support + 1} (a period of "
+            f"{(2 * cells_per_support + 1) * cell:g} m, 5h)"
+        )
+    out = (ps.pos[:, a] < lo - 1e-9 * period) | (ps.pos[:, a] >= hi - 1e-9 * period)
+    if out.any():
+        k = int(np.flatnonzero(out)[0])
+        raise CaseError(
+            f"{name}: particle at {tuple(ps.pos[k])} (mk {int(ps.mk[k])}) lies outside the "
+            f"periodic interval [{lo:g}, {hi:g}) m; the period must exceed the drawing's "
+            "extent by the spacing where it wraps"
+        )
+    return float(lo), float(hi), n
 
 
 def build_scene(case: Case, base_dir: Path | None = None, cells_per_support: int = 2) -> Scene:
@@ -176,13 +214,17 @@ def build_scene(case: Case, base_dir: Path | None = None, cells_per_support: int
             )
     else:
         dmin, dmax = _derived_domain(case, ps.pos, h)
-    why = case.probe_outside(dmin, dmax)
-    if why:
-        raise CaseError(why)
     cell = 2.0 * h / cells_per_support
     nc = [1, 1, 1]
     for a in axes:
         nc[a] = max(1, int(math.ceil((dmax[a] - dmin[a]) / cell)))
+    for a in (0, 1):
+        if case.period(a) and len(fz):
+            dmin[a], dmax[a], nc[a] = _periodic_axis(case, ps, a, cell, cells_per_support)
+    why = case.probe_outside(dmin, dmax)
+    if why:
+        raise CaseError(why)
+    ghosts = ghost_nodes(case, ps, dmin)
     if nc[0] * nc[1] * nc[2] > 2**31 - 2:
         raise CaseError("domain: too many cells for this dp; give a smaller domain")
 
@@ -210,4 +252,7 @@ def build_scene(case: Case, base_dir: Path | None = None, cells_per_support: int
         base_dir=base_dir,
         zone_of=zone_of,
         capacity=capacity,
+        ghost=None if ghosts is None else ghosts[1],
+        ghost_active=None if ghosts is None else ghosts[2],
+        ghost_first=0 if ghosts is None else ghosts[0],
     )

@@ -74,11 +74,12 @@ def add_zone_particles(case: Case, ps: ParticleSet) -> tuple[ParticleSet, np.nda
     bd = keep & ~ps.fluid
     pos = np.concatenate([ps.pos[fl], zp, ps.pos[bd]])
     mk = np.concatenate([ps.mk[fl], zm, ps.mk[bd]])
+    entry = np.concatenate([ps.entry[fl], np.full(len(zp), -1, np.int32), ps.entry[bd]])
     fluid = np.concatenate([np.ones(fl.sum() + len(zp), bool), np.zeros(bd.sum(), bool)])
     zone = np.concatenate(
         [np.full(fl.sum(), -1, np.int32), zz, np.full(bd.sum(), -1, np.int32)]
     ).astype(np.int32)
-    return ParticleSet(pos=pos, mk=mk, fluid=fluid), zone
+    return ParticleSet(pos=pos, mk=mk, fluid=fluid, entry=entry), zone
 
 
 def default_capacity(n: int, n_fluid: int, n_buffer: int) -> int:

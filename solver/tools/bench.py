@@ -22,7 +22,8 @@ from solver.tools import CHECKOUT
 L = 0.146
 
 
-def dambreak(dp_div: int, integrator: str) -> Case:
+def dambreak(dp_div: int, integrator: str, walls: str = "dbc") -> Case:
+    """The dam break at dp = L / dp_div; walls 'mdbc': its tank mDBC with no slip."""
     d = json.loads((CHECKOUT / "cases" / "dambreak2d.json").read_text())
     dp = L / dp_div
     d["dp"] = dp
@@ -31,6 +32,8 @@ def dambreak(dp_div: int, integrator: str) -> Case:
     d["geometry"][1]["size"] = [4 * L + 6 * dp, 0.0, 0.45 + 3 * dp]
     d["numerics"]["integrator"] = integrator
     d["probes"] = []
+    if walls == "mdbc":
+        d["boundary_conditions"] = [{"mks": [0], "method": "mdbc", "slip": "no_slip"}]
     return Case.model_validate(d)
 
 
@@ -112,11 +115,13 @@ def profile(case: Case, precision: str, device: str | None, steps: int) -> dict[
     }
 
 
-def measure(case: Case, precision: str, device: str | None, steps: int) -> dict[str, object]:
+def measure(
+    case: Case, precision: str, device: str | None, steps: int, name: str = "dambreak2d"
+) -> dict[str, object]:
     dev, info = select_device(device)
     scene = build_scene(case)
     wall, t = _time(FluidSolver(scene, dev, precision), steps)
-    return _row("dambreak2d", scene.n, case, precision, steps, wall, info.label, t)
+    return _row(name, scene.n, case, precision, steps, wall, info.label, t)
 
 
 def measure_runner(
@@ -188,6 +193,12 @@ def main() -> None:
                 )  # type: ignore[arg-type]
                 if div == a.dp_div:
                     rows.append(r)
+    # mDBC walls beside DBC: the same dam break, symplectic, single (docs/walls.md)
+    r = measure(
+        dambreak(a.dp_div, "symplectic", "mdbc"), "single", a.device, a.steps, "dambreak2d_mdbc"
+    )
+    print(json.dumps(r), flush=True)
+    rows.append(r)
     if not a.no_structures:
         # CSM3 (699 particles; 1,554 at 8 across for the calibration): per-step overhead
         # decides; structure-only scenes get their own calibration in `check`
@@ -214,6 +225,13 @@ def main() -> None:
         # the dam break FSI (27,956 with a flexible plate, sub-cycled): one fluid step and
         # its k structure sub-steps
         r = measure_runner("dambreak2d_fsi", cases / "dambreak2d_fsi.json", "single", a.device, 50)
+        print(json.dumps(r), flush=True)
+        rows.append(r)
+        # Turek-Hron FSI2 at dp 0.005 (47,127 particles in 50,482 slots): inlet/outlet zones,
+        # shifting, a flag sub-cycled in the flow
+        r = measure_runner(
+            "turek_hron_fsi2", cases / "turek_hron_fsi2.json", "single", a.device, 50
+        )
         print(json.dumps(r), flush=True)
         rows.append(r)
     print(

@@ -32,13 +32,16 @@ from ..conftest import CASES, load_case_dict
 TOL = {"single": 1e-5, "double": 5e-14}
 
 
-def _dambreak(gravity: list[float] | None = None, **numerics: object) -> Case:
+def _dambreak(
+    gravity: list[float] | None = None, case: dict | None = None, **numerics: object
+) -> Case:
     d = load_case_dict("dambreak2d.json")
     d["dp"] = 0.146 / 20
     d["lattice_origin"] = [d["dp"] / 2, 0.0, d["dp"] / 2]
     d["numerics"].update(numerics)
     if gravity is not None:
         d["constants"]["gravity"] = gravity
+    d.update(case or {})
     return Case.model_validate(d)
 
 
@@ -144,6 +147,40 @@ def test_lanes_equal_one_by_one_2d(ctx_factory, precision: str, numerics: dict) 
     for _ in range(200):  # the column falls and spreads: velocities and a free surface
         fs.step()
     _compare(fs, precision)
+
+
+@pytest.mark.parametrize("slip", ["no_slip", "free_slip"])
+def test_lanes_equal_one_by_one_mdbc(ctx_factory, slip: str) -> None:
+    """mDBC walls: the neighbours' velocities come from vseen (mdbc.cl)."""
+    case = _dambreak(case={"boundary_conditions": [{"mks": [0], "slip": slip}]})
+    fs = FluidSolver(build_scene(case), ctx_factory().devices[0], "single")
+    assert fs.spec.defines["MDBC"] == "1"
+    for _ in range(200):
+        fs.step()
+    _compare(fs, "single")
+
+
+def test_lanes_equal_one_by_one_periodic_3d(ctx_factory) -> None:
+    """Periodic along x and y with an mDBC floor: a column half the period wide collapses
+    both ways and meets itself across the wrap, so that neighbour scans wrap (cells.cl).
+    (A uniform layer drifting sideways instead has accelerations far below its pressure
+    terms, and their cancellation, not the lanes, sets the difference there: 3e-4.)"""
+    d = _dambreak3d().model_dump()
+    d["geometry"][1] = {
+        **d["geometry"][1],
+        "point": [0.0, 0.0, -0.02],
+        "size": [0.1, 0.1, 0.22],
+        "fill": {"mode": "shell", "layers": 2, "faces": ["bottom"]},
+    }
+    d["geometry"][0]["size"] = [0.05, 0.1, 0.16]
+    d["periodicity"] = {"x": 0.1, "y": 0.1}
+    d["boundary_conditions"] = [{"mks": [0]}]
+    d["initial_velocities"] = [{"mk": 10, "velocity": [0.3, 0.2, 0.0]}]
+    fs = FluidSolver(build_scene(Case.model_validate(d)), ctx_factory().devices[0], "single")
+    assert fs.spec.defines["PERIODIC_X"] == fs.spec.defines["PERIODIC_Y"] == "1"
+    for _ in range(100):
+        fs.step()
+    _compare(fs, "single")
 
 
 def test_lanes_equal_one_by_one_tilted_gravity(ctx_factory) -> None:

@@ -6,8 +6,9 @@ is developed). Measured (docs/open-boundaries.md, 2026-12-23): at dp = H/20 the 
 through the section is 1.047 U; the RMS error against the parabola is 0.100, 0.089 and 0.110
 of the peak at H/10, H/20 and H/40, not falling with dp, because the DBC walls slip (the
 first fluid layer moves at about half the mean speed, where the parabola has 0.15 to 0.3):
-DBC's limit, not the zones' (mDBC is issue 39). The bounds below sit a little above the H/20
-figures; they fail if the zones lose or gain mass, or the profile loses its shape.
+DBC's limit, not the zones' (with mDBC no-slip walls 0.039 at H/20, docs/walls.md). The
+bounds below sit a little above the H/20 figures; they fail if the zones lose or gain mass,
+or the profile loses its shape.
 """
 
 from __future__ import annotations

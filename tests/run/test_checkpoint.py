@@ -24,6 +24,8 @@ def _case(name: str) -> Case:
         d["time"] = {"end": 0.06, "output_interval": 0.01}
     elif name == "channel_inout2d.json":  # long enough for the inlet to create particles
         d["time"] = {"end": 1.0, "output_interval": 0.25}
+    elif name == "couette_mdbc2d.json":  # the wall passes the period's end
+        d["time"] = {"end": 0.6, "output_interval": 0.1}
     else:
         d["time"] = {"end": 0.03, "output_interval": 0.005}
     return Case.model_validate(d)
@@ -45,7 +47,13 @@ def _read(path) -> dict[str, np.ndarray]:
 
 
 @pytest.mark.parametrize(
-    "name", ["still_water2d.json", "turek_hron_csm3.json", "channel_inout2d.json"]
+    "name",
+    [
+        "still_water2d.json",
+        "turek_hron_csm3.json",
+        "channel_inout2d.json",
+        "couette_mdbc2d.json",  # mDBC walls, one moving and wrapped at the period
+    ],
 )
 def test_resumed_run_equals_uninterrupted(tmp_path, name: str) -> None:
     case = _case(name)

@@ -116,7 +116,7 @@ def test_body_force_on_fluid_or_undrawn_mk_is_refused(mk: int, rule: str) -> Non
     "dim,fluid,period,rule",
     [
         (2, False, 0.1, "needs dimension 3"),
-        (3, True, 0.1, "periodic fluid is not supported"),
+        (3, True, 0.1, "periodic fluid with flexible bodies is not supported"),
         (3, False, 0.01, "below 4h"),
     ],
 )

@@ -1,5 +1,6 @@
 /* Build defines: C_NACTIVE, C_OUTPOS, DIM, DMAX_X, DMAX_Y, DMAX_Z, DMIN_X, DMIN_Y, DMIN_Z,
- * INTEGRATOR_VERLET, INV_CELL, NB, NCELLS, NCX, NCY, NCZ, OUT_GONE, OUT_MASK, OUT_POS.
+ * INTEGRATOR_VERLET, INV_CELL, INV_CELL_X, INV_CELL_Y, NB, NCELLS, NCX, NCY, NCZ, OUT_GONE,
+ * OUT_MASK, OUT_POS, PERIODIC_X, PERIODIC_Y, PERIOD_X, PERIOD_Y.
  * Uses: common.cl, eos.cl. */
 /* Neighbour search: a cell linked list of cells of size 2h, particles sorted by cell.
  * A counting sort (count, scan, scatter) followed by a sort by particle id inside each cell
@@ -8,10 +9,31 @@
  * free slots (OUT_GONE: removed by an inlet/outlet zone, or spare) to NCELLS + 1, so the
  * active particles are always [0, nactive) and the free slots [begin[NCELLS + 1], n). */
 
+/* Periodic fluid (PERIODIC_X, PERIODIC_Y in 3D): along a periodic axis the cell grid spans
+ * exactly one period [DMIN, DMAX) in NCX (NCY) cells of width 1 / INV_CELL_X (_Y), at least
+ * the support's 2h / NB; positions are wrapped into it after each update (periodic_wrap) and
+ * a neighbour scan that runs past either end continues at the other, the neighbour's position
+ * shifted by the period (NB_X, NB_Y, NB_POS: what a kernel adds to a neighbour's coordinates
+ * inside FOR_NEIGHBOUR_RANGES). The grid has at least 2 NB + 1 cells along such an axis, so
+ * no cell is scanned twice. */
+/* p with its periodic coordinates brought into [DMIN, DMIN + period) (a prescribed motion
+ * may carry a wall any number of periods along) */
+inline vec periodic_wrap(vec p) {
+#if PERIODIC_X
+  if (p.x >= DMAX_X || p.x < DMIN_X) p.x -= PERIOD_X * RFLOOR((p.x - DMIN_X) / PERIOD_X);
+  if (p.x >= DMAX_X) p.x = DMIN_X; /* rounding: p.x was a hair below a multiple of it */
+#endif
+#if PERIODIC_Y && DIM == 3
+  if (p.y >= DMAX_Y || p.y < DMIN_Y) p.y -= PERIOD_Y * RFLOOR((p.y - DMIN_Y) / PERIOD_Y);
+  if (p.y >= DMAX_Y) p.y = DMIN_Y;
+#endif
+  return p;
+}
+
 /* The cell holding p, or NCELLS when p lies outside the domain [DMIN, DMAX] (the cell grid
- * may reach a little past DMAX) or is not finite. */
+ * may reach a little past DMAX) or is not finite. Along a periodic axis p is wrapped. */
 inline uint cell_of(vec p) {
-  const real fx = RFLOOR((p.x - DMIN_X) * INV_CELL);
+  const real fx = RFLOOR((p.x - DMIN_X) * INV_CELL_X);
 #if DIM == 2
   const real fz = RFLOOR((p.y - DMIN_Z) * INV_CELL);
   if (!(fx >= (real)0 && fx < (real)NCX && fz >= (real)0 && fz < (real)NCZ) ||
@@ -19,7 +41,7 @@ inline uint cell_of(vec p) {
     return NCELLS;
   return (uint)fx + (uint)NCX * (uint)fz;
 #else
-  const real fy = RFLOOR((p.y - DMIN_Y) * INV_CELL);
+  const real fy = RFLOOR((p.y - DMIN_Y) * INV_CELL_Y);
   const real fz = RFLOOR((p.z - DMIN_Z) * INV_CELL);
   if (!(fx >= (real)0 && fx < (real)NCX && fy >= (real)0 && fy < (real)NCY && fz >= (real)0 &&
         fz < (real)NCZ) || p.x > DMAX_X || p.y > DMAX_Y || p.z > DMAX_Z)
@@ -32,30 +54,88 @@ inline uint cell_of(vec p) {
 #define IMAX(a, b) ((a) > (b) ? (a) : (b))
 #define IMIN(a, b) ((a) < (b) ? (a) : (b))
 
+#if PERIODIC_X
+#define NB_X(x) ((x) + nbsx_)
+#define X_SEGMENTS_ 2
+#else
+#define NB_X(x) (x)
+#define X_SEGMENTS_ 1
+#endif
+#if PERIODIC_Y && DIM == 3
+#define NB_Y(y) ((y) + nbsy_)
+#else
+#define NB_Y(y) (y)
+#endif
+#if DIM == 2
+#define NB_POS(p) ((vec)(NB_X((p).x), (p).y))
+#else
+#define NB_POS(p) ((vec)(NB_X((p).x), NB_Y((p).y), (p).z, (real)0))
+#endif
+
+/* The cells [x0_, x1_] of segment s_ of a row around column cx_, and the shift nbsx_ of its
+ * neighbours: s_ = 0 the cells within the grid, s_ = 1 (periodic x only) those past an end,
+ * taken from the other end. Empty (x0_ > x1_) where there are none. */
+#if PERIODIC_X
+#define ROW_SEGMENT_                                                                       \
+  int x0_ = IMAX(cx_ - NB, 0), x1_ = IMIN(cx_ + NB, NCX - 1);                              \
+  real nbsx_ = (real)0;                                                                    \
+  if (s_ == 1) {                                                                           \
+    if (cx_ - NB < 0) {                                                                    \
+      x0_ = cx_ - NB + NCX;                                                                \
+      x1_ = NCX - 1;                                                                       \
+      nbsx_ = -(PERIOD_X);                                                                 \
+    } else if (cx_ + NB > NCX - 1) {                                                       \
+      x0_ = 0;                                                                             \
+      x1_ = cx_ + NB - NCX;                                                                \
+      nbsx_ = PERIOD_X;                                                                    \
+    } else {                                                                               \
+      x1_ = -1;                                                                            \
+    }                                                                                      \
+  }
+#else
+#define ROW_SEGMENT_                                                                       \
+  const int x0_ = IMAX(cx_ - NB, 0), x1_ = IMIN(cx_ + NB, NCX - 1);
+#endif
+
 /* The neighbour scan shared by every kernel that sums over neighbours: for the cell c of a
  * particle, the contiguous index ranges [jb, je) of the sorted particles in the cells around
- * it (one per row of cells: 2 NB + 1 rows in 2D, (2 NB + 1)^2 in 3D). Needs `begin`. */
+ * it (one per row of cells, and per segment of a row that wraps: 2 NB + 1 rows in 2D,
+ * (2 NB + 1)^2 in 3D). Needs `begin`. */
 #if DIM == 2
 #define FOR_NEIGHBOUR_RANGES(c, jb, je)                                                    \
   {                                                                                        \
     const int cx_ = (int)((c) % NCX), cz_ = (int)((c) / NCX);                              \
-    const int x0_ = IMAX(cx_ - NB, 0), x1_ = IMIN(cx_ + NB, NCX - 1);                      \
     const int z1_ = IMIN(cz_ + NB, NCZ - 1);                                               \
-    for (int z_ = IMAX(cz_ - NB, 0); z_ <= z1_; z_++) {                                    \
-      const uint row_ = (uint)NCX * (uint)z_;                                              \
-      const uint jb = begin[row_ + x0_], je = begin[row_ + x1_ + 1];
+    for (int z_ = IMAX(cz_ - NB, 0); z_ <= z1_; z_++)                                      \
+      for (int s_ = 0; s_ < X_SEGMENTS_; s_++) {                                           \
+        ROW_SEGMENT_                                                                       \
+        if (x0_ > x1_) continue;                                                           \
+        const uint row_ = (uint)NCX * (uint)z_;                                            \
+        const uint jb = begin[row_ + x0_], je = begin[row_ + x1_ + 1];
 #define END_NEIGHBOUR_RANGES \
   }                          \
   }
 #else
+#if PERIODIC_Y
+#define Y_RANGE_(cy_) for (int yy_ = cy_ - NB; yy_ <= cy_ + NB; yy_++)
+#define Y_ROW_                                                                             \
+  const int y_ = yy_ < 0 ? yy_ + NCY : (yy_ >= NCY ? yy_ - NCY : yy_);                     \
+  const real nbsy_ = yy_ < 0 ? -(PERIOD_Y) : (yy_ >= NCY ? (PERIOD_Y) : (real)0);
+#else
+#define Y_RANGE_(cy_) for (int yy_ = IMAX(cy_ - NB, 0); yy_ <= IMIN(cy_ + NB, NCY - 1); yy_++)
+#define Y_ROW_ const int y_ = yy_;
+#endif
 #define FOR_NEIGHBOUR_RANGES(c, jb, je)                                                    \
   {                                                                                        \
     const int cx_ = (int)((c) % NCX), cy_ = (int)(((c) / NCX) % NCY);                      \
     const int cz_ = (int)((c) / (NCX * NCY));                                              \
-    const int x0_ = IMAX(cx_ - NB, 0), x1_ = IMIN(cx_ + NB, NCX - 1);                      \
-    const int y1_ = IMIN(cy_ + NB, NCY - 1), z1_ = IMIN(cz_ + NB, NCZ - 1);                \
+    const int z1_ = IMIN(cz_ + NB, NCZ - 1);                                               \
     for (int z_ = IMAX(cz_ - NB, 0); z_ <= z1_; z_++)                                      \
-      for (int y_ = IMAX(cy_ - NB, 0); y_ <= y1_; y_++) {                                  \
+      Y_RANGE_(cy_)                                                                        \
+      for (int s_ = 0; s_ < X_SEGMENTS_; s_++) {                                           \
+        Y_ROW_                                                                             \
+        ROW_SEGMENT_                                                                       \
+        if (x0_ > x1_) continue;                                                           \
         const uint row_ = (uint)NCX * ((uint)y_ + (uint)NCY * (uint)z_);                   \
         const uint jb = begin[row_ + x0_], je = begin[row_ + x1_ + 1];
 #define END_NEIGHBOUR_RANGES \

@@ -1,7 +1,7 @@
 /* Build defines: BOUND_FORCE, C0, CODE_SHIFT, COUPLED, C_NACTIVE, DDT_COEF, DDT_FOURTAKAS,
  * DDT_MOLTENI, DIM, ETA2, F_INOUT, F_LOAD, GRAVITY_VERTICAL, GRAV_X, GRAV_Y, GRAV_Z, H,
  * HAS_INOUT, INV_B_EOS, INV_GAMMA, INV_H, INV_W_DP, KERNEL_AD, KERNEL_CUBIC, KERNEL_FK0,
- * KERNEL_WENDLAND, MASS_F, N_PARTICLES, RHO0, SHIFTING, SHIFT_TFS, SH_NO_BOUNDARIES,
+ * KERNEL_WENDLAND, MASS_F, MDBC, N_PARTICLES, RHO0, SHIFTING, SHIFT_TFS, SH_NO_BOUNDARIES,
  * SH_NO_FIXED, SUPPORT2, TYPE_MASK, T_BODY, T_BOUND, T_FLUID, USE_DOUBLE, VISCO_ARTIFICIAL,
  * VISCO_LAMINAR, VISC_ALPHA, VISC_NU.
  * Uses: common.cl, cells.cl. */
@@ -133,14 +133,25 @@ inline realv kernel_fk_shape(const realv rr2) {
 #define INTERACT_SHIFT
 #define INTERACT_SHIFT_PASS
 #endif
+/* mDBC (mdbc.cl): the neighbours' velocities as the fluid sees them (vseen: an mDBC wall's
+ * mirrored velocity, every other particle's own) */
+#if MDBC
+#define INTERACT_MDBC , __global const vec *vseen
+#define INTERACT_MDBC_PASS , vseen
+#define VEL_NB vseen
+#else
+#define INTERACT_MDBC
+#define INTERACT_MDBC_PASS
+#define VEL_NB vel
+#endif
 #define INTERACT_PARAMS                                                                    \
   __global const uint *counters, __global const vec *pos, __global const vec *vel,         \
       __global const real *rho, __global const real *press, __global const uint *code,     \
       __global const uint *pcell, __global const uint *begin, __global vec *ace,           \
-      __global real *drho, __global real *dtlim INTERACT_BODY INTERACT_SHIFT
+      __global real *drho, __global real *dtlim INTERACT_BODY INTERACT_SHIFT INTERACT_MDBC
 #define INTERACT_PASS                                                                      \
   counters, pos, vel, rho, press, code, pcell, begin, ace, drho, dtlim INTERACT_BODY_PASS     \
-      INTERACT_SHIFT_PASS
+      INTERACT_SHIFT_PASS INTERACT_MDBC_PASS
 
 /* with_dt: also each particle's time-step limit (dtlim), which only a step's first
  * interaction needs (the step's dt is reduced from it); a constant at each call, so the
@@ -195,10 +206,10 @@ inline void interact(INTERACT_PARAMS, const bool with_dt) {
       for (uint j0 = jb; j0 < je; j0 += NEIGHBOUR_LANES) {
 #if NEIGHBOUR_LANES == 1
         const uint j = j0;
-        const vec pb = pos[j], vb = vel[j];
-        const realv xb = pb.x, zb = VZ(pb), vxb = vb.x, vzb = VZ(vb);
+        const vec pb = pos[j], vb = VEL_NB[j];
+        const realv xb = NB_X(pb.x), zb = VZ(pb), vxb = vb.x, vzb = VZ(vb);
 #if DIM == 3
-        const realv yb = pb.y, vyb = vb.y;
+        const realv yb = NB_Y(pb.y), vyb = vb.y;
 #endif
         const realv rhob = rho[j], prb = press[j];
         const uintv codeb = code[j];
@@ -208,14 +219,15 @@ inline void interact(INTERACT_PARAMS, const bool with_dt) {
         const uintv jl = j + lane;
         const maskv in_row = UMASK((jl >= j0) & (jl < je));
         __global const real *pp = (__global const real *)(pos + j);
-        __global const real *vp = (__global const real *)(vel + j);
+        __global const real *vp = (__global const real *)(VEL_NB + j);
 #if DIM == 2
         const real16 p16 = LOAD16(pp), v16 = LOAD16(vp);
-        const realv xb = p16.even, zb = p16.odd, vxb = v16.even, vzb = v16.odd;
+        const realv xb = NB_X(p16.even), zb = p16.odd, vxb = v16.even, vzb = v16.odd;
 #else
         const real16 p0 = LOAD16(pp), p1 = LOAD16(pp + 16);
         const real16 v0 = LOAD16(vp), v1 = LOAD16(vp + 16);
-        const realv xb = (realv)(p0.s048c, p1.s048c), yb = (realv)(p0.s159d, p1.s159d);
+        const realv xb = NB_X((realv)(p0.s048c, p1.s048c));
+        const realv yb = NB_Y((realv)(p0.s159d, p1.s159d));
         const realv zb = (realv)(p0.s26ae, p1.s26ae);
         const realv vxb = (realv)(v0.s048c, v1.s048c), vyb = (realv)(v0.s159d, v1.s159d);
         const realv vzb = (realv)(v0.s26ae, v1.s26ae);

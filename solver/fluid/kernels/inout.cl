@@ -1,11 +1,11 @@
 /* Build defines: CODE_SHIFT, C_CREATED, C_NACTIVE, C_NEXTID, C_NOSLOT, C_REMOVED, DIM,
- * F_INOUT, GRAV_Z, INTEGRATOR_VERLET, INV_B_EOS, INV_GAMMA, MASS_F, NCELLS, N_PARTICLES,
- * N_ZONES, OUT_GONE, OUT_MASK, RHO0, SUPPORT2, S_T, TYPE_MASK, T_FLUID, USE_DOUBLE,
- * ZI_REMOVE, ZONE_MASK, ZONE_ORIGIN_SHIFT, ZP_PARABOLIC, ZR_EXTRAPOLATED, ZR_FIXED,
- * ZR_HYDROSTATIC, ZV_EXTRAPOLATED, ZV_SERIES, Z_DEPTH, Z_FACE, Z_HALF, Z_HI, Z_INPUT, Z_LO,
- * Z_MID, Z_NORMAL, Z_PROFILE, Z_RAMP, Z_REFILL, Z_RHO, Z_RMODE, Z_SER_LEN, Z_SER_OFF,
- * Z_SPEED, Z_STRIDE, Z_VMODE, Z_ZSURF.
- * Uses: common.cl, eos.cl, cells.cl. */
+ * F_INOUT, GRAV_Z, INTEGRATOR_VERLET, INV_B_EOS, INV_GAMMA, NCELLS, N_PARTICLES, N_ZONES,
+ * OUT_GONE, OUT_MASK, RHO0, S_T, TYPE_MASK, T_FLUID, USE_DOUBLE, ZI_REMOVE, ZONE_MASK,
+ * ZONE_ORIGIN_SHIFT, ZP_PARABOLIC, ZR_EXTRAPOLATED, ZR_FIXED, ZR_HYDROSTATIC,
+ * ZV_EXTRAPOLATED, ZV_SERIES, Z_DEPTH, Z_FACE, Z_HALF, Z_HI, Z_INPUT, Z_LO, Z_MID, Z_NORMAL,
+ * Z_PROFILE, Z_RAMP, Z_REFILL, Z_RHO, Z_RMODE, Z_SER_LEN, Z_SER_OFF, Z_SPEED, Z_STRIDE,
+ * Z_VMODE, Z_ZSURF.
+ * Uses: common.cl, eos.cl, extrapolate.cl. */
 /* Inlet/outlet zones: buffer layers of fluid particles whose velocity and density are
  * imposed or extrapolated (Tafuni, Dominguez, Vacondio & Crespo 2018, CMAME 342; as
  * DualSPHysics' inout zones). A buffer particle is T_FLUID with F_INOUT set and its zone + 1
@@ -89,111 +89,6 @@ inline real zone_profile(__global const real *t, const vec p) {
   return out;
 }
 
-#define NQ (DIM + 1) /* unknowns of the corrected interpolation: the value and its gradient */
-
-/* Density and velocity at a buffer particle p from its ghost node g mirrored into the fluid:
- * a first-order corrected (consistent) interpolation at g over the plain fluid around it
- * gives each field and its gradient, extrapolated back to p (Tafuni et al. 2018, eq. 19-21;
- * as DualSPHysics). Where the matrix is ill-conditioned (|det| < 1e-3, DualSPHysics'
- * threshold) the Shepard average at g is taken instead; with no fluid around g, false. */
-inline bool zone_extrapolate(const vec g, const vec p, __global const vec *pos,
-                             __global const vec *vel, __global const real *rho,
-                             __global const uint *code, __global const uint *begin,
-                             real *r_out, vec *v_out) {
-  const uint c = cell_of(g);
-  if (c >= NCELLS) return false;
-  real a[NQ][NQ], b[NQ][NQ]; /* b: rhs per field (density, then velocity components) */
-  for (int r = 0; r < NQ; r++)
-    for (int k = 0; k < NQ; k++) a[r][k] = b[r][k] = (real)0;
-  FOR_NEIGHBOUR_RANGES(c, jb, je)
-      for (uint j = jb; j < je; j++) {
-        if ((code[j] & (TYPE_MASK | F_INOUT)) != T_FLUID) continue;
-        const vec pj = pos[j];
-        const vec d = g - pj;
-        const real rr2 = VDOT(d, d);
-        if (rr2 >= SUPPORT2) continue;
-        const real vol = MASS_F / rho[j];
-        const real w = vol * kernel_w(rr2), fk = vol * kernel_fk(rr2);
-        const vec vj = vel[j];
-        real wv[NQ], tv[NQ], fv[NQ];
-        wv[0] = w;
-        tv[0] = (real)1;
-        fv[0] = rho[j];
-        wv[1] = fk * d.x;
-        tv[1] = -d.x;
-        fv[1] = vj.x;
-        wv[2] = fk * d.y;
-        tv[2] = -d.y;
-        fv[2] = vj.y;
-#if DIM == 3
-        wv[3] = fk * d.z;
-        tv[3] = -d.z;
-        fv[3] = vj.z;
-#endif
-        for (int r = 0; r < NQ; r++)
-          for (int k = 0; k < NQ; k++) {
-            a[r][k] += wv[r] * tv[k];
-            b[r][k] += wv[r] * fv[k];
-          }
-      }
-  END_NEIGHBOUR_RANGES
-  if (!(a[0][0] > (real)0)) return false;
-  real shep[NQ];
-  for (int k = 0; k < NQ; k++) shep[k] = b[0][k] / a[0][0];
-  /* Gaussian elimination with partial pivoting of a x = b for the NQ fields at once */
-  real det = (real)1;
-  for (int col = 0; col < NQ; col++) {
-    int piv = col;
-    for (int r = col + 1; r < NQ; r++)
-      if (fabs(a[r][col]) > fabs(a[piv][col])) piv = r;
-    if (piv != col) {
-      det = -det;
-      for (int k = 0; k < NQ; k++) {
-        real tmp = a[col][k];
-        a[col][k] = a[piv][k];
-        a[piv][k] = tmp;
-        tmp = b[col][k];
-        b[col][k] = b[piv][k];
-        b[piv][k] = tmp;
-      }
-    }
-    det *= a[col][col];
-    if (fabs(a[col][col]) < (real)1e-30) break;
-    for (int r = col + 1; r < NQ; r++) {
-      const real f = a[r][col] / a[col][col];
-      for (int k = col; k < NQ; k++) a[r][k] -= f * a[col][k];
-      for (int k = 0; k < NQ; k++) b[r][k] -= f * b[col][k];
-    }
-  }
-  real out[NQ];
-  if (fabs(det) >= (real)1e-3) {
-    real x[NQ][NQ]; /* x[unknown][field] */
-    for (int r = NQ - 1; r >= 0; r--)
-      for (int k = 0; k < NQ; k++) {
-        real s = b[r][k];
-        for (int m = r + 1; m < NQ; m++) s -= a[r][m] * x[m][k];
-        x[r][k] = s / a[r][r];
-      }
-    const vec dpg = p - g;
-    for (int k = 0; k < NQ; k++) {
-#if DIM == 2
-      out[k] = x[0][k] + dpg.x * x[1][k] + dpg.y * x[2][k];
-#else
-      out[k] = x[0][k] + dpg.x * x[1][k] + dpg.y * x[2][k] + dpg.z * x[3][k];
-#endif
-    }
-  } else {
-    for (int k = 0; k < NQ; k++) out[k] = shep[k];
-  }
-  *r_out = out[0];
-#if DIM == 2
-  *v_out = (vec)(out[1], out[2]);
-#else
-  *v_out = (vec)(out[1], out[2], out[3], (real)0);
-#endif
-  return true;
-}
-
 __kernel void inout_impose(__global const uint *counters, __global const real *state,
                            __global const real *ztab, __global const real *zser,
                            __global const vec *pos, __global vec *vel, __global real *rho,
@@ -215,11 +110,10 @@ __kernel void inout_impose(__global const uint *counters, __global const real *s
   real r = rho[i];
   if (vm == ZV_EXTRAPOLATED || rm == ZR_EXTRAPOLATED) {
     const vec g = p - ((real)2 * zone_s(t, p)) * n;
-    real re;
-    vec ve;
-    if (zone_extrapolate(g, p, pos, vel, rho, code, begin, &re, &ve)) {
-      if (vm == ZV_EXTRAPOLATED) v = ve;
-      if (rm == ZR_EXTRAPOLATED) r = re;
+    real out[NQ], shep[NQ];
+    if (ghost_extrapolate(g, p, pos, vel, rho, code, begin, TYPE_MASK | F_INOUT, out, shep) != GHOST_NONE) {
+      if (vm == ZV_EXTRAPOLATED) v = ghost_vec(out);
+      if (rm == ZR_EXTRAPOLATED) r = out[0];
     }
   }
   if (vm != ZV_EXTRAPOLATED) v = (zone_speed(t, zser, state[S_T]) * zone_profile(t, p)) * n;

@@ -45,7 +45,7 @@ __kernel void symplectic_predictor(__global const uint *counters, __global const
     pos_pre[i] = p0;
     vel_pre[i] = v0;
     vel[i] = v0 + hdt * ace[i];
-    pos[i] = p0 + hdt * v0;
+    pos[i] = periodic_wrap(p0 + hdt * v0);
   } else {
     r = RMAX(r, RHO0);
   }
@@ -75,6 +75,7 @@ __kernel void symplectic_corrector(__global uint *counters, __global const real 
 #if SHIFTING
     p += (-SHIFT_A * H * RSQRT(VDOT(v, v)) * dt) * shift[i];
 #endif
+    p = periodic_wrap(p);
     vel[i] = v;
     pos[i] = p;
     rho[i] = r;
@@ -110,6 +111,7 @@ __kernel void verlet_update(__global uint *counters, __global const real *state,
 #if SHIFTING
     p += (-SHIFT_A * H * RSQRT(VDOT(v, v)) * dt) * shift[i];
 #endif
+    p = periodic_wrap(p);
     velm1[i] = v;
     vel[i] = vn;
     pos[i] = p;

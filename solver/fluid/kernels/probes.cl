@@ -20,7 +20,7 @@ __kernel void interpolate_points(const uint npts, __global const vec *pts,
     FOR_NEIGHBOUR_RANGES(c, jb, je)
         for (uint j = jb; j < je; j++) {
           if ((code[j] & TYPE_MASK) != T_FLUID) continue;
-          const vec dx = pa - pos[j];
+          const vec dx = pa - NB_POS(pos[j]);
           const real rr2 = dot(dx, dx);
           if (rr2 >= SUPPORT2) continue;
           const real w = kernel_w(rr2) * MASS_F / rho[j];

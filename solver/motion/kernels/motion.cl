@@ -1,8 +1,8 @@
-/* Build defines: CODE_SHIFT, C_NACTIVE, DIM, HAS_CLAMP_MOTION, HAS_FLUID_MOTION, MO_C, MO_END,
- * MO_K, MO_KIND, MO_LINEAR, MO_P, MO_ROT, MO_ROTSIN, MO_SER_LEN, MO_SER_OFF, MO_SER_STRIDE,
- * MO_START, MO_STRIDE, MO_TSERIES, MS_COS, MS_D, MS_DD, MS_SIN, MS_STARTED, MS_STRIDE, MS_THD,
- * S_DT, S_T, S_TC, S_TPREV, TYPE_MASK, T_MOVING.
- * Uses: common.cl. */
+/* Build defines: CODE_SHIFT, C_NACTIVE, DIM, HAS_CLAMP_MOTION, HAS_FLUID_MOTION, MO_C,
+ * MO_END, MO_K, MO_KIND, MO_LINEAR, MO_P, MO_ROT, MO_ROTSIN, MO_SER_LEN, MO_SER_OFF,
+ * MO_SER_STRIDE, MO_START, MO_STRIDE, MO_TSERIES, MS_COS, MS_D, MS_DD, MS_SIN, MS_STARTED,
+ * MS_STRIDE, MS_THD, S_DT, S_T, S_TC, S_TPREV, TYPE_MASK, T_MOVING.
+ * Uses: common.cl, cells.cl. */
 /* Prescribed motion of boundary particles (DualSPHysics' mvrect, mvrot, mvrotsinu, mvfile,
  * mvrotfile), evaluated on the device from the simulated time: a motion is a displacement
  * d(t) plus a rotation by theta(t) about an axis through c, applied to the reference
@@ -184,7 +184,7 @@ __kernel void fluid_motion(__global const uint *counters, __global const uint *c
   motion_transform(mtab, m, o[MS_COS], o[MS_SIN], o[MS_THD],
                    (real4)(o[MS_D], o[MS_D + 1], o[MS_D + 2], 0),
                    (real4)(o[MS_DD], o[MS_DD + 1], o[MS_DD + 2], 0), to3(x0), &x, &v);
-  pos[i] = from3(x);
+  pos[i] = periodic_wrap(from3(x));
   vel[i] = from3(v);
 }
 #endif

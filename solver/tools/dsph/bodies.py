@@ -24,6 +24,9 @@ _SAME_AS_FLEXSPH: dict[str, tuple[float, str]] = {
     "SavePosDouble": (0, "flexsph writes positions in the run's precision"),
 }
 
+# Parameters of the walls (Bodies._wall_parameter)
+_WALL_KEYS = ("Boundary", "SlipMode", "NoPenetration", "MdbcThreshold", "MdbcFastSingle")
+
 # Parameters that pick one of a few numbered options: key -> (numerics field, options).
 _CHOICES: dict[str, tuple[str, dict[int, str]]] = {
     "StepAlgorithm": ("integrator", {1: "verlet", 2: "symplectic"}),
@@ -42,6 +45,8 @@ class _Parameters:
     visco_kind: str = "artificial"
     dens_kind: str | None = None
     dens_delta: float | None = None
+    boundary: etree._Element | None = None  # Boundary 2 (mDBC)'s parameter, where given
+    slip: str = "wall_velocity"  # SlipMode, DualSPHysics' default 1
 
 
 class Bodies:
@@ -90,6 +95,42 @@ class Bodies:
             bodies.append(body)
         if bodies:
             self.case["flexible_bodies"] = bodies
+
+    def _wall_parameter(self, p: etree._Element, key: str, x: float, acc: _Parameters) -> None:
+        """Boundary, SlipMode, NoPenetration and mDBC's tuning keys."""
+        v = int(x)
+        if key == "Boundary":
+            if v not in (1, 2):
+                raise ImportFailure(f"{_where(p)}: Boundary {v} is not 1 (DBC) or 2 (mDBC)")
+            acc.boundary = p if v == 2 else None
+        elif key == "SlipMode":
+            modes = {1: "wall_velocity", 2: "no_slip", 3: "free_slip"}
+            if v not in modes:
+                raise ImportFailure(f"{_where(p)}: SlipMode {v} is not 1, 2 or 3")
+            acc.slip = modes[v]
+        elif key == "NoPenetration":
+            if v != 0:
+                self.note(
+                    p,
+                    "NoPenetration: DualSPHysics 5.4's penetration control is not carried; "
+                    "flexsph's mDBC walls never fall below rho0 instead (docs/walls.md)",
+                )
+        else:
+            self.note(p, f"{key}: flexsph's mDBC has no such setting (docs/walls.md)")
+
+    def _mdbc(self, p: etree._Element, slip: str) -> None:
+        """Boundary 2: mDBC on every rigid wall mk (fixed or moving) with SlipMode's slip;
+        flexible bodies keep DBC (DualSPHysics 5.4 applies mDBC to them too)."""
+        flex = {b["mk"] for b in self.case.get("flexible_bodies", [])}
+        walls = sorted({g["mk"] for g in self.case["geometry"] if g["role"] == "boundary"})
+        rigid = [m for m in walls if m not in flex]
+        if rigid:
+            self.case["boundary_conditions"] = [{"mks": rigid, "method": "mdbc", "slip": slip}]
+        self.notes.append(
+            f"{_where(p)}: Boundary 2 carried as mDBC ({slip}) on the wall mks {rigid}; its "
+            "ghost nodes come from flexsph's own geometry, not DualSPHysics' <normals> "
+            "(docs/walls.md)" + (f"; the flexible bodies {sorted(flex)} keep DBC" if flex else "")
+        )
 
     # --------------------------------------------------------------------- parameters
     def parameters(self) -> None:
@@ -155,13 +196,8 @@ class Bodies:
             time["output_interval"] = fval()
         elif key == "CFLnumber":
             num["cfl"] = fval()
-        elif key == "Boundary":
-            if int(fval()) != 1:
-                self.note(
-                    p,
-                    f"Boundary={raw}: flexsph uses the dynamic boundary "
-                    "condition (DBC, Boundary=1); mDBC is not carried",
-                )
+        elif key in _WALL_KEYS:
+            self._wall_parameter(p, key, fval(), acc)
         elif key == "PartsOutMax":
             num["max_excluded_fraction"] = fval()
         elif key in _SAME_AS_FLEXSPH and fval() == _SAME_AS_FLEXSPH[key][0]:
@@ -195,6 +231,8 @@ class Bodies:
             lo = rho_out.get("RhopOutMin", 700.0) / rho0
             hi = rho_out.get("RhopOutMax", 1300.0) / rho0
             num["density_band"] = [lo, hi]
+        if acc.boundary is not None:
+            self._mdbc(acc.boundary, acc.slip)
         if "end" not in time:
             raise ImportFailure(f"{_where(ps)}: parameter TimeMax is missing")
         time.setdefault("output_interval", time["end"])

@@ -27,7 +27,10 @@ _KNOWN_NOT_CARRIED = {
     "setmkvoid": "void drawing (removal of particles) is not carried",
     "shapeout": "shape output for visualisation only",
     "setfrdrawmode": "floating-body drawing mode is not carried",
-    "setnormal": "normals are not used by flexsph",
+    "setnormal": "normals are not used by flexsph (mDBC's ghost nodes come from its own "
+    "geometry, docs/walls.md)",
+    "setnormalinvert": "normals are not used by flexsph (mDBC's ghost nodes come from its "
+    "own geometry, docs/walls.md)",
     "drawline": "line drawing is not carried",
     "drawtriangle": "triangle drawing is not carried",
     "drawpyramid": "pyramid drawing is not carried",
@@ -61,9 +64,30 @@ class Drawing:
         mk: tuple[str, int] | None = None
         mode = "full"
         offset = np.zeros(3)
+        points = True  # setactive drawpoints: shapes drawn while it is 0 make no particles
         for el in _elements(ml):
             tag = el.tag
-            if tag == "setdrawmode":
+            if tag == "newvarcte":
+                continue  # constants, evaluated before drawing (expr.py)
+            if tag == "setactive":
+                points = el.get("drawpoints", "1").strip().lower() not in ("0", "false")
+            elif tag == "resetdraw":
+                points, mk, mode, offset = True, None, "full", np.zeros(3)
+            elif not points:
+                if tag.startswith("draw") or tag in ("fillbox",):
+                    self.note(
+                        el,
+                        "drawn with drawpoints 0 (shapes only, for DualSPHysics' normals): "
+                        "no particles; flexsph's mDBC takes its ghost nodes from the "
+                        "particles' own geometry (docs/walls.md)",
+                    )
+                elif tag in ("setmkbound", "setmkfluid", "setshapemode", "setnormalinvert"):
+                    pass  # settings for those shapes
+                elif tag in _KNOWN_NOT_CARRIED:
+                    self.note(el, _KNOWN_NOT_CARRIED[tag])
+                else:
+                    raise ImportFailure(f"{_where(el)}: unknown drawing command '{tag}'")
+            elif tag == "setdrawmode":
                 mode = _attr(el, "mode").strip().lower()
                 if mode not in ("full", "solid", "face"):
                     raise ImportFailure(
@@ -141,8 +165,11 @@ class Drawing:
                         "use solid or left|right|bottom|top|front|back|all"
                     )
                 fill = {"mode": "shell", "layers": 1, "faces": sorted(faces)}
+            lay = _child(el, "layers", required=False)
+            if lay is not None:
+                p, s, fill = self._layers(lay, p, s, fill)
             for c in el:
-                if isinstance(c.tag, str) and c.tag not in ("boxfill", "point", "size"):
+                if isinstance(c.tag, str) and c.tag not in ("boxfill", "point", "size", "layers"):
                     self.note(c, f"<{c.tag}> of drawbox is not carried")
             self.geometry.append(
                 {**base, "shape": "box", "point": p.tolist(), "size": s.tolist(), "fill": fill}
@@ -168,9 +195,21 @@ class Drawing:
             p2 = np.array([_num(pts[1], a, 0.0) for a in "xyz"]) + off
             r = _num(el, "radius")
             if self.dim == 2:
-                raise ImportFailure(
-                    f"{_where(el)}: drawcylinder in a 2D case; draw a circle with drawsphere"
+                if abs(p1[0] - p2[0]) > 1e-12 or abs(p1[2] - p2[2]) > 1e-12:
+                    raise ImportFailure(
+                        f"{_where(el)}: a 2D case's cylinder must lie along y (its circle "
+                        "in the x-z plane)"
+                    )
+                self._check_plane(el, min(p1[1], p2[1]), max(p1[1], p2[1]))
+                self.notes.append(
+                    f"{_where(el)}: a cylinder along y in a 2D case is drawn as its circle "
+                    "(a 'sphere' entry)"
                 )
+                self.geometry.append(
+                    {**base, "shape": "sphere", "center": p1.tolist(), "radius": r}
+                    | {"fill": self._fill(mode)}
+                )
+                return
             self.geometry.append(
                 {
                     **base,
@@ -186,6 +225,49 @@ class Drawing:
             self.geometry.append({**base, "shape": "particles", "points": [p.tolist()]})
         else:
             self.fillbox(el, base, off)
+
+    def _layers(
+        self, lay: etree._Element, p: np.ndarray, s: np.ndarray, fill: dict[str, Any]
+    ) -> tuple[np.ndarray, np.ndarray, dict[str, Any]]:
+        """<layers vdp="0,1,...,n-1"/>: GenCase draws the box's faces again n - 1 times,
+        each moved out along its normal by k dp, over the same lateral extent; flexsph's
+        n-layer shell of the box grown by (n - 1) dp across those faces is the same set of
+        nodes (where faces along two axes meet, the grown shell also fills the corner
+        between their outer layers)."""
+        raw = _attr(lay, "vdp")
+        try:
+            vdp = [int(v) for v in raw.replace(";", ",").split(",") if v.strip()]
+        except ValueError:
+            raise ImportFailure(f"{_where(lay)}: vdp='{raw}' is not a list of integers") from None
+        n = len(vdp)
+        if vdp != list(range(n)):
+            raise ImportFailure(
+                f"{_where(lay)}: vdp='{raw}': flexsph carries layers 0,1,...,n-1 (outward, "
+                "one dp apart)"
+            )
+        if fill["mode"] != "shell" or n == 1:
+            if n > 1:
+                self.note(lay, "layers of a solid box add nothing (drawn once)")
+            return p, s, fill
+        grow = (n - 1) * float(self.case["dp"])
+        p, s = p.copy(), s.copy()
+        axis = {"left": 0, "right": 0, "front": 1, "back": 1, "bottom": 2, "top": 2}
+        low = {"left", "front", "bottom"}
+        axes = {axis[f] for f in fill["faces"] if not (self.dim == 2 and axis[f] == 1)}
+        for f in fill["faces"]:
+            a = axis[f]
+            if self.dim == 2 and a == 1:
+                continue
+            if f in low:
+                p[a] -= grow
+            s[a] += grow
+        if len(axes) > 1:
+            self.note(
+                lay,
+                f"{n} layers on faces across {len(axes)} axes: the corners between their "
+                "outer layers are filled too (GenCase leaves them empty)",
+            )
+        return p, s, {**fill, "layers": n}
 
     def fillbox(self, el: etree._Element, base: dict[str, Any], off: np.ndarray) -> None:
         """GenCase's fillbox: the void nodes inside the box connected (face-adjacent) to the

@@ -27,6 +27,7 @@ from schemas.case import Case, Primitive
 from solver.errors import CaseError, validation_lines
 from solver.tools.dsph.bodies import Bodies
 from solver.tools.dsph.drawing import Drawing
+from solver.tools.dsph.expr import resolve
 from solver.tools.dsph.inout import Inout
 from solver.tools.dsph.motions import Motions
 from solver.tools.dsph.xml import (
@@ -56,7 +57,7 @@ class ImportResult:
 class _Importer(Drawing, Motions, Bodies, Inout):
     def __init__(self, xml: Path) -> None:
         self.xml = xml
-        self.root = parse_xml(xml)
+        self.root = resolve(parse_xml(xml))
         self.notes: list[str] = []
         self.case: dict[str, Any] = {}
         self.boundcount = DEFAULT_BOUNDCOUNT
@@ -92,7 +93,13 @@ class _Importer(Drawing, Motions, Bodies, Inout):
         casedef = self.find("casedef")
         assert casedef is not None
         for el in _elements(casedef):
-            if el.tag not in ("constantsdef", "mkconfig", "geometry", "motion"):
+            if el.tag == "normals":
+                self.note(
+                    el,
+                    "DualSPHysics' normals: flexsph's mDBC takes its ghost nodes from its "
+                    "own geometry (docs/walls.md)",
+                )
+            elif el.tag not in ("constantsdef", "mkconfig", "geometry", "motion"):
                 self.note(el, "section not used by flexsph")
         ex = self.root.find("execution")
         if ex is not None:

@@ -1,0 +1,92 @@
+/* Build defines: CODE_SHIFT, C_NACTIVE, DIM, HAS_FLUID_MOTION, MDBC_FIRST, MS_COS, MS_D,
+ * MS_DD, MS_SIN, MS_STARTED, MS_STRIDE, MS_THD, RHO0, SL_FREE_SLIP, SL_NO_SLIP, TYPE_MASK,
+ * T_BOUND, T_MOVING.
+ * Uses: common.cl, eos.cl, cells.cl, extrapolate.cl, motion.cl. */
+/* Modified dynamic boundary conditions (mDBC; English et al. 2022, Comp. Part. Mech. 9; as
+ * DualSPHysics' Boundary 2). Before each fluid interaction, every boundary particle of an
+ * mDBC wall takes its density from its ghost node g (mirrored across the wall into the fluid,
+ * solver/setup/mdbc.py) by the first-order corrected extrapolation over the fluid around g,
+ * zone buffers included (Shepard where the matrix is ill-conditioned; rho0 with no fluid
+ * around g: a dry wall has no pressure), never below rho0 (a wall under tension would pull
+ * the fluid into it, as DBC's boundaries never do), and the
+ * velocity the fluid sees at it (vseen) from the Shepard velocity v_g there:
+ *   wall_velocity  v_wall                         (DualSPHysics SlipMode 1)
+ *   no_slip        2 v_wall - v_g                 (SlipMode 2)
+ *   free_slip      v_g less twice its normal part, relative to the wall (SlipMode 3).
+ * vseen is the particle's own velocity for fluid and DBC particles. vel stays every particle's
+ * own velocity (motion, output and the bodies read it); fluid.cl takes its neighbours'
+ * velocities from vseen in an mDBC scene. gtab holds, per boundary particle (drawn index
+ * MDBC_FIRST + k, by id: the sort never moves it), the ghost node in the reference
+ * configuration and the slip code (0: a DBC wall); a moving wall's ghost moves with its
+ * motion's transform (motion.cl). */
+
+inline vec mdbc_point(const real4 a) {
+#if DIM == 2
+  return (vec)(a.x, a.z);
+#else
+  return (vec)(a.x, a.y, a.z, (real)0);
+#endif
+}
+
+__kernel void mdbc_impose(__global const uint *counters, __global const uint *code,
+                          __global const uint *id, __global const vec *pos,
+                          __global const vec *vel, __global real *rho, __global real *press,
+                          __global const uint *begin, __global const real4 *gtab,
+                          __global vec *vseen
+#if HAS_FLUID_MOTION
+                          ,
+                          __global const real *mtab, __global const real *mstate
+#endif
+) {
+  const uint i = get_global_id(0);
+  if (i >= counters[C_NACTIVE]) return;
+  const uint c = code[i];
+  const uint t = c & TYPE_MASK;
+  const vec vw = vel[i];
+  if (t != T_BOUND && t != T_MOVING) {
+    vseen[i] = vw;
+    return;
+  }
+  const real4 gr = gtab[id[i] - MDBC_FIRST];
+  const int slip = (int)gr.w;
+  if (slip == 0) {
+    vseen[i] = vw;
+    return;
+  }
+  vec g = mdbc_point(gr);
+#if HAS_FLUID_MOTION
+  if (t == T_MOVING) {
+    const uint m = c >> CODE_SHIFT;
+    __global const real *o = mstate + m * MS_STRIDE;
+    if (o[MS_STARTED] != (real)0) {
+      real4 x, v;
+      motion_transform(mtab, m, o[MS_COS], o[MS_SIN], o[MS_THD],
+                       (real4)(o[MS_D], o[MS_D + 1], o[MS_D + 2], 0),
+                       (real4)(o[MS_DD], o[MS_DD + 1], o[MS_DD + 2], 0), (real4)(gr.xyz, 0),
+                       &x, &v);
+      g = mdbc_point(x);
+    }
+  }
+#endif
+  g = periodic_wrap(g);
+  const vec p = pos[i];
+  real out[NQ], shep[NQ];
+  const int got = ghost_extrapolate(g, p, pos, vel, rho, code, begin, TYPE_MASK, out, shep);
+  const real r = got == GHOST_NONE ? RHO0 : RMAX(out[0], RHO0);
+  vec vs = vw;
+  if (got != GHOST_NONE) {
+    const vec vg = ghost_vec(shep);
+    if (slip == SL_NO_SLIP) {
+      vs = (real)2 * vw - vg;
+    } else if (slip == SL_FREE_SLIP) {
+      const vec d = g - p;
+      const real dd = VDOT(d, d);
+      const vec rel = vg - vw;
+      const vec un = dd > (real)0 ? (VDOT(rel, d) / dd) * d : (vec)(0);
+      vs = vw + rel - (real)2 * un;
+    }
+  }
+  rho[i] = r;
+  press[i] = eos_pressure(r);
+  vseen[i] = vs;
+}

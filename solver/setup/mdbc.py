@@ -1,0 +1,190 @@
+"""mDBC's ghost nodes on the host, once before the run: for every boundary particle of an
+mDBC mk, the point mirrored across its wall into the fluid, in the reference configuration
+(a moving wall's ghost moves with it on the device, solver/fluid/kernels/mdbc.cl).
+
+The wall lies half a dp beyond the boundary's outermost particles on the fluid side, as
+GenCase draws walls (the first fluid node one dp from the last wall node). Which side is
+wet follows the drawing (docs/walls.md):
+- a box shell is a container, wet inside: a particle's ghost is its mirror through the
+  nearest point of the inner region (the box less its drawn layers), so that a corner
+  particle mirrors through the corner (English et al. 2022, section 2.3);
+- a solid box is an obstacle, wet outside: the mirror across its nearest face that no other
+  boundary particle covers (across two or three at once where they are equally near: its
+  corners); a particle covered on every side keeps its own position (no fluid reaches it);
+- a sphere or cylinder, solid: radially across the surface radius + dp/2 (a solid cylinder
+  in 3D also across its end caps where they are nearer); as a shell, wet inside, across
+  radius + dp/2 - layers dp;
+- a list of particles: from the particle distribution, the nearest lattice node that no
+  boundary particle occupies within 3 dp, the wall half a dp before it along each axis it
+  is offset on.
+Particles 2h or more from their wall get none (no fluid comes within 2h of them).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from schemas.case import Box, Case, Cylinder, Particles, Sphere
+from schemas.walls import mdbc_slip
+from solver.setup.geometry import ParticleSet, _encode, _index_range
+
+TIE = 1e-6  # faces this close (in dp) to the nearest one are mirrored across together
+
+
+def _lattice_keys(case: Case, pos: np.ndarray, lo: np.ndarray | None = None) -> np.ndarray:
+    """Lattice node keys of points; with lo (the periodic intervals' starts, NaN along an
+    axis that is not periodic), points are first wrapped into the periodic interval."""
+    org = np.asarray(case.lattice_origin)
+    if lo is not None:
+        pos = pos.copy()
+        for a in (0, 1):
+            if case.period(a):
+                pos[:, a] = lo[a] + np.mod(pos[:, a] - lo[a], case.period(a))
+    return _encode(np.rint((pos - org) / case.dp).astype(np.int64))
+
+
+def _node_range(g: Box, case: Case) -> tuple[np.ndarray, np.ndarray]:
+    """The lowest and highest lattice node coordinate a box draws, per axis."""
+    dp, org = case.dp, np.asarray(case.lattice_origin)
+    lo, hi = np.asarray(g.point, dtype=float), np.asarray(g.point) + np.asarray(g.size)
+    nlo, nhi = lo.copy(), hi.copy()
+    for a in case.axes:
+        r = _index_range(lo[a], hi[a], org[a], dp)
+        nlo[a], nhi[a] = org[a] + r[0] * dp, org[a] + r[-1] * dp
+    return nlo, nhi
+
+
+def _shell_box(g: Box, case: Case, p: np.ndarray) -> np.ndarray:
+    dp, n = case.dp, g.fill.layers
+    nlo, nhi = _node_range(g, case)
+    faces = set(g.fill.faces or ["left", "right", "bottom", "top", "front", "back"])
+    ilo, ihi = np.full(3, -np.inf), np.full(3, np.inf)
+    for face, a, side in (
+        ("left", 0, 0),
+        ("right", 0, 1),
+        ("bottom", 2, 0),
+        ("top", 2, 1),
+        ("front", 1, 0),
+        ("back", 1, 1),
+    ):
+        if face in faces and a in case.axes:
+            if side == 0:
+                ilo[a] = nlo[a] + (n - 0.5) * dp
+            else:
+                ihi[a] = nhi[a] - (n - 0.5) * dp
+    q = np.clip(p, ilo, ihi)
+    return 2.0 * q - p
+
+
+def _solid_box(
+    g: Box, case: Case, p: np.ndarray, occupied: np.ndarray, lo: np.ndarray
+) -> np.ndarray:
+    dp = case.dp
+    nlo, nhi = _node_range(g, case)
+    faces = []  # (axis, surface coordinate, distance per particle)
+    for a in case.axes:
+        for s, sign in ((nlo[a] - 0.5 * dp, -1.0), (nhi[a] + 0.5 * dp, 1.0)):
+            d = sign * (s - p[:, a])
+            beyond = p.copy()
+            beyond[:, a] = s + 0.5 * dp * sign  # the node just past the face
+            covered = np.isin(_lattice_keys(case, beyond, lo), occupied)
+            faces.append((a, s, np.where(covered, np.inf, d)))
+    dist = np.stack([f[2] for f in faces], axis=1)
+    dmin = dist.min(axis=1)
+    ghost = p.copy()
+    for a, s, d in faces:
+        near = np.isfinite(dmin) & (d <= dmin + TIE * dp)
+        ghost[near, a] = 2.0 * s - p[near, a]
+    return ghost
+
+
+def _radial(center: np.ndarray, axis: np.ndarray | None, radius: float, p: np.ndarray):
+    """Unit radial directions and radii of p about a centre (or an axis through it)."""
+    rel = p - center
+    if axis is not None:
+        rel = rel - np.outer(rel @ axis, axis)
+    r = np.linalg.norm(rel, axis=1)
+    u = np.divide(rel, r[:, None], out=np.zeros_like(rel), where=r[:, None] > 0)
+    return u, r
+
+
+def _round(g: Sphere | Cylinder, case: Case, p: np.ndarray) -> np.ndarray:
+    dp = case.dp
+    if isinstance(g, Sphere):
+        c, axis = np.asarray(g.center, dtype=float), None
+    else:
+        c = np.asarray(g.point1, dtype=float)
+        axis = np.asarray(g.point2, dtype=float) - c
+        length = float(np.linalg.norm(axis))
+        axis /= length
+    if case.dimension == 2:
+        c = c.copy()
+        c[1] = 0.0
+    u, r = _radial(c, axis, g.radius, p)
+    surf = g.radius + 0.5 * dp
+    if g.fill.mode == "shell":
+        surf -= g.fill.layers * dp
+    ghost = p + (2.0 * (surf - r))[:, None] * u
+    ghost[r == 0] = p[r == 0]
+    if axis is not None and case.dimension == 3 and g.fill.mode == "solid":
+        t = (p - c) @ axis
+        for cap, d in ((-0.5 * dp, t + 0.5 * dp), (length + 0.5 * dp, length + 0.5 * dp - t)):
+            nearer = d < np.abs(surf - r)
+            ghost[nearer] = p[nearer] + np.outer(2.0 * (cap - t[nearer]), axis)
+    return ghost
+
+
+def _from_distribution(
+    case: Case, p: np.ndarray, occupied: np.ndarray, lo: np.ndarray
+) -> np.ndarray:
+    dp, org = case.dp, np.asarray(case.lattice_origin)
+    node = org + np.rint((p - org) / dp) * dp
+    span = np.arange(-3, 4)
+    grids = [span if a in case.axes else np.array([0]) for a in range(3)]
+    offs = np.stack(np.meshgrid(*grids, indexing="ij"), axis=-1).reshape(-1, 3)
+    offs = offs[np.argsort(np.linalg.norm(offs, axis=1), kind="stable")][1:]
+    ghost = p.copy()
+    todo = np.ones(len(p), dtype=bool)
+    for o in offs:
+        if not todo.any():
+            break
+        q = node[todo] + o * dp
+        free = ~np.isin(_lattice_keys(case, q, lo), occupied)
+        idx = np.flatnonzero(todo)[free]
+        s = node[idx] + (o - 0.5 * np.sign(o)) * dp  # the wall half a dp before the node
+        ghost[idx] = 2.0 * s - node[idx] + (p[idx] - node[idx])
+        todo[idx] = False
+    return ghost
+
+
+def ghost_nodes(case: Case, ps: ParticleSet, lo: np.ndarray) -> tuple[int, np.ndarray] | None:
+    """(first, table): table[k] = (ghost x, y, z, slip code) for drawn particle first + k,
+    the boundary particles (slip code 0: a DBC wall); None where no wall is mDBC. lo: where
+    each periodic axis's interval starts (a wall continues across it)."""
+    slip = mdbc_slip(case)
+    if not slip:
+        return None
+    first = int(ps.fluid.sum())
+    assert not ps.fluid[first:].any(), "fluid first, then boundaries"
+    pos, mk, entry = ps.pos[first:], ps.mk[first:], ps.entry[first:]
+    ghost, active = pos.copy(), np.zeros(len(pos), dtype=bool)
+    occupied = _lattice_keys(case, pos, lo)
+    for e in np.unique(entry[np.isin(mk, list(slip))]):
+        sel = (entry == e) & np.isin(mk, list(slip))
+        g, p = case.geometry[int(e)], pos[sel]
+        if isinstance(g, Box):
+            gh = _shell_box(g, case, p) if g.fill.mode == "shell" else None
+            if gh is None:
+                gh = _solid_box(g, case, p, occupied, lo)
+        elif isinstance(g, (Sphere, Cylinder)):
+            gh = _round(g, case, p)
+        else:
+            assert isinstance(g, Particles)
+            gh = _from_distribution(case, p, occupied, lo)
+        if case.dimension == 2:
+            gh[:, 1] = 0.0
+        ghost[sel] = gh
+        # beyond 2h from its wall (ghost 4h away) no fluid reaches a particle: it needs no
+        # ghost, as DualSPHysics' normals stop at distanceh = 2
+        active[np.flatnonzero(sel)] = np.linalg.norm(gh - p, axis=1) < 4.0 * case.h
+    return first, ghost, active

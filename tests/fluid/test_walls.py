@@ -1,0 +1,114 @@
+"""Walls as the fluid sees them: DBC against mDBC (schemas/walls.py), and periodic fluid.
+
+References and measured figures (docs/walls.md, 2026-12-23, PoCL, single precision):
+- Poiseuille flow in a channel periodic along x, driven by a body force F:
+  u(z) = F z (H - z) / (2 nu), Re = 15. RMS error over the fluid at t = 6 s, of the peak
+  F H^2 / (8 nu): DBC 0.132 (H/20) and 0.072 (H/40), the walls slipping; mDBC no-slip 0.023
+  and 0.0057, falling 4x with dp. Free-slip mDBC walls: no friction, a uniform profile
+  u = F t (0.0% spread across the channel).
+- Couette flow, the top wall moving at U along itself (a linear motion, wrapped at the
+  period): u = U z / H; RMS of U at H/20: DBC 0.016, mDBC no-slip 0.0047.
+- Still water, 0.1 m deep, coefsound 20, coefh 1.5: pressure at depths 0.25, 0.5 and 0.75 H
+  against rho0 g d: DBC +0.38 to +0.54% at dp = H/20 and H/40 alike; mDBC +0.65 to +0.76% at
+  H/20 and +0.37 to +0.55% at H/40; on the side wall's face at 0.5 H, DBC +0.46 and +0.37%,
+  mDBC +0.16 and +0.38%. Both are set away from the walls: the equilibrium of
+  the momentum sums on a lattice reads p = rho0 g d (rho / rho0)^2 / M, M = 0.9992 the
+  Wendland kernel's discrete gradient normalisation at h = 1.5 sqrt(2) dp (0.992 at coefh
+  1), so the error is about 2 g d / c0^2 + (1 - M): it falls with c0^2 and coefh, not
+  with dp (docs/walls.md has the runs behind this). The bound below is 0.8%.
+The bounds sit above those figures with a margin; each fails if the walls slip, stick
+where they should slide, or push the wrong pressure.
+"""
+
+from __future__ import annotations
+
+import h5py
+import numpy as np
+import pytest
+
+from schemas.case import Case
+from solver.run.runner import Runner
+
+from .walls import NU, PERIOD, RHO0, F, G, H, channel_dict, poiseuille, tank_dict
+
+
+def test_a_dbc_scene_compiles_no_mdbc_nor_periodicity() -> None:
+    from solver.device.programs import build_spec
+    from solver.setup.scene import build_scene
+
+    spec = build_spec(build_scene(Case.model_validate(tank_dict(0.005, "dbc"))))
+    assert "mdbc.cl" not in spec.sources and "extrapolate.cl" not in spec.sources
+    assert spec.defines["MDBC"] == spec.defines["PERIODIC_X"] == spec.defines["PERIODIC_Y"] == "0"
+    on = build_spec(build_scene(Case.model_validate(channel_dict(H / 20, "no_slip", 1.0))))
+    assert "mdbc.cl" in on.sources and on.defines["PERIODIC_X"] == "1"
+
+
+def _run(d: dict, out) -> h5py.File:  # noqa: ANN001
+    Runner(Case.model_validate(d), out, progress=False).run()
+    return h5py.File(out, "r")
+
+
+def _last(f: h5py.File) -> dict[str, np.ndarray]:
+    r = f["VTKHDF"]
+    o, m = r["Steps/PointOffsets"][-1], r["NumberOfPoints"][-1]
+    return {
+        "pos": r["Points"][o : o + m],
+        "vel": r["PointData/velocity"][o : o + m],
+        "type": r["PointData/type"][o : o + m],
+        "time": float(r["Steps/Values"][-1]),
+    }
+
+
+def _channel(tmp_path, dp: float, method: str, wall_speed: float | None = None):  # noqa: ANN001, ANN202
+    end = 6.0 if wall_speed is None else 4.0  # the slowest viscous mode: exp(-t / 1 s)
+    s = _last(_run(channel_dict(dp, method, end, wall_speed), tmp_path / f"{method}{dp}.h5"))
+    fl = s["type"] == 0
+    return s, s["pos"][fl, 2], s["vel"][fl, 0], s["pos"][fl, 0]
+
+
+@pytest.mark.parametrize("dp", [H / 20, H / 40])
+def test_poiseuille_mdbc_against_dbc(tmp_path, dp: float) -> None:
+    peak = F * H * H / (8 * NU)
+    rms = {}
+    for method in ("dbc", "no_slip"):
+        _, z, u, x = _channel(tmp_path, dp, method)
+        rms[method] = np.sqrt(np.mean((u - poiseuille(z)) ** 2)) / peak
+        # the periodic frame: every particle inside [0, PERIOD), none lost
+        assert x.min() >= 0 and x.max() < PERIOD
+        assert len(x) == round(PERIOD / dp) * round(H / dp)
+    assert rms["no_slip"] < {H / 20: 0.035, H / 40: 0.01}[dp]  # measured 0.023, 0.0057
+    assert rms["no_slip"] < rms["dbc"] / 4  # DBC measured 0.132, 0.072
+
+
+def test_free_slip_walls_give_a_uniform_profile(tmp_path) -> None:
+    s, z, u, _ = _channel(tmp_path, H / 20, "free_slip")
+    # no wall friction: the whole channel accelerates as one, u = F t
+    assert np.std(u) / np.mean(u) < 0.01
+    assert abs(np.mean(u) / (F * s["time"]) - 1) < 0.02
+
+
+def test_couette_no_slip(tmp_path) -> None:
+    speed = 1.0
+    rms = {}
+    for method in ("dbc", "no_slip"):
+        _, z, u, _ = _channel(tmp_path, H / 20, method, wall_speed=speed)
+        rms[method] = np.sqrt(np.mean((u - speed * z / H) ** 2)) / speed
+    assert rms["no_slip"] < 0.01  # measured 0.0047
+    assert rms["no_slip"] < rms["dbc"] / 2  # DBC measured 0.016
+
+
+@pytest.mark.parametrize("dp", [0.005, 0.0025])
+def test_still_tank_pressure_dbc_and_mdbc(tmp_path, dp: float) -> None:
+    depth = 0.1
+    for method in ("dbc", "no_slip"):
+        f = _run(tank_dict(dp, method), tmp_path / f"{method}.h5")
+        for name, frac in (("p0", 0.25), ("p1", 0.5), ("p2", 0.75), ("p_wall", 0.5)):
+            g = f["probes"][name]
+            t, p = g["time"][:], g["pressure"][:]
+            settled = p[t >= 0.25]
+            assert len(settled) > 10
+            err = settled.mean() / (RHO0 * G * depth * frac) - 1
+            assert abs(err) < 0.008, f"{method} dp={dp} {name}, depth {frac} H: {err:+.4f}"
+        s = _last(f)
+        fl = s["type"] == 0
+        assert np.linalg.norm(s["vel"][fl], axis=1).max() < 0.02 * np.sqrt(G * depth)
