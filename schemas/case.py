@@ -74,6 +74,17 @@ class Fill(Strict):
     )
 
 
+# A box's faces: (name, axis, side) with side 0 the low end of the axis, 1 the high end.
+BOX_FACES: tuple[tuple[str, int, int], ...] = (
+    ("left", 0, 0),
+    ("right", 0, 1),
+    ("bottom", 2, 0),
+    ("top", 2, 1),
+    ("front", 1, 0),
+    ("back", 1, 1),
+)
+
+
 class PrimitiveBase(Strict):
     mk: int = Field(..., ge=0, le=65535, description="Label of the drawn particles [-], 0..65535.")
     role: Role = Field(..., description="'fluid' or 'boundary' (walls and structures).")

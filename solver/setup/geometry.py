@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from schemas.case import Box, Case, Cylinder, Particles, Sphere
+from schemas.case import BOX_FACES, Box, Case, Cylinder, Particles, Sphere
 from solver.errors import CaseError
 
 EPS = 1e-6  # lattice tolerance, in units of dp
@@ -72,17 +72,10 @@ def _draw_box(g: Box, case: Case) -> tuple[np.ndarray, np.ndarray]:
     idx, pos = _nodes(lo, hi, case)
     if g.fill.mode == "shell" and len(idx):
         n = g.fill.layers
-        faces = set(g.fill.faces or ["left", "right", "bottom", "top", "front", "back"])
+        faces = set(g.fill.faces or [f for f, _, _ in BOX_FACES])
         imin, imax = idx.min(axis=0), idx.max(axis=0)
         keep = np.zeros(len(idx), dtype=bool)
-        for face, axis, side in (
-            ("left", 0, 0),
-            ("right", 0, 1),
-            ("bottom", 2, 0),
-            ("top", 2, 1),
-            ("front", 1, 0),
-            ("back", 1, 1),
-        ):
+        for face, axis, side in BOX_FACES:
             if face not in faces or (case.dimension == 2 and axis == 1):
                 continue
             if side == 0:

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from schemas.case import Box, Case, Cylinder, Particles, Sphere
+from schemas.case import BOX_FACES, Box, Case, Cylinder, Particles, Sphere
 from schemas.walls import mdbc_slip
 from solver.setup.geometry import ParticleSet, _encode, _index_range
 
@@ -57,16 +57,9 @@ def _node_range(g: Box, case: Case) -> tuple[np.ndarray, np.ndarray]:
 def _shell_box(g: Box, case: Case, p: np.ndarray) -> np.ndarray:
     dp, n = case.dp, g.fill.layers
     nlo, nhi = _node_range(g, case)
-    faces = set(g.fill.faces or ["left", "right", "bottom", "top", "front", "back"])
+    faces = set(g.fill.faces or [f for f, _, _ in BOX_FACES])
     ilo, ihi = np.full(3, -np.inf), np.full(3, np.inf)
-    for face, a, side in (
-        ("left", 0, 0),
-        ("right", 0, 1),
-        ("bottom", 2, 0),
-        ("top", 2, 1),
-        ("front", 1, 0),
-        ("back", 1, 1),
-    ):
+    for face, a, side in BOX_FACES:
         if face in faces and a in case.axes:
             if side == 0:
                 ilo[a] = nlo[a] + (n - 0.5) * dp

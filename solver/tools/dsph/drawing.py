@@ -7,6 +7,7 @@ from typing import Any
 import numpy as np
 from lxml import etree
 
+from schemas.case import BOX_FACES
 from solver.tools.dsph.xml import (
     ImportFailure,
     _attr,
@@ -51,7 +52,7 @@ _KNOWN_NOT_CARRIED = {
 }
 
 
-_FACES = {"left", "right", "bottom", "top", "front", "back"}
+_FACES = {f for f, _, _ in BOX_FACES}
 
 
 class Drawing:
@@ -155,9 +156,7 @@ class Drawing:
             if "solid" in words:
                 fill = self._fill(mode)
             else:
-                faces = (
-                    {"left", "right", "bottom", "top", "front", "back"} if "all" in words else words
-                )
+                faces = set(_FACES) if "all" in words else words
                 bad = faces - _FACES
                 if bad:
                     raise ImportFailure(
@@ -251,14 +250,12 @@ class Drawing:
             return p, s, fill
         grow = (n - 1) * float(self.case["dp"])
         p, s = p.copy(), s.copy()
-        axis = {"left": 0, "right": 0, "front": 1, "back": 1, "bottom": 2, "top": 2}
-        low = {"left", "front", "bottom"}
-        axes = {axis[f] for f in fill["faces"] if not (self.dim == 2 and axis[f] == 1)}
-        for f in fill["faces"]:
-            a = axis[f]
-            if self.dim == 2 and a == 1:
+        axes = set()
+        for f, a, side in BOX_FACES:
+            if f not in fill["faces"] or (self.dim == 2 and a == 1):
                 continue
-            if f in low:
+            axes.add(a)
+            if side == 0:
                 p[a] -= grow
             s[a] += grow
         if len(axes) > 1:
