@@ -38,6 +38,7 @@ from service.queue import make_queue
 from service.routes.jobs import add_job_routes
 from service.routes.results import add_result_routes
 from service.routes.system import add_health_route, add_system_routes
+from service.routes.ui import add_ui_routes
 from service.settings import Settings
 from service.store import JobStore
 from solver.errors import field_rule
@@ -127,6 +128,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     add_system_routes(v1, ctx)
     app.include_router(v1)
     add_health_route(app, ctx)
+    add_ui_routes(app)
     app.state.store = store
     app.state.settings = settings
     return app

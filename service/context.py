@@ -75,6 +75,7 @@ class AppContext:
                 "events": f"{base}/events",
                 "result": f"{base}/result",
                 "probes": f"{base}/probes",
+                "case": f"{base}/case",
                 "cancel": f"{base}:cancel",
             },
         )

@@ -1,8 +1,10 @@
-"""/v1/jobs/{id}/result and /probes: the results file and the probe series as written."""
+"""/v1/jobs/{id}/result, /probes and /case: the results file, the probe series as written, and
+the case as it was submitted."""
 
 from __future__ import annotations
 
 import io
+import json
 import math
 from pathlib import Path
 from typing import Annotated, Any
@@ -47,6 +49,16 @@ def add_result_routes(v1: APIRouter, ctx: AppContext) -> None:
             raise ApiError(404, "no results", f"the job {job.state.value} before writing any")
         _check_range(request.headers.get("range"), path.stat().st_size)
         return FileResponse(path, media_type="application/x-hdf5", filename=f"{job.name}.h5")
+
+    @v1.get(
+        "/jobs/{job_id}/case",
+        summary="The case the job runs, as validated at submission (JSON)",
+        responses=problems(404),
+    )
+    async def get_case(job_id: str) -> dict[str, Any]:
+        await run_in_threadpool(ctx.job_or_404, job_id)
+        path = ctx.store.job_dir(job_id) / "case.json"
+        return json.loads(await run_in_threadpool(path.read_text))
 
     def probe_files(job: JobRow) -> dict[str, Path]:
         d = ctx.store.job_dir(job.id) / "live" / "probes"
