@@ -6,6 +6,7 @@ References and measured figures (docs/walls.md, 2026-12-23, PoCL, single precisi
   F H^2 / (8 nu): DBC 0.132 (H/20) and 0.072 (H/40), the walls slipping; mDBC no-slip 0.023
   and 0.0057, falling 4x with dp. Free-slip mDBC walls: no friction, a uniform profile
   u = F t (0.0% spread across the channel).
+- The same in 3D, periodic along x and y, at H/10: DBC 0.28, mDBC no-slip 0.046.
 - Couette flow, the top wall moving at U along itself (a linear motion, wrapped at the
   period): u = U z / H; RMS of U at H/20: DBC 0.016, mDBC no-slip 0.0047.
 - Still water, 0.1 m deep, coefsound 20, coefh 1.5: pressure at depths 0.25, 0.5 and 0.75 H
@@ -29,7 +30,7 @@ import pytest
 from schemas.case import Case
 from solver.run.runner import Runner
 
-from .walls import NU, PERIOD, RHO0, F, G, H, channel_dict, poiseuille, tank_dict
+from .walls import NU, PERIOD, RHO0, F, G, H, channel3d_dict, channel_dict, poiseuille, tank_dict
 
 
 def test_a_dbc_scene_compiles_no_mdbc_nor_periodicity() -> None:
@@ -78,6 +79,19 @@ def test_poiseuille_mdbc_against_dbc(tmp_path, dp: float) -> None:
         assert len(x) == round(PERIOD / dp) * round(H / dp)
     assert rms["no_slip"] < {H / 20: 0.035, H / 40: 0.01}[dp]  # measured 0.023, 0.0057
     assert rms["no_slip"] < rms["dbc"] / 4  # DBC measured 0.132, 0.072
+
+
+def test_poiseuille_3d_periodic_along_x_and_y(tmp_path) -> None:
+    """The same flow in 3D, periodic along both x and y, mDBC no-slip walls, H/10: RMS 0.046
+    of the peak measured (DBC: 0.28), nothing lost or out of the periodic box, no flow
+    across (largest |v_y| 0.0024 m/s measured)."""
+    s = _last(_run(channel3d_dict(H / 10, 6.0), tmp_path / "p3.h5"))
+    fl = s["type"] == 0
+    z, u = s["pos"][fl, 2], s["vel"][fl, 0]
+    assert fl.sum() == 1000
+    assert s["pos"][fl, :2].min() >= 0 and s["pos"][fl, :2].max() < 1.0
+    assert np.sqrt(np.mean((u - poiseuille(z)) ** 2)) / (F * H * H / (8 * NU)) < 0.07
+    assert np.abs(s["vel"][fl, 1]).max() < 0.02
 
 
 def test_free_slip_walls_give_a_uniform_profile(tmp_path) -> None:

@@ -119,3 +119,48 @@ def channel_dict(dp: float, method: str, end: float, wall_speed: float | None = 
 def poiseuille(z):  # noqa: ANN001, ANN201
     """The steady profile between walls at z = 0 and H under the body force F."""
     return F / (2 * NU) * z * (H - z)
+
+
+def channel3d_dict(dp: float, end: float) -> dict:
+    """The Poiseuille channel in 3D, periodic along x and y (periods 1 m, 5.8h at H/10), mDBC
+    no-slip walls at z = 0 and H."""
+    layers, period = 4, 1.0
+    return {
+        "name": "periodic_channel3d",
+        "dimension": 3,
+        "dp": dp,
+        "lattice_origin": [dp / 2, dp / 2, dp / 2],
+        "constants": {"gravity": [F, 0, 0], "rho0": RHO0, "c0": 15.0},
+        "periodicity": {"x": period, "y": period},
+        "geometry": [
+            {
+                "shape": "box",
+                "mk": 10,
+                "role": "fluid",
+                "point": [0, 0, 0],
+                "size": [period, period, H],
+            },
+            {
+                "shape": "box",
+                "mk": 0,
+                "role": "boundary",
+                "point": [0, 0, -layers * dp],
+                "size": [period, period, layers * dp],
+            },
+            {
+                "shape": "box",
+                "mk": 1,
+                "role": "boundary",
+                "point": [0, 0, H],
+                "size": [period, period, layers * dp],
+            },
+        ],
+        "boundary_conditions": [{"mks": [0, 1], "slip": "no_slip"}],
+        "numerics": {
+            "viscosity": {"kind": "laminar", "nu": NU},
+            "density_diffusion": {"kind": "molteni", "delta": 0.1},
+            "cfl": 0.2,
+            "initial_density": "uniform",
+        },
+        "time": {"end": end, "output_interval": end / 4},
+    }
