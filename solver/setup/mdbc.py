@@ -14,15 +14,17 @@ wet follows the drawing (docs/walls.md):
 - a sphere or cylinder, solid: radially across the surface radius + dp/2 (a solid cylinder
   in 3D also across its end caps where they are nearer); as a shell, wet inside, across
   radius + dp/2 - layers dp;
-- a list of particles: from the particle distribution, the nearest lattice node that no
-  boundary particle occupies within 3 dp, the wall half a dp before it along each axis it
-  is offset on.
+- a list of particles: from the particle distribution, the nearest lattice node within
+  2h + dp that the fluid starts on, else the nearest free one (no boundary particle) that
+  free nodes join to the fluid, else any free one (a wall no fluid starts near); the wall
+  lies half a dp before it along each axis it is offset on.
 Particles 2h or more from their wall get none (no fluid comes within 2h of them).
 """
 
 from __future__ import annotations
 
 import numpy as np
+from scipy import ndimage
 
 from schemas.case import BOX_FACES, Box, Case, Cylinder, Particles, Sphere
 from schemas.walls import mdbc_slip
@@ -127,33 +129,73 @@ def _round(g: Sphere | Cylinder, case: Case, p: np.ndarray) -> np.ndarray:
     return ghost
 
 
-def _from_distribution(
-    case: Case, p: np.ndarray, occupied: np.ndarray, lo: np.ndarray
-) -> np.ndarray:
+def _node_classes(
+    case: Case, node: np.ndarray, bound: np.ndarray, fluid: np.ndarray, reach: int
+) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
+    """On the lattice box around `node` (reach nodes wider), the nodes a ghost may mirror
+    through, best first: those the fluid starts on; the free ones (no boundary particle)
+    joined face to face through free nodes to those; any free one. Returns the box's lowest
+    node index, its shape and the three masks."""
     dp, org = case.dp, np.asarray(case.lattice_origin)
+    ax = list(case.axes)
+    idx = np.rint((node - org) / dp).astype(np.int64)[:, ax]
+    i0 = idx.min(axis=0) - reach
+    shape = idx.max(axis=0) + reach - i0 + 1
+
+    def mask(points: np.ndarray) -> np.ndarray:
+        k = np.rint((points - org) / dp).astype(np.int64)[:, ax] - i0
+        k = k[np.all((k >= 0) & (k < shape), axis=1)]
+        m = np.zeros(tuple(shape), dtype=bool)
+        m[tuple(k.T)] = True
+        return m
+
+    free = ~mask(bound)
+    wet = mask(fluid) & free
+    labels, _ = ndimage.label(free)
+    joined = np.isin(labels, np.unique(labels[wet])) & free
+    return i0, shape, [wet, joined, free]
+
+
+def _from_distribution(
+    case: Case, p: np.ndarray, bound: np.ndarray, fluid: np.ndarray
+) -> np.ndarray:
+    """Each particle's ghost through the nearest node of the best class (_node_classes) within
+    2h + dp, the wall half a dp before that node along each axis it is offset on; its own
+    position where there is none (no fluid comes within 2h of it)."""
+    dp, org = case.dp, np.asarray(case.lattice_origin)
+    ax = list(case.axes)
     node = org + np.rint((p - org) / dp) * dp
-    span = np.arange(-3, 4)
+    reach = int(np.ceil(2.0 * case.h / dp)) + 1
+    i0, shape, classes = _node_classes(case, node, bound, fluid, reach + 1)
+    base = np.rint((node - org) / dp).astype(np.int64)[:, ax] - i0
+    span = np.arange(-reach, reach + 1)
     grids = [span if a in case.axes else np.array([0]) for a in range(3)]
     offs = np.stack(np.meshgrid(*grids, indexing="ij"), axis=-1).reshape(-1, 3)
     offs = offs[np.argsort(np.linalg.norm(offs, axis=1), kind="stable")][1:]
     ghost = p.copy()
     todo = np.ones(len(p), dtype=bool)
-    for o in offs:
-        if not todo.any():
-            break
-        q = node[todo] + o * dp
-        free = ~np.isin(_lattice_keys(case, q, lo), occupied)
-        idx = np.flatnonzero(todo)[free]
-        s = node[idx] + (o - 0.5 * np.sign(o)) * dp  # the wall half a dp before the node
-        ghost[idx] = 2.0 * s - node[idx] + (p[idx] - node[idx])
-        todo[idx] = False
+    for allowed in classes:
+        for o in offs:
+            if not todo.any():
+                return ghost
+            k = base[todo] + o[ax]
+            ok = np.all((k >= 0) & (k < shape), axis=1)
+            hit = np.zeros(len(k), dtype=bool)
+            hit[ok] = allowed[tuple(k[ok].T)]
+            idx = np.flatnonzero(todo)[hit]
+            s = node[idx] + (o - 0.5 * np.sign(o)) * dp  # the wall half a dp before the node
+            ghost[idx] = 2.0 * s - p[idx]
+            todo[idx] = False
     return ghost
 
 
-def ghost_nodes(case: Case, ps: ParticleSet, lo: np.ndarray) -> tuple[int, np.ndarray] | None:
-    """(first, table): table[k] = (ghost x, y, z, slip code) for drawn particle first + k,
-    the boundary particles (slip code 0: a DBC wall); None where no wall is mDBC. lo: where
-    each periodic axis's interval starts (a wall continues across it)."""
+def ghost_nodes(
+    case: Case, ps: ParticleSet, lo: np.ndarray
+) -> tuple[int, np.ndarray, np.ndarray] | None:
+    """(first, ghost, active) for the boundary particles, drawn index first + k: ghost[k] its
+    ghost node, active[k] whether it takes one (an mDBC wall's particle within 2h of its
+    wall); None where no wall is mDBC. lo: where each periodic axis's interval starts (a
+    wall continues across it)."""
     slip = mdbc_slip(case)
     if not slip:
         return None
@@ -173,11 +215,13 @@ def ghost_nodes(case: Case, ps: ParticleSet, lo: np.ndarray) -> tuple[int, np.nd
             gh = _round(g, case, p)
         else:
             assert isinstance(g, Particles)
-            gh = _from_distribution(case, p, occupied, lo)
+            gh = _from_distribution(case, p, pos, ps.pos[:first])
         if case.dimension == 2:
             gh[:, 1] = 0.0
         ghost[sel] = gh
         # beyond 2h from its wall (ghost 4h away) no fluid reaches a particle: it needs no
-        # ghost, as DualSPHysics' normals stop at distanceh = 2
-        active[np.flatnonzero(sel)] = np.linalg.norm(gh - p, axis=1) < 4.0 * case.h
+        # ghost, as DualSPHysics' normals stop at distanceh = 2; nor one whose ghost is
+        # itself (covered on every side)
+        dist = np.linalg.norm(gh - p, axis=1)
+        active[np.flatnonzero(sel)] = (dist < 4.0 * case.h) & (dist > 1e-9 * case.dp)
     return first, ghost, active

@@ -126,3 +126,28 @@ def test_still_tank_pressure_dbc_and_mdbc(tmp_path, dp: float) -> None:
         s = _last(f)
         fl = s["type"] == 0
         assert np.linalg.norm(s["vel"][fl], axis=1).max() < 0.02 * np.sqrt(G * depth)
+
+
+def test_particle_list_walls_take_the_geometry_ghosts_below_the_water() -> None:
+    """The tank's walls given as a particle list (ghosts from the particle distribution)
+    take the same ghost nodes as the box shell they were drawn from wherever the water
+    starts beside them; above its surface they lean towards it (docs/walls.md)."""
+    import copy
+
+    from solver.setup.scene import build_scene
+
+    d = tank_dict(0.005, "no_slip")
+    shell = build_scene(Case.model_validate(d))
+    d2 = copy.deepcopy(d)
+    walls = shell.particles.pos[shell.ghost_first :]
+    d2["geometry"][1] = {
+        "shape": "particles",
+        "mk": 0,
+        "role": "boundary",
+        "points": walls.tolist(),
+    }
+    lst = build_scene(Case.model_validate(d2))
+    below = walls[:, 2] < 0.1 - 0.5 * 0.005
+    assert shell.ghost_active[below].sum() > 200
+    np.testing.assert_array_equal(shell.ghost_active[below], lst.ghost_active[below])
+    np.testing.assert_allclose(lst.ghost[below], shell.ghost[below], atol=1e-12)
