@@ -10,6 +10,15 @@ RHO0, G = 1000.0, 9.81
 H, NU, F, PERIOD = 1.0, 0.1, 1.2, 0.5  # channel width, viscosity, body force, period
 
 
+# the channels' numerics: laminar viscosity, Molteni density diffusion, rho0 everywhere
+CHANNEL_NUMERICS = {
+    "viscosity": {"kind": "laminar", "nu": NU},
+    "density_diffusion": {"kind": "molteni", "delta": 0.1},
+    "cfl": 0.2,
+    "initial_density": "uniform",
+}
+
+
 def tank_dict(dp: float, method: str, coefsound: float = 20.0, coefh: float = 1.5) -> dict:
     """Water at rest, 0.1 x 0.1 m, in a tank whose walls are as thick as the support (the
     fluid's nodes dp/2 off the walls x = 0, 0.1 and z = 0); point probes at depths 0.25,
@@ -101,12 +110,7 @@ def channel_dict(dp: float, method: str, end: float, wall_speed: float | None = 
                 "size": [PERIOD, 0, layers * dp],
             },
         ],
-        "numerics": {
-            "viscosity": {"kind": "laminar", "nu": NU},
-            "density_diffusion": {"kind": "molteni", "delta": 0.1},
-            "cfl": 0.2,
-            "initial_density": "uniform",
-        },
+        "numerics": dict(CHANNEL_NUMERICS),
         "time": {"end": end, "output_interval": end / 4},
     }
     if wall_speed:
@@ -156,11 +160,6 @@ def channel3d_dict(dp: float, end: float) -> dict:
             },
         ],
         "boundary_conditions": [{"mks": [0, 1], "slip": "no_slip"}],
-        "numerics": {
-            "viscosity": {"kind": "laminar", "nu": NU},
-            "density_diffusion": {"kind": "molteni", "delta": 0.1},
-            "cfl": 0.2,
-            "initial_density": "uniform",
-        },
+        "numerics": dict(CHANNEL_NUMERICS),
         "time": {"end": end, "output_interval": end / 4},
     }
