@@ -45,6 +45,7 @@ validate: $(VENV)/.installed
 	$(PY) -m validate.csm3_beat
 	$(PY) -m validate.dambreak_front
 	$(PY) -m validate.beam_operator
+	$(PY) -m validate.clamp_root --write
 
 # hours: run again after a stop and each case resumes from its last checkpoint
 FSI_CASES ?= dambreak2d_fsi,rolling_tank_deep,rolling_tank_hanging

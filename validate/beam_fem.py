@@ -40,37 +40,66 @@ def root_x(z: np.ndarray) -> np.ndarray:
     return CENTRE[0] + np.sqrt(RADIUS**2 - (z - CENTRE[1]) ** 2)
 
 
+def cantilever_fem(
+    root,  # noqa: ANN001  (z -> x of the fixed root at height z)
+    z0: float,
+    z1: float,
+    x_tip: float,
+    material: tuple[float, float, float, float] = (E, NU, RHO, G),
+    nx: int = 200,
+    nz: int = 8,
+) -> dict:
+    """A plane-strain cantilever between heights z0 and z1, fixed along x = root(z) and free
+    at x = x_tip, under its own weight (material: E [Pa], nu, rho [kg/m^3], gravity along z
+    [m/s^2]): Q2 elements on an nx by nz mesh whose root column follows the root. Returns
+    the mesh nodes, the nodal uz and the first two bending frequencies [Hz]."""
+    e, nu, rho, g = material
+    m = MeshQuad.init_tensor(np.linspace(0.0, 1.0, nx + 1), np.linspace(z0, z1, nz + 1))
+    p = m.p.copy()
+    x0 = root(p[1])
+    p[0] = x0 + p[0] * (x_tip - x0)
+    m = MeshQuad(p, m.t)
+    basis = Basis(m, ElementVector(ElementQuad2()), intorder=4)
+    k = asm(linear_elasticity(*lame_parameters(e, nu)), basis)  # 2D: plane strain
+
+    @BilinearForm
+    def mass(u, v, w):
+        return rho * dot(u, v)
+
+    @LinearForm
+    def weight(v, w):
+        return rho * g * v[1]
+
+    mm = asm(mass, basis)
+    f = asm(weight, basis)
+    fixed = basis.get_dofs(lambda x: x[0] <= root(x[1]) + 1e-9).all()
+    u = solve(*condense(k, f, D=fixed))
+    kc, mc, _, _ = condense(k, mm, D=fixed)
+    w2 = np.sort(sla.eigsh(kc.tocsc(), k=2, M=mc.tocsc(), sigma=0.0, which="LM")[0])
+    f1, f2 = np.sqrt(w2) / (2 * math.pi)
+    return {
+        "x": m.p[0],
+        "z": m.p[1],
+        "uz": u[basis.nodal_dofs[1]],
+        "freq": float(f1),
+        "freq2": float(f2),
+        "dofs": int(k.shape[0]),
+    }
+
+
 def beam_fem(nx: int = 200, nz: int = 8, x_tip: float = X_TIP) -> dict[str, float]:
     """Static tip deflection uz at the tip's mid-point (point A at x_tip = 0.6) [m] and the
     first and second bending frequencies [Hz] on an nx by nz mesh of Q2 elements (nz even,
     so that a node lies at z = 0.2); x_tip lengthens the beam as validate.beam_operator
     does."""
-    m = MeshQuad.init_tensor(np.linspace(0.0, 1.0, nx + 1), np.linspace(Z0, Z1, nz + 1))
-    p = m.p.copy()
-    x0 = root_x(p[1])
-    p[0] = x0 + p[0] * (x_tip - x0)  # the root column on the arc, the tip at x_tip
-    m = MeshQuad(p, m.t)
-    basis = Basis(m, ElementVector(ElementQuad2()), intorder=4)
-    k = asm(linear_elasticity(*lame_parameters(E, NU)), basis)  # 2D: plane strain
-
-    @BilinearForm
-    def mass(u, v, w):
-        return RHO * dot(u, v)
-
-    @LinearForm
-    def weight(v, w):
-        return RHO * G * v[1]
-
-    mm = asm(mass, basis)
-    f = asm(weight, basis)
-    fixed = basis.get_dofs(lambda x: x[0] <= root_x(x[1]) + 1e-9).all()
-    u = solve(*condense(k, f, D=fixed))
-    tip_node = int(np.argmin(np.hypot(m.p[0] - x_tip, m.p[1] - 0.2)))
-    uz = float(u[basis.nodal_dofs[1, tip_node]])
-    kc, mc, _, _ = condense(k, mm, D=fixed)
-    w2 = np.sort(sla.eigsh(kc.tocsc(), k=2, M=mc.tocsc(), sigma=0.0, which="LM")[0])
-    f1, f2 = np.sqrt(w2) / (2 * math.pi)
-    return {"tip": uz, "freq": float(f1), "freq2": float(f2), "dofs": int(k.shape[0])}
+    r = cantilever_fem(root_x, Z0, Z1, x_tip, nx=nx, nz=nz)
+    tip_node = int(np.argmin(np.hypot(r["x"] - x_tip, r["z"] - 0.2)))
+    return {
+        "tip": float(r["uz"][tip_node]),
+        "freq": r["freq"],
+        "freq2": r["freq2"],
+        "dofs": r["dofs"],
+    }
 
 
 def main() -> None:

@@ -186,6 +186,16 @@ def order(errs: list[float], hs: list[float]) -> float:
     return float(np.polyfit(h, e, 1)[0])
 
 
+def clamp_report() -> list[str]:
+    """Which drawing for which clamp: the wall-clamped plate of validate.clamp_root (its
+    linearised kernels, about 25 s)."""
+    from solver.device.opencl import select_device
+    from validate.clamp_root import accuracy_lines, study
+
+    device, _ = select_device(None)
+    return accuracy_lines(study(["node", "cell"], [4, 5, 8, 10, 16], device))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--csm3-end", type=float, default=2.5)
@@ -378,6 +388,7 @@ def write_report(
                 f"{100 * r['max_err']:.1f}% |"
             )
     lines += plate_report(plates or [])
+    lines += clamp_report()
     lines += [
         "",
         "## Guide",
