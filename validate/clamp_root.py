@@ -251,8 +251,12 @@ What it shows:
 - Tried and not kept (2026-12-24): mirrored clamp displacements (each wall particle given
   minus its mirror image's displacement, a second-order Dirichlet condition on the face
   for linear fields) bring the cell drawing to +1.67%, +0.62%, +0.06% at 4, 8, 16 across
-  but make the stiffness 13% asymmetric (no energy is conserved); dropping the clamp
-  particles' own strain energy makes the root 44 to 60% too soft.
+  but make the stiffness 13% asymmetric (no energy is conserved); the same mirror made
+  energy-consistent (the wall particles' forces carried back to their mirror images) is
+  first order the other way (-2.84%, -1.28%, -0.63%), and a fraction of it (0.25 of the
+  mirrored displacement: +0.03%, +1.73%, +0.19%, +0.19%, +0.12% at 4, 5, 8, 10, 16) is a
+  tuned constant, not an order; dropping the clamp particles' own strain energy makes the
+  root 44 to 60% too soft.
 """
 
 
