@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 CASE ?= cases/dambreak2d.json
 OUT ?= results/$(basename $(notdir $(CASE))).h5
 
-.PHONY: run test lint format bench schema validate validate-fsi validate-subcycling study stability serve bench-service clean
+.PHONY: run test test-docker lint format bench schema validate validate-fsi validate-subcycling study stability serve bench-service clean
 
 $(VENV)/.installed: pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -21,6 +21,13 @@ run: $(VENV)/.installed
 # (timings in docs/benchmark.md).
 test: lint
 	$(PY) -m pytest -q -n 2 --dist loadfile
+
+# The image: builds it, runs jobs in it, stops one mid-run and resumes it in a new container.
+# docker/engine.sh provides an engine (Debian's docker.io) and the base to build on (a
+# stand-in made from the Debian mirror where no image registry answers).
+test-docker: $(VENV)/.installed
+	base=$$(docker/engine.sh | sed -n 's/^BASE=//p') && test -n "$$base" && \
+		FLEXSPH_DOCKER_BASE=$$base $(PY) -m pytest -q tests/docker
 
 lint: $(VENV)/.installed
 	$(VENV)/bin/ruff check .

@@ -19,7 +19,8 @@ def main() -> None:
         host=settings.host,
         port=settings.port,
         log_level="warning",
-        timeout_graceful_shutdown=30,
+        # open requests and event streams get a quarter of the grace (Settings)
+        timeout_graceful_shutdown=max(1, round(settings.shutdown_grace_s / 4)),
     )
 
 

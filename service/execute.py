@@ -163,7 +163,7 @@ class JobExecutor:
             if self.store.cancel_requested(job_id):
                 cancelled = True
             if cancelled or lost or self.stopping.is_set():
-                rc = self._stop(child)
+                rc = self._stop(child, self.settings.shutdown_grace_s / 2)
                 break
         prog = read_progress(d / "live")
         if prog:
@@ -213,7 +213,7 @@ class JobExecutor:
         return "failed"
 
     @staticmethod
-    def _stop(child: subprocess.Popen, grace_s: float = 20.0) -> int:
+    def _stop(child: subprocess.Popen, grace_s: float) -> int:
         try:
             os.killpg(child.pid, signal.SIGINT)
         except ProcessLookupError:

@@ -126,7 +126,11 @@ class WorkerSupervisor:
             self.halt.wait(backoff)
             backoff = min(backoff * 2, 10.0)
 
-    def stop(self, timeout: float = 40.0) -> None:
+    def stop(self, timeout: float | None = None) -> None:
+        """SIGTERM to the worker, SIGKILL past timeout (default: 0.7 of the shutdown grace,
+        which leaves its solvers their half and the worker time to release their jobs)."""
+        if timeout is None:
+            timeout = 0.7 * self.settings.shutdown_grace_s
         with self.lock:
             self.halt.set()
             proc = self.proc

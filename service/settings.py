@@ -68,6 +68,15 @@ class Settings(BaseSettings):
     max_streams: int = Field(
         100, ge=1, description="Event streams open at once; past it a new one is a 503."
     )
+    shutdown_grace_s: float = Field(
+        20.0,
+        ge=2,
+        le=600,
+        description="A stopping service is gone within this: a quarter for open requests "
+        "and streams, then its solver children get half of it to write a checkpoint (their "
+        "jobs resume later) before they are killed. Keep it under the supervisor's stop "
+        "timeout (docker stop: 10 s; the image sets 8) [s].",
+    )
     allowed_hosts: list[str] = Field(
         default_factory=list,
         description="Host headers accepted without a token besides the loopback names "

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -136,6 +137,10 @@ class Runner:
             probe_rows_written = dict(meta["probe_rows"])
             n_out, next_out = meta["n_out"], meta["next_out"]
             st = sol.read_state()
+            print(
+                f"flexsph: resuming at t = {st.time:.6g} s, step {st.step} (checkpoint)",
+                file=sys.stderr,
+            )
             if live:
                 live.probes(self.probes.series(), {})
         else:
