@@ -57,11 +57,11 @@ def volume() -> Iterator[str]:
 
 
 class Container:
-    def __init__(self, image: str, volume: str, *env: str) -> None:
+    def __init__(self, image: str, volume: str, *env: str, args: tuple[str, ...] = ()) -> None:
         self.port = free_port()
         envs = [a for e in ("FLEXSPH_TOKEN=" + TOKEN, *env) for a in ("-e", e)]
         self.id = docker(
-            "run", "-d", *envs, "-p", f"127.0.0.1:{self.port}:8000",
+            "run", "-d", *args, *envs, "-p", f"127.0.0.1:{self.port}:8000",
             "-v", f"{volume}:/data", image,
         ).stdout.strip()  # fmt: skip
         self.url = f"http://127.0.0.1:{self.port}"
@@ -118,7 +118,8 @@ def _case(name: str, end: float, interval: float) -> dict:
 
 
 def test_image_runs_a_job_and_serves_its_result(image: str, volume: str) -> None:
-    c = Container(image, volume)
+    """With a read-only root: everything it writes (jobs, kernel caches) is under /data."""
+    c = Container(image, volume, args=("--read-only", "--tmpfs", "/tmp"))
     try:
         c.wait_up()
         assert c.healthcheck() == 0
