@@ -13,6 +13,7 @@ from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 from typing import Annotated, Any
 
+import sqlalchemy.exc
 from fastapi import APIRouter, Depends, FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
@@ -48,7 +49,7 @@ BEARER = HTTPBearer(auto_error=False, description="FLEXSPH_TOKEN, when configure
 
 def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or Settings()
-    store = JobStore(settings.data_dir)
+    store = JobStore(settings.data_dir, settings.database_url)
     queue = make_queue(settings)
     ctx = AppContext(settings, store, queue)
 
@@ -99,6 +100,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     @app.exception_handler(OSError)
     @app.exception_handler(sqlite3.OperationalError)
+    @app.exception_handler(sqlalchemy.exc.OperationalError)
     async def _storage(request: Request, exc: Exception) -> JSONResponse:
         if disk_full(exc):
             return problem(507, "the data directory is full", "free space on the server")

@@ -104,10 +104,14 @@ def busy(title: str, detail: str) -> ApiError:
 
 def disk_full(exc: BaseException) -> bool:
     """Whether an error is the data directory running out of space (the OS's ENOSPC, or
-    SQLite's 'database or disk is full')."""
+    SQLite's 'database or disk is full', as SQLAlchemy wraps it)."""
     import errno
     import sqlite3
 
+    import sqlalchemy.exc
+
+    if isinstance(exc, sqlalchemy.exc.DBAPIError) and exc.orig is not None:
+        exc = exc.orig
     if isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT):
         return True
     return isinstance(exc, sqlite3.OperationalError) and "disk is full" in str(exc)

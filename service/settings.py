@@ -23,6 +23,12 @@ class Settings(BaseSettings):
     host: str = Field("127.0.0.1", description="Bind address of the API.")
     port: int = Field(8000, ge=0, le=65535, description="Port of the API.")
     token: str | None = Field(None, description="Bearer token; required off loopback.")
+    database_url: str | None = Field(
+        None,
+        description="The jobs table's database (SQLAlchemy URL, e.g. "
+        "postgresql+psycopg://user:pass@host/db) where several hosts share it; default: "
+        "SQLite in data_dir, for one host.",
+    )
     queue: Literal["sqlite", "redis"] = Field("sqlite", description="huey storage.")
     redis_url: str = Field("redis://127.0.0.1:6379/0", description="Redis for queue=redis.")
     workers: int | None = Field(

@@ -1,4 +1,6 @@
-"""The jobs table: the service's source of truth (SQLite in the data directory).
+"""The jobs table: the service's source of truth. SQLite in the data directory by default;
+PostgreSQL (FLEXSPH_DATABASE_URL) where several hosts share it, which SQLite over a shared
+filesystem does not support reliably. One code path for both: SQLAlchemy Core.
 
 Every state change is one conditional UPDATE, so two processes (the API, several workers) can
 race for a job and exactly one wins. Events (state changes, progress) are rows with a global
@@ -10,7 +12,6 @@ from __future__ import annotations
 import json
 import secrets
 import shutil
-import sqlite3
 import time
 from collections.abc import Collection, Iterator
 from contextlib import contextmanager
@@ -18,46 +19,56 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import sqlalchemy as sa
+from sqlalchemy.dialects import postgresql, sqlite
+
 from schemas.api import TERMINAL, JobState
 
-SCHEMA = """
-CREATE TABLE IF NOT EXISTS jobs (
-    id TEXT PRIMARY KEY,
-    name TEXT NOT NULL,
-    state TEXT NOT NULL,
-    device_kind TEXT NOT NULL DEFAULT 'any',
-    particles INTEGER NOT NULL DEFAULT 0,
-    end_time REAL NOT NULL,
-    created REAL NOT NULL,
-    started REAL,
-    finished REAL,
-    heartbeat REAL,
-    worker TEXT,
-    attempts INTEGER NOT NULL DEFAULT 0,
-    cancel_requested INTEGER NOT NULL DEFAULT 0,
-    error TEXT,
-    sim_time REAL NOT NULL DEFAULT 0,
-    fraction REAL NOT NULL DEFAULT 0,
-    steps INTEGER NOT NULL DEFAULT 0,
-    steps_per_s REAL NOT NULL DEFAULT 0,
-    eta_s REAL
-);
-CREATE INDEX IF NOT EXISTS jobs_state ON jobs(state, created);
-CREATE TABLE IF NOT EXISTS events (
-    seq INTEGER PRIMARY KEY AUTOINCREMENT,
-    job_id TEXT NOT NULL,
-    type TEXT NOT NULL,
-    data TEXT NOT NULL,
-    created REAL NOT NULL
-);
-CREATE INDEX IF NOT EXISTS events_job ON events(job_id, seq);
-CREATE TABLE IF NOT EXISTS workers (
-    id TEXT PRIMARY KEY,
-    kinds TEXT NOT NULL,
-    slots INTEGER NOT NULL,
-    seen REAL NOT NULL
-);
-"""
+META = sa.MetaData()
+JOBS = sa.Table(
+    "jobs",
+    META,
+    sa.Column("id", sa.Text, primary_key=True),
+    sa.Column("name", sa.Text, nullable=False),
+    sa.Column("state", sa.Text, nullable=False),
+    sa.Column("device_kind", sa.Text, nullable=False, server_default="any"),
+    sa.Column("particles", sa.BigInteger, nullable=False, server_default="0"),
+    sa.Column("end_time", sa.Float, nullable=False),
+    sa.Column("created", sa.Float, nullable=False),
+    sa.Column("started", sa.Float),
+    sa.Column("finished", sa.Float),
+    sa.Column("heartbeat", sa.Float),
+    sa.Column("worker", sa.Text),
+    sa.Column("attempts", sa.Integer, nullable=False, server_default="0"),
+    sa.Column("cancel_requested", sa.Integer, nullable=False, server_default="0"),
+    sa.Column("error", sa.Text),
+    sa.Column("sim_time", sa.Float, nullable=False, server_default="0"),
+    sa.Column("fraction", sa.Float, nullable=False, server_default="0"),
+    sa.Column("steps", sa.BigInteger, nullable=False, server_default="0"),
+    sa.Column("steps_per_s", sa.Float, nullable=False, server_default="0"),
+    sa.Column("eta_s", sa.Float),
+    sa.Index("jobs_state", "state", "created"),
+)
+EVENTS = sa.Table(
+    "events",
+    META,
+    # SQLite AUTOINCREMENT: a sequence number is never reused, so Last-Event-ID stays valid
+    sa.Column("seq", sa.BigInteger().with_variant(sa.Integer, "sqlite"), primary_key=True),
+    sa.Column("job_id", sa.Text, nullable=False),
+    sa.Column("type", sa.Text, nullable=False),
+    sa.Column("data", sa.Text, nullable=False),
+    sa.Column("created", sa.Float, nullable=False),
+    sa.Index("events_job", "job_id", "seq"),
+    sqlite_autoincrement=True,
+)
+WORKERS = sa.Table(
+    "workers",
+    META,
+    sa.Column("id", sa.Text, primary_key=True),
+    sa.Column("kinds", sa.Text, nullable=False),
+    sa.Column("slots", sa.Integer, nullable=False),
+    sa.Column("seen", sa.Float, nullable=False),
+)
 
 ID_CHARS = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_"
 
@@ -93,39 +104,67 @@ class JobRow:
     eta_s: float | None
 
     @staticmethod
-    def of(r: sqlite3.Row) -> JobRow:
-        d = dict(r)
+    def of(r: sa.Row) -> JobRow:
+        d = dict(r._mapping)
         d["state"] = JobState(d["state"])
         d["cancel_requested"] = bool(d["cancel_requested"])
         return JobRow(**d)
 
 
+def _sqlite_pragmas(dbapi_conn: Any, record: Any) -> None:
+    # autocommit at the driver: SQLAlchemy's begin() then issues BEGIN itself, so a
+    # transaction that starts with a write takes the write lock at once
+    dbapi_conn.isolation_level = None
+    cur = dbapi_conn.cursor()
+    cur.execute("PRAGMA busy_timeout=30000")
+    # WAL lets readers (event streams, GETs) run beside the writers; kept in the file, so
+    # after the first connection this only reads the mode
+    cur.execute("PRAGMA journal_mode=WAL")
+    cur.close()
+
+
+def _sqlite_begin(conn: Any) -> None:
+    conn.exec_driver_sql("BEGIN")
+
+
+def make_engine(data_dir: Path, database_url: str | None) -> sa.Engine:
+    """The store's engine: database_url (postgresql+psycopg://...) or SQLite in data_dir."""
+    if database_url:
+        return sa.create_engine(database_url, pool_pre_ping=True, pool_size=4, max_overflow=16)
+    eng = sa.create_engine(
+        f"sqlite:///{Path(data_dir) / 'jobs.db'}",
+        connect_args={"timeout": 30, "check_same_thread": False},
+        # pooled connections stay open for the store's life, which keeps the WAL's -wal and
+        # -shm files in place: SQLite removes them when its last connection closes, and a
+        # reader that must create them again cannot on a full disk (/healthz and every GET
+        # failed there)
+        pool_size=4,
+        max_overflow=16,
+    )
+    sa.event.listen(eng, "connect", _sqlite_pragmas)
+    sa.event.listen(eng, "begin", _sqlite_begin)
+    return eng
+
+
 class JobStore:
-    def __init__(self, data_dir: Path) -> None:
+    def __init__(self, data_dir: Path, database_url: str | None = None) -> None:
         self.data_dir = Path(data_dir)
         self.jobs_dir = self.data_dir / "jobs"
         self.jobs_dir.mkdir(parents=True, exist_ok=True)
-        self.path = self.data_dir / "jobs.db"
-        with self._db() as db:
-            db.execute("PRAGMA journal_mode=WAL")  # kept in the file: set once
-            db.executescript(SCHEMA)
-        # One connection held open for the store's life keeps the WAL's -wal and -shm files
-        # in place: SQLite removes them when its last connection closes, and a reader that
-        # must create them again cannot on a full disk (/healthz and every GET failed there).
-        self._keeper = sqlite3.connect(self.path, check_same_thread=False)
-        self._keeper.execute("SELECT 1 FROM jobs LIMIT 1").fetchall()
+        self.engine = make_engine(self.data_dir, database_url)
+        self.dialect = self.engine.dialect.name
+        META.create_all(self.engine)
+        with self._tx() as c:  # a first pooled connection, held open (see make_engine)
+            c.execute(sa.select(JOBS.c.id).limit(1)).fetchall()
 
     @contextmanager
-    def _db(self) -> Iterator[sqlite3.Connection]:
-        # A connection per operation: safe across threads and processes; WAL lets readers
-        # (SSE streams, GET) run beside the writers.
-        db = sqlite3.connect(self.path, timeout=30, isolation_level=None)
-        db.row_factory = sqlite3.Row
-        try:
-            db.execute("PRAGMA busy_timeout=30000")
-            yield db
-        finally:
-            db.close()
+    def _tx(self) -> Iterator[sa.Connection]:
+        """One transaction: committed at the end, rolled back on an error."""
+        with self.engine.begin() as c:
+            yield c
+
+    def close(self) -> None:
+        self.engine.dispose()
 
     def job_dir(self, job_id: str) -> Path:
         if not is_job_id(job_id):  # ids come from new_job_id; never build paths from input
@@ -134,29 +173,37 @@ class JobStore:
 
     # ----------------------------------------------------------------- events
     @staticmethod
-    def _event(db: sqlite3.Connection, job_id: str, typ: str, data: dict[str, Any]) -> None:
-        db.execute(
-            "INSERT INTO events(job_id, type, data, created) VALUES (?, ?, ?, ?)",
-            (job_id, typ, json.dumps(data), time.time()),
+    def _event(c: sa.Connection, job_id: str, typ: str, data: dict[str, Any]) -> None:
+        c.execute(
+            EVENTS.insert().values(
+                job_id=job_id, type=typ, data=json.dumps(data), created=time.time()
+            )
         )
 
     def events_after(self, job_id: str, seq: int, limit: int = 500) -> list[tuple[int, str, str]]:
-        with self._db() as db:
-            rows = db.execute(
-                "SELECT seq, type, data FROM events WHERE job_id=? AND seq>? ORDER BY seq LIMIT ?",
-                (job_id, seq, limit),
-            ).fetchall()
-        return [(r["seq"], r["type"], r["data"]) for r in rows]
+        q = (
+            sa.select(EVENTS.c.seq, EVENTS.c.type, EVENTS.c.data)
+            .where(EVENTS.c.job_id == job_id, EVENTS.c.seq > seq)
+            .order_by(EVENTS.c.seq)
+            .limit(limit)
+        )
+        with self._tx() as c:
+            rows = c.execute(q).fetchall()
+        return [(int(r.seq), r.type, r.data) for r in rows]
 
-    def _state_event(self, db: sqlite3.Connection, job_id: str) -> None:
-        r = db.execute("SELECT state, error, attempts FROM jobs WHERE id=?", (job_id,)).fetchone()
+    def _state_event(self, c: sa.Connection, job_id: str) -> None:
+        q = sa.select(JOBS.c.state, JOBS.c.error, JOBS.c.attempts).where(JOBS.c.id == job_id)
+        r = c.execute(q).fetchone()
         if r is not None:
             self._event(
-                db,
-                job_id,
-                "state",
-                {"state": r["state"], "error": r["error"], "attempts": r["attempts"]},
+                c, job_id, "state", {"state": r.state, "error": r.error, "attempts": r.attempts}
             )
+
+    @staticmethod
+    def _update(c: sa.Connection, job_id: str, where: list, **values: Any) -> bool:
+        """UPDATE jobs SET values WHERE id = job_id AND where: whether it changed the row."""
+        q = JOBS.update().where(JOBS.c.id == job_id, *where).values(**values)
+        return c.execute(q).rowcount == 1
 
     # ----------------------------------------------------------------- jobs
     def create(
@@ -174,13 +221,19 @@ class JobStore:
             tmp = d / "case.json.tmp"
             tmp.write_text(case_json)
             tmp.replace(d / "case.json")
-            with self._db() as db:
-                db.execute(
-                    "INSERT INTO jobs(id, name, state, device_kind, particles, end_time, "
-                    "created) VALUES (?, ?, 'queued', ?, ?, ?, ?)",
-                    (job_id, name, device_kind, particles, end_time, time.time()),
+            with self._tx() as c:
+                c.execute(
+                    JOBS.insert().values(
+                        id=job_id,
+                        name=name,
+                        state="queued",
+                        device_kind=device_kind,
+                        particles=particles,
+                        end_time=end_time,
+                        created=time.time(),
+                    )
                 )
-                self._state_event(db, job_id)
+                self._state_event(c, job_id)
         except BaseException:
             shutil.rmtree(d, ignore_errors=True)  # a job that was not created leaves no folder
             raise
@@ -189,124 +242,125 @@ class JobStore:
         return job
 
     def get(self, job_id: str) -> JobRow | None:
-        with self._db() as db:
-            r = db.execute("SELECT * FROM jobs WHERE id=?", (job_id,)).fetchone()
+        with self._tx() as c:
+            r = c.execute(sa.select(JOBS).where(JOBS.c.id == job_id)).fetchone()
         return JobRow.of(r) if r else None
 
     def list(self, state: JobState | None, limit: int, offset: int) -> tuple[list[JobRow], int]:
-        where, args = ("WHERE state=?", [state.value]) if state else ("", [])
-        with self._db() as db:
-            total = db.execute(f"SELECT COUNT(*) FROM jobs {where}", args).fetchone()[0]
-            rows = db.execute(
-                f"SELECT * FROM jobs {where} ORDER BY created, id LIMIT ? OFFSET ?",
-                [*args, limit, offset],
+        where = [JOBS.c.state == state.value] if state else []
+        with self._tx() as c:
+            total = c.execute(sa.select(sa.func.count()).select_from(JOBS).where(*where)).scalar()
+            rows = c.execute(
+                sa.select(JOBS)
+                .where(*where)
+                .order_by(JOBS.c.created, JOBS.c.id)
+                .limit(limit)
+                .offset(offset)
             ).fetchall()
-        return [JobRow.of(r) for r in rows], int(total)
+        return [JobRow.of(r) for r in rows], int(total or 0)
 
     def counts(self) -> dict[str, int]:
-        with self._db() as db:
-            rows = db.execute("SELECT state, COUNT(*) AS n FROM jobs GROUP BY state").fetchall()
-        return {r["state"]: int(r["n"]) for r in rows}
+        q = sa.select(JOBS.c.state, sa.func.count()).group_by(JOBS.c.state)
+        with self._tx() as c:
+            rows = c.execute(q).fetchall()
+        return {r[0]: int(r[1]) for r in rows}
 
     def ids_in_state(self, state: JobState) -> list[str]:
-        with self._db() as db:
-            rows = db.execute(
-                "SELECT id FROM jobs WHERE state=? ORDER BY created", (state.value,)
-            ).fetchall()
-        return [r["id"] for r in rows]
+        q = sa.select(JOBS.c.id).where(JOBS.c.state == state.value).order_by(JOBS.c.created)
+        with self._tx() as c:
+            rows = c.execute(q).fetchall()
+        return [r.id for r in rows]
 
     def claim(self, job_id: str, worker: str) -> bool:
         """queued -> running for this worker; False if someone else has it or it ended."""
         now = time.time()
-        with self._db() as db:
-            cur = db.execute(
-                "UPDATE jobs SET state='running', worker=?, heartbeat=?, attempts=attempts+1, "
-                "started=COALESCE(started, ?), error=NULL WHERE id=? AND state='queued' "
-                "AND cancel_requested=0",
-                (worker, now, now, job_id),
+        with self._tx() as c:
+            won = self._update(
+                c,
+                job_id,
+                [JOBS.c.state == "queued", JOBS.c.cancel_requested == 0],
+                state="running",
+                worker=worker,
+                heartbeat=now,
+                attempts=JOBS.c.attempts + 1,
+                started=sa.func.coalesce(JOBS.c.started, now),
+                error=None,
             )
-            if cur.rowcount == 1:
-                self._state_event(db, job_id)
-            return cur.rowcount == 1
+            if won:
+                self._state_event(c, job_id)
+            return won
 
     def beat(self, job_id: str, worker: str, progress: dict[str, Any] | None) -> bool:
         """Heartbeat (and progress) from the worker that holds the job. False if it no longer
         holds it (re-queued elsewhere), so that worker stops its child."""
-        now = time.time()
-        with self._db() as db:
-            if progress:
-                cur = db.execute(
-                    "UPDATE jobs SET heartbeat=?, sim_time=?, fraction=?, steps=?, "
-                    "steps_per_s=?, eta_s=? WHERE id=? AND state='running' AND worker=?",
-                    (
-                        now,
-                        progress["sim_time"],
-                        progress["fraction"],
-                        progress["steps"],
-                        progress["steps_per_s"],
-                        progress["eta_s"],
-                        job_id,
-                        worker,
-                    ),
-                )
-            else:
-                cur = db.execute(
-                    "UPDATE jobs SET heartbeat=? WHERE id=? AND state='running' AND worker=?",
-                    (now, job_id, worker),
-                )
-            return cur.rowcount == 1
+        keys = ("sim_time", "fraction", "steps", "steps_per_s", "eta_s")
+        values = {k: progress[k] for k in keys} if progress else {}
+        with self._tx() as c:
+            return self._update(
+                c,
+                job_id,
+                [JOBS.c.state == "running", JOBS.c.worker == worker],
+                heartbeat=time.time(),
+                **values,
+            )
 
     def progress_event(self, job_id: str, progress: dict[str, Any]) -> None:
-        with self._db() as db:
-            self._event(db, job_id, "progress", progress)
+        with self._tx() as c:
+            self._event(c, job_id, "progress", progress)
 
     def cancel_requested(self, job_id: str) -> bool:
-        with self._db() as db:
-            r = db.execute("SELECT cancel_requested FROM jobs WHERE id=?", (job_id,)).fetchone()
+        q = sa.select(JOBS.c.cancel_requested).where(JOBS.c.id == job_id)
+        with self._tx() as c:
+            r = c.execute(q).fetchone()
         return bool(r and r[0])
 
     def finish(self, job_id: str, worker: str, state: JobState, error: str | None) -> bool:
         assert state in TERMINAL
-        now = time.time()
-        with self._db() as db:
-            cur = db.execute(
-                "UPDATE jobs SET state=?, error=?, finished=?, eta_s=NULL "
-                "WHERE id=? AND state='running' AND worker=?",
-                (state.value, error, now, job_id, worker),
+        extra = {"fraction": 1.0} if state == JobState.succeeded else {}
+        with self._tx() as c:
+            done = self._update(
+                c,
+                job_id,
+                [JOBS.c.state == "running", JOBS.c.worker == worker],
+                state=state.value,
+                error=error,
+                finished=time.time(),
+                eta_s=None,
+                **extra,
             )
-            if cur.rowcount == 1:
-                if state == JobState.succeeded:
-                    db.execute("UPDATE jobs SET fraction=1 WHERE id=?", (job_id,))
-                self._state_event(db, job_id)
-            return cur.rowcount == 1
+            if done:
+                self._state_event(c, job_id)
+            return done
 
     def release(self, job_id: str, worker: str, reason: str) -> bool:
         """running -> queued by its own worker (shutting down): another start resumes it."""
-        with self._db() as db:
-            cur = db.execute(
-                "UPDATE jobs SET state='queued', worker=NULL, error=? WHERE id=? "
-                "AND state='running' AND worker=?",
-                (reason, job_id, worker),
+        with self._tx() as c:
+            done = self._update(
+                c,
+                job_id,
+                [JOBS.c.state == "running", JOBS.c.worker == worker],
+                state="queued",
+                worker=None,
+                error=reason,
             )
-            if cur.rowcount == 1:
-                self._state_event(db, job_id)
-            return cur.rowcount == 1
+            if done:
+                self._state_event(c, job_id)
+            return done
 
     def request_cancel(self, job_id: str) -> JobRow | None:
         """A queued job is cancelled at once; a running one when its worker has stopped it."""
-        now = time.time()
-        with self._db() as db:
-            cur = db.execute(
-                "UPDATE jobs SET state='cancelled', finished=?, cancel_requested=1 "
-                "WHERE id=? AND state='queued'",
-                (now, job_id),
-            )
-            if cur.rowcount == 1:
-                self._state_event(db, job_id)
+        with self._tx() as c:
+            if self._update(
+                c,
+                job_id,
+                [JOBS.c.state == "queued"],
+                state="cancelled",
+                finished=time.time(),
+                cancel_requested=1,
+            ):
+                self._state_event(c, job_id)
             else:
-                db.execute(
-                    "UPDATE jobs SET cancel_requested=1 WHERE id=? AND state='running'", (job_id,)
-                )
+                self._update(c, job_id, [JOBS.c.state == "running"], cancel_requested=1)
         return self.get(job_id)
 
     def requeue_stale(
@@ -316,69 +370,77 @@ class JobStore:
         failed after max_attempts starts. Returns the ids to enqueue again."""
         now = time.time()
         out = []
-        with self._db() as db:
-            rows = db.execute(
-                "SELECT id, worker, heartbeat, attempts, cancel_requested "
-                "FROM jobs WHERE state='running'"
-            ).fetchall()
-            for r in rows:
-                stale = r["heartbeat"] is None or now - r["heartbeat"] > timeout_s
-                if not (stale or r["worker"] in dead_workers):
-                    continue
-                why = f"worker {r['worker']} lost (no heartbeat for {timeout_s:g} s)"
-                if r["cancel_requested"]:
-                    new, err = "cancelled", why
-                elif r["attempts"] >= max_attempts:
-                    new, err = "failed", f"{why}; gave up after {r['attempts']} attempts"
-                else:
-                    new, err = "queued", why
-                cur = db.execute(
-                    "UPDATE jobs SET state=?, worker=NULL, error=?, finished=? WHERE id=? AND "
-                    "state='running' AND worker IS ?",
-                    (new, err, now if new != "queued" else None, r["id"], r["worker"]),
-                )
-                if cur.rowcount == 1:
-                    self._state_event(db, r["id"])
+        q = sa.select(
+            JOBS.c.id, JOBS.c.worker, JOBS.c.heartbeat, JOBS.c.attempts, JOBS.c.cancel_requested
+        ).where(JOBS.c.state == "running")
+        with self._tx() as c:
+            rows = c.execute(q).fetchall()
+        for r in rows:
+            stale = r.heartbeat is None or now - r.heartbeat > timeout_s
+            if not (stale or r.worker in dead_workers):
+                continue
+            why = f"worker {r.worker} lost (no heartbeat for {timeout_s:g} s)"
+            if r.cancel_requested:
+                new, err = "cancelled", why
+            elif r.attempts >= max_attempts:
+                new, err = "failed", f"{why}; gave up after {r.attempts} attempts"
+            else:
+                new, err = "queued", why
+            # each in its own transaction, conditional on the worker that held it: a beat or
+            # a finish in between wins
+            with self._tx() as c:
+                if self._update(
+                    c,
+                    r.id,
+                    [JOBS.c.state == "running", JOBS.c.worker.is_not_distinct_from(r.worker)],
+                    state=new,
+                    worker=None,
+                    error=err,
+                    finished=now if new != "queued" else None,
+                ):
+                    self._state_event(c, r.id)
                     if new == "queued":
-                        out.append(r["id"])
+                        out.append(r.id)
         return out
 
     def delete(self, job_id: str) -> bool:
-        with self._db() as db:
-            cur = db.execute(
-                "DELETE FROM jobs WHERE id=? AND state IN ('succeeded', 'failed', 'cancelled')",
-                (job_id,),
-            )
-            if cur.rowcount != 1:
+        with self._tx() as c:
+            gone = c.execute(
+                JOBS.delete().where(
+                    JOBS.c.id == job_id, JOBS.c.state.in_(("succeeded", "failed", "cancelled"))
+                )
+            ).rowcount
+            if gone != 1:
                 return False
-            db.execute("DELETE FROM events WHERE job_id=?", (job_id,))
+            c.execute(EVENTS.delete().where(EVENTS.c.job_id == job_id))
         shutil.rmtree(self.job_dir(job_id), ignore_errors=True)
         return True
 
     # ----------------------------------------------------------------- workers
     def worker_seen(self, worker: str, kinds: list[str], slots: int) -> None:
-        with self._db() as db:
-            db.execute(
-                "INSERT INTO workers(id, kinds, slots, seen) VALUES (?, ?, ?, ?) "
-                "ON CONFLICT(id) DO UPDATE SET kinds=excluded.kinds, "
-                "slots=excluded.slots, seen=excluded.seen",
-                (worker, ",".join(kinds), slots, time.time()),
-            )
+        ins = (postgresql if self.dialect == "postgresql" else sqlite).insert(WORKERS)
+        row = {"id": worker, "kinds": ",".join(kinds), "slots": slots, "seen": time.time()}
+        q = ins.values(**row).on_conflict_do_update(
+            index_elements=[WORKERS.c.id],
+            set_={k: ins.excluded[k] for k in ("kinds", "slots", "seen")},
+        )
+        with self._tx() as c:
+            c.execute(q)
 
     def worker_gone(self, worker: str) -> None:
-        with self._db() as db:
-            db.execute("DELETE FROM workers WHERE id=?", (worker,))
+        with self._tx() as c:
+            c.execute(WORKERS.delete().where(WORKERS.c.id == worker))
 
     def live_slots(self, within_s: float) -> dict[str, int]:
         """Slots of the workers seen within the last within_s seconds, per device kind."""
-        with self._db() as db:
-            rows = db.execute(
-                "SELECT kinds, slots FROM workers WHERE seen>? AND slots>0",
-                (time.time() - within_s,),
-            ).fetchall()
+        q = sa.select(WORKERS.c.kinds, WORKERS.c.slots).where(
+            WORKERS.c.seen > time.time() - within_s, WORKERS.c.slots > 0
+        )
+        with self._tx() as c:
+            rows = c.execute(q).fetchall()
         out: dict[str, int] = {}
         for r in rows:
-            for k in r["kinds"].split(","):
+            for k in r.kinds.split(","):
                 if k:
-                    out[k] = out.get(k, 0) + int(r["slots"])
+                    out[k] = out.get(k, 0) + int(r.slots)
         return out

@@ -31,7 +31,7 @@ def local_devices() -> list[tuple[int, str]]:
 def main() -> int:
     logging.basicConfig(level=logging.INFO, format="%(asctime)s worker %(message)s")
     settings = Settings()
-    store = JobStore(settings.data_dir)
+    store = JobStore(settings.data_dir, settings.database_url)
     devices = local_devices()
     n = settings.workers if settings.workers is not None else len(devices)
     worker_id = f"{socket.gethostname()}:{os.getpid()}"
