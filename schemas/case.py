@@ -162,9 +162,9 @@ class Periodicity(Strict):
         gt=0,
         le=1e6,
         description=(
-            "Period along y [m] (3D): as x for scenes with fluid; in a structure-only scene "
-            "the body is infinitely wide, plane strain in effect. At least 4h, and the "
-            "body's node count across y times dp on a uniform lattice."
+            "Period along y [m] (3D): as x for scenes with fluid; a flexible body (alone or "
+            "in its fluid) is then infinitely wide, plane strain in effect. At least 4h (5h "
+            "with fluid), and the body's node count across y times dp on a uniform lattice."
         ),
     )
 
@@ -677,10 +677,10 @@ def _check_periodicity(case: Case, roles: dict[int, str]) -> None:
                 f"{name}: a structure-only scene is periodic along y only (an "
                 "infinitely wide body); x periodicity is for scenes with fluid"
             )
-        if fluid and case.flexible_bodies:
+        if fluid and case.flexible_bodies and axis == 0:
             raise ValueError(
-                f"{name}: periodic fluid with flexible bodies is not supported yet; "
-                "periodic fluid runs with walls (fixed or moving), and bodies alone"
+                f"{name}: periodic fluid along x with flexible bodies is not supported; "
+                "a body may be periodic along y (3D: an infinitely wide plate in its fluid)"
             )
         if fluid and case.inout:
             raise ValueError(

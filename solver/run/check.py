@@ -234,6 +234,7 @@ def report(
         "precision": prec,
         "estimated_device_memory_bytes": sum(memory.values()),
         "estimated_device_memory_by_part": memory,
+        "estimated_device_memory_per_particle": memory_per_particle(memory, scene, model),
         "domain": {
             "min": np.round(scene.dom_min, 9).tolist(),
             "max": np.round(scene.dom_max, 9).tolist(),
@@ -243,3 +244,17 @@ def report(
         "walls": wall_report(scene),
         "warnings": warnings_out,
     }
+
+
+def memory_per_particle(
+    memory: dict[str, int], scene: Scene, model: BodyModel | None
+) -> dict[str, float]:
+    """Bytes of device memory per particle: over all of them, per fluid-array slot (every
+    particle, fluid and boundary, has one), and per structure particle (a body's and its
+    clamp's, with their fixed pair lists) where the scene has bodies."""
+    out = {"all": round(sum(memory.values()) / max(scene.n, 1), 1)}
+    if "fluid" in memory:
+        out["fluid_arrays_per_slot"] = round(memory["fluid"] / max(scene.slots, 1), 1)
+    if model is not None and "bodies" in memory:
+        out["structure_per_particle"] = round(memory["bodies"] / max(model.ns, 1), 1)
+    return out

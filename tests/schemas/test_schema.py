@@ -113,14 +113,16 @@ def test_body_force_on_fluid_or_undrawn_mk_is_refused(mk: int, rule: str) -> Non
 
 
 @pytest.mark.parametrize(
-    "dim,fluid,period,rule",
+    "dim,fluid,axis,period,rule",
     [
-        (2, False, 0.1, "needs dimension 3"),
-        (3, True, 0.1, "periodic fluid with flexible bodies is not supported"),
-        (3, False, 0.01, "below 4h"),
+        (2, False, "y", 0.1, "needs dimension 3"),
+        (3, True, "x", 0.5, "periodic fluid along x with flexible bodies is not supported"),
+        (3, False, "y", 0.01, "below 4h"),
     ],
 )
-def test_periodicity_rules(dim: int, fluid: bool, period: float, rule: str) -> None:
+def test_periodicity_rules(dim: int, fluid: bool, axis: str, period: float, rule: str) -> None:
+    """A y-periodic body in its fluid is allowed (3D: tests/coupling/test_fsi3d.py); along x
+    a body's pairs carry no period, so that is refused."""
     geo = [
         {
             "shape": "box",
@@ -144,7 +146,7 @@ def test_periodicity_rules(dim: int, fluid: bool, period: float, rule: str) -> N
         "dimension": dim,
         "dp": 0.005,
         "geometry": geo,
-        "periodicity": {"y": period},
+        "periodicity": {axis: period},
         "flexible_bodies": [
             {
                 "mk": 1,
@@ -156,5 +158,5 @@ def test_periodicity_rules(dim: int, fluid: bool, period: float, rule: str) -> N
         ],
         "time": {"end": 1.0, "output_interval": 1.0},
     }
-    with pytest.raises(ValidationError, match=rf"periodicity\.y: .*{rule}"):
+    with pytest.raises(ValidationError, match=rf"periodicity\.{axis}: .*{rule}"):
         Case.model_validate(d)

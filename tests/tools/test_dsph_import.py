@@ -276,3 +276,35 @@ def test_inout_zones_and_shifting_are_carried(tmp_path) -> None:
     out = tmp_path / "chx.h5"
     summary = Runner(Case.model_validate(res.case), out, progress=False).run()
     assert summary.removed > 0  # the inlet's remove treatment and the outlet both act
+
+
+def test_dambreak3d_imports_as_the_case_and_passes_check() -> None:
+    """DualSPHysics' CaseDambreak3D_FSI_Def.xml (tests/data): the import draws what
+    cases/dambreak3d_fsi.json draws, 2,347,512 particles (the slides' GenCase count is
+    2,503,102: the XML's pointmin (-0.009, -0.009, -0.017) puts every box face half a dp
+    between lattice nodes, so the count is unambiguous; the lattice through the origin would
+    give 2,633,654, and no placement tried gives the slides' figure, docs/validation/
+    dambreak3d_fsi.md), and `check` reports its memory: 257 B per particle in single
+    precision (604 MB), so 2.5 M fit a 12 GB card and 50 M an 80 GB one."""
+    from solver.run.check import report
+    from solver.setup.scene import build_scene
+
+    xml = DATA / "CaseDambreak3D_FSI_Def.xml"
+    case = _import(xml)
+    hand = Case.model_validate(load_case_dict("dambreak3d_fsi.json"))
+    assert case.geometry == hand.geometry and case.flexible_bodies == hand.flexible_bodies
+    assert case.motions == hand.motions and case.numerics == hand.numerics
+    scene = build_scene(hand, CASES)
+    assert scene.n == 2_347_512
+    assert scene.particles.counts_per_mk() == {
+        0: 50_000,
+        1: 159_200,
+        2: 9_800,
+        3: 1_128_512,
+        240: 1_000_000,
+    }
+    rep = report(scene, "single")
+    per = rep["estimated_device_memory_per_particle"]
+    assert per["all"] < 300, per  # measured 257.3
+    assert 50e6 * per["all"] < 40 * 2**30  # 50 M particles in well under 80 GB
+    assert rep["estimated_device_memory_bytes"] < 2**30

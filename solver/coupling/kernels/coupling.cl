@@ -1,9 +1,23 @@
-/* Build defines: N_DRAWN, SF_CLAMP, S_DT, S_T, S_TC, S_TPREV.
- * Uses: common.cl. */
+/* Build defines: DIM, N_DRAWN, PERIODIC_Y, PERIOD_Y, SF_CLAMP, S_DT, S_T, S_TC, S_TPREV.
+ * Uses: common.cl, cells.cl. */
 /* Fluid-structure coupling through the dynamic boundary condition: structure particles live
  * twice, in the structure's own arrays (Total Lagrangian) and in the sorted fluid arrays (as
  * moving boundaries). Each evaluation copies the structure's positions and velocities into the
  * fluid arrays and brings the fluid force back. slot[] maps a particle id to its sorted place. */
+
+/* A structure keeps its own, unwrapped positions (a body periodic along y spans one period
+ * and its pairs across the ends carry the period); the fluid's arrays hold them in the
+ * periodic frame, [DMIN, DMIN + period), as every fluid position is. */
+#if PERIODIC_Y && DIM == 3
+#define FLUID_FRAME(p) periodic_wrap(p)
+inline vec PERIOD_NEAREST(vec d) {
+  d.y -= PERIOD_Y * round(d.y / PERIOD_Y);
+  return d;
+}
+#else
+#define FLUID_FRAME(p) (p)
+#define PERIOD_NEAREST(d) (d)
+#endif
 
 __kernel void id_slots(const uint n, __global const uint *id, __global uint *slot) {
   const uint i = get_global_id(0);
@@ -17,7 +31,7 @@ __kernel void sync_body(const uint ns, __global const uint *sid, __global const 
   const uint s = get_global_id(0);
   if (s >= ns || (sflag[s] & SF_CLAMP)) return;
   const uint i = slot[sid[s]];
-  pos[i] = xs[s];
+  pos[i] = FLUID_FRAME(xs[s]);
   vel[i] = vs[s];
 }
 
@@ -31,9 +45,10 @@ __kernel void sync_body_mean(const uint ns, __global const uint *sid, __global c
   const uint s = get_global_id(0);
   if (s >= ns || (sflag[s] & SF_CLAMP)) return;
   const uint i = slot[sid[s]];
-  const vec x0 = pos[i];
-  pos[i] = (real)0.5 * (x0 + xs[s]);
-  vel[i] = (xs[s] - x0) / state[S_DT];
+  /* the displacement over the step, x0 taken to the structure's (unwrapped) frame */
+  const vec d = PERIOD_NEAREST(xs[s] - pos[i]);
+  pos[i] = FLUID_FRAME(xs[s] - (real)0.5 * d);
+  vel[i] = d / state[S_DT];
 }
 
 __kernel void gather_solid_force(const uint ns, __global const uint *sid,
