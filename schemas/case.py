@@ -192,7 +192,24 @@ class LaminarViscosity(Strict):
     nu: float = Field(1e-6, ge=0, le=10, description="Kinematic viscosity [m^2/s], 0..10.")
 
 
-Viscosity = Annotated[ArtificialViscosity | LaminarViscosity, Field(discriminator="kind")]
+class LaminarSpsViscosity(Strict):
+    """Laminar viscosity plus the sub-particle-scale (SPS) turbulence stress: a Smagorinsky
+    eddy viscosity (Cs dp)^2 |S| and Blin's isotropic term (2/3) CI dp^2 |S|^2 (Dalrymple &
+    Rogers 2006, Coastal Eng. 53; DualSPHysics' ViscoTreatment 2, its constants)."""
+
+    kind: Literal["laminar_sps"] = "laminar_sps"
+    nu: float = Field(1e-6, ge=0, le=10, description="Kinematic viscosity [m^2/s], 0..10.")
+    smagorinsky: float = Field(
+        0.12, ge=0, le=1, description="Smagorinsky constant Cs [-] (DualSPHysics: 0.12)."
+    )
+    blin: float = Field(
+        0.0066, ge=0, le=1, description="Blin's constant CI [-] (DualSPHysics: 0.0066)."
+    )
+
+
+Viscosity = Annotated[
+    ArtificialViscosity | LaminarViscosity | LaminarSpsViscosity, Field(discriminator="kind")
+]
 
 
 class DensityDiffusion(Strict):
@@ -205,7 +222,8 @@ class DensityDiffusion(Strict):
 class Numerics(Strict):
     kernel: Literal["wendland", "cubic"] = Field("wendland", description="Smoothing kernel.")
     viscosity: Viscosity = Field(
-        default_factory=ArtificialViscosity, description="Artificial (alpha) or laminar (nu)."
+        default_factory=ArtificialViscosity,
+        description="Artificial (alpha), laminar (nu) or laminar + SPS turbulence.",
     )
     density_diffusion: DensityDiffusion = Field(
         default_factory=DensityDiffusion, description="Density diffusion (delta-SPH) term."
@@ -622,6 +640,11 @@ class Case(Strict):
         _check_probes(self, roles, bodies)
         check_zones(self, roles)
         check_boundary_conditions(self, roles)
+        if self.numerics.viscosity.kind == "laminar_sps" and self.inout:
+            # a particle an inlet makes would start from a removed one's stress (not reset)
+            raise ValueError(
+                "numerics.viscosity: laminar_sps with inlet/outlet zones is not supported yet"
+            )
         if self.time.output_interval > self.time.end:
             raise ValueError("time.output_interval must be <= time.end")
         if self.time.end / self.time.output_interval > MAX_OUTPUTS:

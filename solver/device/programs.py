@@ -291,6 +291,11 @@ def _fluid_defines(scene: Scene, r) -> dict[str, str]:  # noqa: ANN001
     else:
         d["VISCO_LAMINAR"] = "1"
         d["VISC_NU"] = r(visc.nu)
+    if visc.kind == "laminar_sps":  # fluid.cl: the constants as DualSPHysics folds them
+        d["VISCO_SPS"] = "1"
+        d["SPS_SMAG"] = r((visc.smagorinsky * dp) ** 2)
+        d["SPS_BLIN"] = r(2.0 / 3.0 * visc.blin * dp * dp)
+        d["TAU_N"] = f"{sps_components(case.dimension)}u"
     ddt = num.density_diffusion
     coef = 2.0 * ddt.delta * h * scene.c0
     if ddt.kind == "molteni" and ddt.delta > 0:
@@ -363,3 +368,9 @@ def stated_contract(name: str) -> tuple[list[str], list[str]] | None:
     uses = m.group("uses").strip()
     used = [] if uses.startswith("nothing") else [u.strip() for u in uses.split(",")]
     return defines, used
+
+
+def sps_components(dimension: int) -> int:
+    """Components of the symmetric SPS stress (and of the velocity gradient it comes from)
+    a particle carries: 2D xx, xz, zz; 3D xx, xy, xz, yy, yz, zz (fluid.cl)."""
+    return 3 if dimension == 2 else 6

@@ -55,7 +55,13 @@ def bind_kernels(self: FluidSolver) -> None:
         ]
         if verlet:
             gargs += [a["velm1"], z["velm1"], a["rhom1"], z["rhom1"]]
+        if "tau" in a:
+            gargs += [a["tau"], z["tau"]]
         ks["gather"] = self._k("gather", *gargs, b["press"])
+        if "tau" in z:  # after each interaction: the SPS stress from its velocity gradient
+            ks["sps_tau"] = self._k(
+                "sps_tau", b["counters"], z["code"], z["rho"], b["sps_grad"], z["tau"]
+            )
         ks["interact_fluid"] = self._k("interact_fluid", *interact_args(self, p))
         ks["interact_fluid_nodt"] = self._k("interact_fluid_nodt", *interact_args(self, p))
         ks["dt_partial"] = self._k(
@@ -247,4 +253,6 @@ def interact_args(self: FluidSolver, parity: int) -> list[object]:
         args.append(b["shift"])
     if "vseen" in b:
         args.append(b["vseen"])
+    if "tau" in z:
+        args += [z["tau"], b["sps_grad"]]
     return args

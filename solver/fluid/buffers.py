@@ -9,7 +9,7 @@ import numpy as np
 from schemas.walls import mdbc_slip
 from solver.device.layout import C_LEN, MOTION_STATE, S_LEN, SLIP_MODE
 from solver.device.packing import pack
-from solver.device.programs import rigid_force_mks
+from solver.device.programs import rigid_force_mks, sps_components
 from solver.fluid.zone_table import zone_table
 from solver.motion.table import MotionTable
 from solver.setup.scene import Scene
@@ -45,6 +45,9 @@ def fluid_buffers(
     one = {"pos": n * vs, "vel": n * vs, "rho": n * rs, "code": n * 4, "id": n * 4}
     if scene.case.numerics.integrator == "verlet":
         one.update(velm1=n * vs, rhom1=n * rs)
+    sps = scene.case.numerics.viscosity.kind == "laminar_sps"
+    if sps:  # the SPS stress is state (the next evaluation reads it): sorted with the rest
+        one["tau"] = n * sps_components(dim) * rs
     b: dict[str, np.ndarray | int] = {
         "press": n * rs,
         "ace": n * vs,
@@ -82,6 +85,8 @@ def fluid_buffers(
         b["zser"] = zser.astype(real)
         b["spawn"] = n * 4
         b["spawn_sum"] = scan_blocks * 4
+    if sps:  # this evaluation's velocity gradient, which sps_tau turns into the next tau
+        b["sps_grad"] = n * sps_components(dim) * rs
     if scene.case.numerics.shifting.mode != "off":
         b["shift"] = n * vs
     if scene.ghost is not None:

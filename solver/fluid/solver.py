@@ -172,6 +172,8 @@ class FluidSolver(StepLoop):
         cl.enqueue_fill_buffer(
             q, self.b["ace"], self.real(0), 0, self.n * self.vw * np.dtype(self.real).itemsize
         )
+        if "tau" in s:  # no SPS stress before the first interaction's velocity gradient
+            cl.enqueue_fill_buffer(q, s["tau"], self.real(0), 0, s["tau"].size)
         if self.moving:  # no motion has started before the first step (mdbc.cl reads it)
             nbytes = self.n_motions * MOTION_STATE.row_length * np.dtype(self.real).itemsize
             cl.enqueue_fill_buffer(q, self.b["mstate"], self.real(0), 0, nbytes)
@@ -220,6 +222,8 @@ class FluidSolver(StepLoop):
         if self.mdbc:  # walls take their state from the fluid as it is now (mdbc.cl)
             self._run(self.kernels[self.parity], "mdbc_impose", self.g_n, (self.wg,))
         self._run(self.kernels[self.parity], name, self.g_n, (self.wg,))
+        if "tau" in self.sets[0]:
+            self._run(self.kernels[self.parity], "sps_tau", self.g_n, (self.wg,))
 
     def dt_partial(self) -> None:
         self._run(self.kernels[self.parity], "dt_partial", (RED_GROUPS * RED_WG,), (RED_WG,))
@@ -327,7 +331,10 @@ class FluidSolver(StepLoop):
 
     # ------------------------------------------------------------------ checkpoints
     def _carried(self) -> list[str]:
-        return ["pos", "vel", "rho", "code", "id"] + (["velm1", "rhom1"] if self.verlet else [])
+        extra = (["velm1", "rhom1"] if self.verlet else []) + (
+            ["tau"] if "tau" in self.sets[0] else []
+        )
+        return ["pos", "vel", "rho", "code", "id", *extra]
 
     def save_state(self) -> dict[str, np.ndarray]:
         """Everything a step carries over, as raw device bytes (bit-exact restarts)."""

@@ -96,6 +96,10 @@ def _pass(fs: FluidSolver, lanes: int, kernel: str = "interact_fluid") -> dict[s
         a = np.empty(shape, fs.real)
         cl.enqueue_copy(fs.queue, a, fs.b[name], is_blocking=True)
         out[name] = a[:n].astype(np.float64)
+    if "sps_grad" in fs.b:  # SPS: the velocity gradients (component-major, fluid.cl)
+        g = np.empty(fs.b["sps_grad"].size // np.dtype(fs.real).itemsize, fs.real)
+        cl.enqueue_copy(fs.queue, g, fs.b["sps_grad"], is_blocking=True)
+        out["sps_grad"] = g.reshape(-1, fs.n)[:, :n].T.astype(np.float64)
     return out
 
 
@@ -138,6 +142,8 @@ def _compare(fs: FluidSolver, precision: str) -> None:
                 "density_diffusion": {"kind": "molteni", "delta": 0.1},
             },
         ),
+        ("single", {"viscosity": {"kind": "laminar_sps", "nu": 1e-6}}),
+        ("double", {"viscosity": {"kind": "laminar_sps", "nu": 1e-6}}),
         ("single", {"shifting": {"mode": "full", "free_surface_threshold": 1.5}}),
         ("double", {"shifting": {"mode": "no_boundaries"}}),
     ],
@@ -201,6 +207,17 @@ def test_lanes_equal_one_by_one_3d(ctx_factory, precision: str) -> None:
     for _ in range(100):
         fs.step()
     _compare(fs, precision)
+
+
+def test_lanes_equal_one_by_one_3d_sps(ctx_factory) -> None:
+    """Laminar + SPS in 3D: six stress components read 8 neighbours at a time (TAU_NB)."""
+    d = _dambreak3d().model_dump()
+    d["numerics"]["viscosity"] = {"kind": "laminar_sps", "nu": 1e-6}
+    fs = FluidSolver(build_scene(Case.model_validate(d)), ctx_factory().devices[0], "single")
+    assert fs.spec.defines["VISCO_SPS"] == "1"
+    for _ in range(100):
+        fs.step()
+    _compare(fs, "single")
 
 
 def test_lanes_equal_one_by_one_coupled(ctx_factory) -> None:

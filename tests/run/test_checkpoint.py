@@ -18,8 +18,11 @@ from ..conftest import load_case_dict
 
 
 def _case(name: str) -> Case:
-    d = load_case_dict(name)
+    sps = name.endswith("+sps")  # the SPS stress is state the next step reads (fluid.cl)
+    d = load_case_dict(name.removesuffix("+sps"))
     d["numerics"]["precision"] = "double"
+    if sps:
+        d["numerics"]["viscosity"] = {"kind": "laminar_sps", "nu": 1e-6}
     if name == "still_water2d.json":
         d["time"] = {"end": 0.06, "output_interval": 0.01}
     elif name == "channel_inout2d.json":  # long enough for the inlet to create particles
@@ -53,6 +56,7 @@ def _read(path) -> dict[str, np.ndarray]:
         "turek_hron_csm3.json",
         "channel_inout2d.json",
         "couette_mdbc2d.json",  # mDBC walls, one moving and wrapped at the period
+        "dambreak2d.json+sps",  # laminar + SPS
     ],
 )
 def test_resumed_run_equals_uninterrupted(tmp_path, name: str) -> None:

@@ -79,7 +79,7 @@ def test_dambreak_counts_and_mapping() -> None:
     assert {g.mk for g in case.geometry if g.role == "fluid"} == {240}
     assert case.constants.rho0 == 997.0 and case.constants.c0 == 28.0
     nu = case.numerics.viscosity
-    assert nu.kind == "laminar" and nu.nu == pytest.approx(8.927e-7)
+    assert nu.kind == "laminar_sps" and nu.nu == pytest.approx(8.927e-7)  # ViscoTreatment 2
     assert case.numerics.density_diffusion.kind == "fourtakas"
     assert case.numerics.integrator == "symplectic"
     assert case.time.end == 1.0 and case.time.output_interval == 0.01
@@ -284,8 +284,10 @@ def test_dambreak3d_imports_as_the_case_and_passes_check() -> None:
     2,503,102: the XML's pointmin (-0.009, -0.009, -0.017) puts every box face half a dp
     between lattice nodes, so the count is unambiguous; the lattice through the origin would
     give 2,633,654, and no placement tried gives the slides' figure, docs/validation/
-    dambreak3d_fsi.md), and `check` reports its memory: 257 B per particle in single
-    precision (604 MB), so 2.5 M fit a 12 GB card and 50 M an 80 GB one."""
+    dambreak3d_fsi.md), and `check` reports its memory: 329 B per particle in single
+    precision (773 MB; 257 B without the SPS stress, which laminar + SPS carries in both
+    particle sets and its velocity gradient once: 72 B), so 2.5 M fit a 12 GB card and 50 M
+    an 80 GB one."""
     from solver.run.check import report
     from solver.setup.scene import build_scene
 
@@ -305,6 +307,6 @@ def test_dambreak3d_imports_as_the_case_and_passes_check() -> None:
     }
     rep = report(scene, "single")
     per = rep["estimated_device_memory_per_particle"]
-    assert per["all"] < 300, per  # measured 257.3
+    assert per["all"] < 350, per  # measured 329.3
     assert 50e6 * per["all"] < 40 * 2**30  # 50 M particles in well under 80 GB
     assert rep["estimated_device_memory_bytes"] < 2**30

@@ -1,6 +1,7 @@
 /* Build defines: C_NACTIVE, C_OUTPOS, DIM, DMAX_X, DMAX_Y, DMAX_Z, DMIN_X, DMIN_Y, DMIN_Z,
- * INTEGRATOR_VERLET, INV_CELL, INV_CELL_X, INV_CELL_Y, NB, NCELLS, NCX, NCY, NCZ, OUT_GONE,
- * OUT_MASK, OUT_POS, PERIODIC_X, PERIODIC_Y, PERIOD_X, PERIOD_Y.
+ * INTEGRATOR_VERLET, INV_CELL, INV_CELL_X, INV_CELL_Y, NB, NCELLS, NCX, NCY, NCZ,
+ * N_PARTICLES, OUT_GONE, OUT_MASK, OUT_POS, PERIODIC_X, PERIODIC_Y, PERIOD_X, PERIOD_Y,
+ * TAU_N, VISCO_SPS.
  * Uses: common.cl, eos.cl. */
 /* Neighbour search: a cell linked list of cells of size 2h, particles sorted by cell.
  * A counting sort (count, scan, scatter) followed by a sort by particle id inside each cell
@@ -251,6 +252,9 @@ __kernel void gather(const uint n, __global const uint *perm,
                      __global const vec *velm1, __global vec *velm1_out,
                      __global const real *rhom1, __global real *rhom1_out,
 #endif
+#if VISCO_SPS
+                     __global const real *tau, __global real *tau_out,
+#endif
                      __global real *press) {
   const uint i = get_global_id(0);
   if (i >= n) return;
@@ -264,6 +268,9 @@ __kernel void gather(const uint n, __global const uint *perm,
 #if INTEGRATOR_VERLET
   velm1_out[i] = velm1[j];
   rhom1_out[i] = rhom1[j];
+#endif
+#if VISCO_SPS /* component-major: component k of particle i at k N_PARTICLES + i */
+  for (uint k = 0; k < TAU_N; k++) tau_out[k * N_PARTICLES + i] = tau[k * N_PARTICLES + j];
 #endif
   press[i] = eos_pressure(r);
 }

@@ -2,8 +2,8 @@
  * DDT_MOLTENI, DIM, ETA2, F_INOUT, F_LOAD, GRAVITY_VERTICAL, GRAV_X, GRAV_Y, GRAV_Z, H,
  * HAS_INOUT, INV_B_EOS, INV_GAMMA, INV_H, INV_W_DP, KERNEL_AD, KERNEL_CUBIC, KERNEL_FK0,
  * KERNEL_WENDLAND, MASS_F, MDBC, N_PARTICLES, RHO0, SHIFTING, SHIFT_TFS, SH_NO_BOUNDARIES,
- * SH_NO_FIXED, SUPPORT2, TYPE_MASK, T_BODY, T_BOUND, T_FLUID, USE_DOUBLE, VISCO_ARTIFICIAL,
- * VISCO_LAMINAR, VISC_ALPHA, VISC_NU.
+ * SH_NO_FIXED, SPS_BLIN, SPS_SMAG, SUPPORT2, TAU_N, TYPE_MASK, T_BODY, T_BOUND, T_FLUID,
+ * USE_DOUBLE, VISCO_ARTIFICIAL, VISCO_LAMINAR, VISCO_SPS, VISC_ALPHA, VISC_NU.
  * Uses: common.cl, cells.cl. */
 /* Fluid interaction: continuity, momentum, viscosity and density diffusion for every active
  * particle over the neighbouring cells (3 contiguous rows in 2D, 9 in 3D). Boundary and
@@ -144,14 +144,34 @@ inline realv kernel_fk_shape(const realv rr2) {
 #define INTERACT_MDBC_PASS
 #define VEL_NB vel
 #endif
+/* Laminar + SPS turbulence (VISCO_SPS; Dalrymple & Rogers 2006, DualSPHysics' ViscoTreatment
+ * 2): each fluid particle carries its sub-particle stress over its density, tau (TAU_N
+ * components, component-major: component k of particle i at tau[k N_PARTICLES + i]; 2D xx,
+ * xz, zz; 3D xx, xy, xz, yy, yz, zz; 0 at every other particle), made by sps_tau from the
+ * velocity gradient of the evaluation before. The momentum takes sum m_b (tau_a + tau_b) .
+ * grad W_ab, and the pass sums this evaluation's velocity gradient into sps_grad (same
+ * layout; the off-diagonal ones du_i/dx_j + du_j/dx_i). */
+#if VISCO_SPS
+#define INTERACT_SPS , __global const real *tau, __global real *sps_grad
+#define INTERACT_SPS_PASS , tau, sps_grad
+#if NEIGHBOUR_LANES == 1
+#define TAU_NB(k) tau[(k) * N_PARTICLES + j]
+#else
+#define TAU_NB(k) LOAD8(tau + (k) * N_PARTICLES + j)
+#endif
+#else
+#define INTERACT_SPS
+#define INTERACT_SPS_PASS
+#endif
 #define INTERACT_PARAMS                                                                    \
   __global const uint *counters, __global const vec *pos, __global const vec *vel,         \
       __global const real *rho, __global const real *press, __global const uint *code,     \
       __global const uint *pcell, __global const uint *begin, __global vec *ace,           \
-      __global real *drho, __global real *dtlim INTERACT_BODY INTERACT_SHIFT INTERACT_MDBC
+      __global real *drho,                                                                 \
+      __global real *dtlim INTERACT_BODY INTERACT_SHIFT INTERACT_MDBC INTERACT_SPS
 #define INTERACT_PASS                                                                      \
   counters, pos, vel, rho, press, code, pcell, begin, ace, drho, dtlim INTERACT_BODY_PASS     \
-      INTERACT_SHIFT_PASS INTERACT_MDBC_PASS
+      INTERACT_SHIFT_PASS INTERACT_MDBC_PASS INTERACT_SPS_PASS
 
 /* with_dt: also each particle's time-step limit (dtlim), which only a step's first
  * interaction needs (the step's dt is reduced from it); a constant at each call, so the
@@ -190,6 +210,16 @@ inline void interact(INTERACT_PARAMS, const bool with_dt) {
   realv accx = ZERO, accz = ZERO, arc = ZERO, ddt = ZERO, visc_hi = ZERO, visc_lo = ZERO;
 #if DIM == 3
   realv accy = ZERO;
+#endif
+#if VISCO_SPS
+  /* the particle's own stress (0 unless fluid) and its velocity gradient's sums */
+  const real ta0 = tau[i], ta1 = tau[N_PARTICLES + i], ta2 = tau[2 * N_PARTICLES + i];
+  realv g0 = ZERO, g1 = ZERO, g2 = ZERO;
+#if DIM == 3
+  const real ta3 = tau[3 * N_PARTICLES + i], ta4 = tau[4 * N_PARTICLES + i];
+  const real ta5 = tau[5 * N_PARTICLES + i];
+  realv g3 = ZERO, g4 = ZERO, g5 = ZERO;
+#endif
 #endif
 #if SHIFTING
   realv shx = ZERO, shz = ZERO, divr = ZERO;
@@ -321,6 +351,35 @@ inline void interact(INTERACT_PARAMS, const bool with_dt) {
           accy += lam * dvy;
 #endif
 #endif
+#if VISCO_SPS
+          /* tau_b is 0 at every neighbour that is not fluid (sps_tau) */
+#if DIM == 3
+          const realv s0 = ta0 + TAU_NB(0), s1 = ta1 + TAU_NB(1), s2 = ta2 + TAU_NB(2);
+          const realv s3 = ta3 + TAU_NB(3), s4 = ta4 + TAU_NB(4), s5 = ta5 + TAU_NB(5);
+          accx += s0 * gwx + s1 * gwy + s2 * gwz;
+          accy += s1 * gwx + s3 * gwy + s4 * gwz;
+          accz += s2 * gwx + s4 * gwy + s5 * gwz;
+          if (fa) { /* grad u = sum V_b (u_b - u_a) (x) grad W, V_b = m / rho_b */
+            const realv ux = -dvx * inv_rhob, uy = -dvy * inv_rhob, uz = -dvz * inv_rhob;
+            g0 += ux * gwx;
+            g1 += ux * gwy + uy * gwx;
+            g2 += ux * gwz + uz * gwx;
+            g3 += uy * gwy;
+            g4 += uy * gwz + uz * gwy;
+            g5 += uz * gwz;
+          }
+#else
+          const realv s0 = ta0 + TAU_NB(0), s1 = ta1 + TAU_NB(1), s2 = ta2 + TAU_NB(2);
+          accx += s0 * gwx + s1 * gwz;
+          accz += s1 * gwx + s2 * gwz;
+          if (fa) {
+            const realv ux = -dvx * inv_rhob, uz = -dvz * inv_rhob;
+            g0 += ux * gwx;
+            g1 += ux * gwz + uz * gwx;
+            g2 += uz * gwz;
+          }
+#endif
+#endif
 #if DDT_MOLTENI
           if (fa) ddt += fb ? (rhoa * inv_rhob - (real)1) * dx_gw * inv_r2e : ZERO;
 #elif DDT_FOURTAKAS
@@ -351,6 +410,16 @@ inline void interact(INTERACT_PARAMS, const bool with_dt) {
   const vec acc = scale * (vec)(HSUM(accx), HSUM(accz));
 #endif
   drho[i] = scale * (rhoa * HSUM(arc) + DDT_COEF * HSUM(ddt));
+#if VISCO_SPS
+  sps_grad[i] = fa ? scale * HSUM(g0) : (real)0;
+  sps_grad[N_PARTICLES + i] = fa ? scale * HSUM(g1) : (real)0;
+  sps_grad[2 * N_PARTICLES + i] = fa ? scale * HSUM(g2) : (real)0;
+#if DIM == 3
+  sps_grad[3 * N_PARTICLES + i] = fa ? scale * HSUM(g3) : (real)0;
+  sps_grad[4 * N_PARTICLES + i] = fa ? scale * HSUM(g4) : (real)0;
+  sps_grad[5 * N_PARTICLES + i] = fa ? scale * HSUM(g5) : (real)0;
+#endif
+#endif
   const real dtcv = with_dt ? H / (C0 + H * RMAX(HMAX(visc_hi), -HMIN(visc_lo))) : (real)0;
 #if SHIFTING
   if (fa) {
@@ -384,5 +453,52 @@ inline void interact(INTERACT_PARAMS, const bool with_dt) {
 }
 
 __kernel void interact_fluid(INTERACT_PARAMS) { interact(INTERACT_PASS, true); }
+
+#if VISCO_SPS
+/* The SPS stress over density from the velocity gradient the last interaction summed, as
+ * DualSPHysics computes it: |S| = sqrt(2 S:S), nu_t = (Cs dp)^2 |S| (SPS_SMAG), tau/rho =
+ * [2 nu_t S - (2/3) nu_t div u I - (2/3) CI dp^2 |S|^2 I] / rho (SPS_BLIN); 0 at every
+ * particle that is not fluid, which is what a fluid neighbour's sum reads there. */
+__kernel void sps_tau(__global const uint *counters, __global const uint *code,
+                      __global const real *rho, __global const real *sps_grad,
+                      __global real *tau) {
+  const uint i = get_global_id(0);
+  if (i >= N_PARTICLES) return;
+  const bool fluid = i < counters[C_NACTIVE] && (code[i] & TYPE_MASK) == T_FLUID;
+  real t[TAU_N];
+  for (uint k = 0; k < TAU_N; k++) t[k] = (real)0;
+  if (fluid) {
+    real g[TAU_N];
+    for (uint k = 0; k < TAU_N; k++) g[k] = sps_grad[k * N_PARTICLES + i];
+#if DIM == 3
+    const real dxx = g[0], dxy = g[1], dxz = g[2], dyy = g[3], dyz = g[4], dzz = g[5];
+    const real pow1 = dxx * dxx + dyy * dyy + dzz * dzz;
+    const real prr = pow1 + pow1 + dxy * dxy + dxz * dxz + dyz * dyz;
+    const real div_u = dxx + dyy + dzz;
+#else
+    const real dxx = g[0], dxz = g[1], dzz = g[2];
+    const real pow1 = dxx * dxx + dzz * dzz;
+    const real prr = pow1 + pow1 + dxz * dxz;
+    const real div_u = dxx + dzz;
+#endif
+    const real nu_t = (real)SPS_SMAG * RSQRT(prr);
+    const real sumsps = -((real)(2.0 / 3.0) * nu_t * div_u + (real)SPS_BLIN * prr);
+    const real inv_rho = (real)1 / rho[i];
+#if DIM == 3
+    t[0] = inv_rho * ((real)2 * nu_t * dxx + sumsps);
+    t[1] = inv_rho * nu_t * dxy;
+    t[2] = inv_rho * nu_t * dxz;
+    t[3] = inv_rho * ((real)2 * nu_t * dyy + sumsps);
+    t[4] = inv_rho * nu_t * dyz;
+    t[5] = inv_rho * ((real)2 * nu_t * dzz + sumsps);
+#else
+    t[0] = inv_rho * ((real)2 * nu_t * dxx + sumsps);
+    t[1] = inv_rho * nu_t * dxz;
+    t[2] = inv_rho * ((real)2 * nu_t * dzz + sumsps);
+#endif
+  }
+  for (uint k = 0; k < TAU_N; k++) tau[k * N_PARTICLES + i] = t[k];
+}
+#endif
 
 __kernel void interact_fluid_nodt(INTERACT_PARAMS) { interact(INTERACT_PASS, false); }

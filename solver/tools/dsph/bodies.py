@@ -170,12 +170,10 @@ class Bodies:
             v = int(fval())
             if v == 1:
                 acc.visco_kind = "artificial"
-            elif v in (2, 3):
+            elif v == 2:  # Laminar+SPS (Dalrymple & Rogers 2006): laminar_sps
+                acc.visco_kind = "laminar_sps"
+            elif v == 3:
                 acc.visco_kind = "laminar"
-                self.notes.append(
-                    f"{_where(p)}: ViscoTreatment {v} carried as laminar "
-                    "viscosity; the SPS turbulence term is not carried"
-                )
             else:
                 raise ImportFailure(f"{_where(p)}: ViscoTreatment {v} is not 1, 2 or 3")
         elif key == "Visco":
@@ -217,10 +215,10 @@ class Bodies:
             num["viscosity"] = (
                 {"kind": "artificial", "alpha": visco}
                 if visco_kind == "artificial"
-                else {"kind": "laminar", "nu": visco}
+                else {"kind": visco_kind or "laminar", "nu": visco}
             )
-        elif visco_kind == "laminar":
-            num["viscosity"] = {"kind": "laminar"}
+        elif visco_kind in ("laminar", "laminar_sps"):
+            num["viscosity"] = {"kind": visco_kind}
         if dens_kind is not None or dens_delta is not None:
             dd: dict[str, Any] = {"kind": dens_kind or "fourtakas"}
             if dens_delta is not None:

@@ -106,6 +106,13 @@ class _Importer(Drawing, Motions, Bodies, Inout):
             for el in _elements(ex):
                 if el.tag not in ("special", "parameters"):
                     self.note(el, "section not used by flexsph")
+        visc = self.case.get("numerics", {}).get("viscosity", {})
+        if visc.get("kind") == "laminar_sps" and self.case.get("inout"):
+            visc["kind"] = "laminar"
+            self.notes.append(
+                "ViscoTreatment 2 carried as laminar viscosity: flexsph's SPS term does "
+                "not run with inlet/outlet zones yet"
+            )
         return ImportResult(case=self.case, notes=self.notes)
 
     def definition(self) -> None:
