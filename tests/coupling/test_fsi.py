@@ -41,30 +41,29 @@ def _momentum(sol: CoupledSolver) -> np.ndarray:
     return pf + ms * v3[body].sum(axis=0)
 
 
-@pytest.mark.parametrize("young", [2e5, 2e6])
-def test_action_equals_reaction(ctx_factory, young: float) -> None:
-    """young = 2e6 makes the body's time-step limit a third of the fluid's: sub-cycled (opted
-    into; single-rate is the default)."""
-    case = Case.model_validate(
+def blob_case(dimension: int, young: float) -> Case:
+    """A fluid sphere (r 0.02 m) at 1 m/s towards a free flexible block, no gravity, no
+    walls: 2D at dp 0.002 (plane strain), 3D at dp 0.004 (SVK)."""
+    if dimension == 2:
+        dp, lo, hi = 0.002, [-0.1, 0, -0.1], [0.2, 0, 0.1]
+        point, size, model = [0.03, 0, -0.03], [0.01, 0, 0.06], "plane_strain"
+    else:
+        dp, lo, hi = 0.004, [-0.06, -0.06, -0.06], [0.1, 0.06, 0.06]
+        point, size, model = [0.03, -0.03, -0.03], [0.016, 0.06, 0.06], "svk"
+    return Case.model_validate(
         {
-            "dimension": 2,
-            "dp": 0.002,
-            "domain": {"min": [-0.1, 0, -0.1], "max": [0.2, 0, 0.1]},
+            "dimension": dimension,
+            "dp": dp,
+            "domain": {"min": lo, "max": hi},
             "constants": {"gravity": [0, 0, 0], "rho0": 1000, "c0": 20},
             "geometry": [
-                {
-                    "shape": "sphere",
-                    "mk": 10,
-                    "role": "fluid",
-                    "center": [0.0, 0, 0],
-                    "radius": 0.02,
-                },
+                {"shape": "sphere", "mk": 10, "role": "fluid", "center": [0, 0, 0], "radius": 0.02},
                 {
                     "shape": "box",
                     "mk": 1,
                     "role": "boundary",
-                    "point": [0.03, 0, -0.03],
-                    "size": [0.01, 0, 0.06],
+                    "point": point,
+                    "size": size,
                 },
             ],
             "initial_velocities": [{"mk": 10, "velocity": [1.0, 0, 0]}],
@@ -74,7 +73,7 @@ def test_action_equals_reaction(ctx_factory, young: float) -> None:
                     "density": 1200,
                     "youngs_modulus": young,
                     "poisson_ratio": 0.3,
-                    "constitutive_model": "plane_strain",
+                    "constitutive_model": model,
                     "hourglass_factor": 0.1,
                 }
             ],
@@ -88,6 +87,13 @@ def test_action_equals_reaction(ctx_factory, young: float) -> None:
             "time": {"end": 1.0, "output_interval": 1.0},
         }
     )
+
+
+@pytest.mark.parametrize("young", [2e5, 2e6])
+def test_action_equals_reaction(ctx_factory, young: float) -> None:
+    """young = 2e6 makes the body's time-step limit a third of the fluid's: sub-cycled (opted
+    into; single-rate is the default)."""
+    case = blob_case(2, young)
     scene = build_scene(case)
     sol = CoupledSolver(scene, ctx_factory().devices[0], "double", build_bodies(scene))
     p0 = _momentum(sol)

@@ -8,13 +8,12 @@ import warnings
 
 import pytest
 
-from schemas.case import Case
 from solver.body.model import build_bodies
 from solver.coupling.solver import CoupledSolver
 from solver.setup.scene import build_scene
 from validate.slab3d import compare, run, slab_case
 
-from .test_fsi import _momentum
+from .test_fsi import _momentum, blob_case
 
 
 @pytest.mark.parametrize("young", [2e5, 2e6])
@@ -22,43 +21,7 @@ def test_action_equals_reaction_in_3d(ctx_factory, young: float) -> None:
     """A fluid sphere at 1 m/s strikes a free SVK block, no gravity, no walls: the total
     linear momentum holds to round-off (measured 5e-17 kg m/s against 0.047 at E 2e5, over
     600 steps in double). E 2e6 makes the block's step limit below the fluid's: sub-cycled."""
-    case = Case.model_validate(
-        {
-            "dimension": 3,
-            "dp": 0.004,
-            "domain": {"min": [-0.06, -0.06, -0.06], "max": [0.1, 0.06, 0.06]},
-            "constants": {"gravity": [0, 0, 0], "rho0": 1000, "c0": 20},
-            "geometry": [
-                {"shape": "sphere", "mk": 10, "role": "fluid", "center": [0, 0, 0], "radius": 0.02},
-                {
-                    "shape": "box",
-                    "mk": 1,
-                    "role": "boundary",
-                    "point": [0.03, -0.03, -0.03],
-                    "size": [0.016, 0.06, 0.06],
-                },
-            ],
-            "initial_velocities": [{"mk": 10, "velocity": [1.0, 0, 0]}],
-            "flexible_bodies": [
-                {
-                    "mk": 1,
-                    "density": 1200,
-                    "youngs_modulus": young,
-                    "poisson_ratio": 0.3,
-                    "constitutive_model": "svk",
-                    "hourglass_factor": 0.1,
-                }
-            ],
-            "numerics": {
-                "precision": "double",
-                "viscosity": {"kind": "artificial", "alpha": 0.1},
-                "density_diffusion": {"kind": "none"},
-                "density_band": [0.5, 2.0],
-                "body_subcycling": "on",
-            },
-            "time": {"end": 1.0, "output_interval": 1.0},
-        }
-    )
+    case = blob_case(3, young)
     scene = build_scene(case)
     sol = CoupledSolver(scene, ctx_factory().devices[0], "double", build_bodies(scene))
     p0 = _momentum(sol)

@@ -283,8 +283,9 @@ def test_dambreak3d_imports_as_the_case_and_passes_check() -> None:
     cases/dambreak3d_fsi.json draws, 2,347,512 particles (the slides' GenCase count is
     2,503,102: the XML's pointmin (-0.009, -0.009, -0.017) puts every box face half a dp
     between lattice nodes, so the count is unambiguous; the lattice through the origin would
-    give 2,633,654, and no placement tried gives the slides' figure, docs/validation/
-    dambreak3d_fsi.md), and `check` reports its memory: 329 B per particle in single
+    give 2,633,654, and no placement tried gives the slides' figure, which the slides say
+    belongs to a validation case the example XML was slightly modified from; docs/
+    validation/dambreak3d_fsi.md), and `check` reports its memory: 329 B per particle in single
     precision (773 MB; 257 B without the SPS stress, which laminar + SPS carries in both
     particle sets and its velocity gradient once: 72 B), so 2.5 M fit a 12 GB card and 50 M
     an 80 GB one."""
