@@ -161,6 +161,33 @@ def test_check_estimates_wall_time_from_the_bench_calibration(tmp_path) -> None:
         rep = check(csm3)
         assert abs(rep["estimated_wall_s"] - rep["estimated_particle_steps"] / 1.5e7) < 1e-6
         assert "CSM3" in rep["estimated_wall_note"]
+        # nor a 3D scene at a 2D one: a 3D particle-step costs several 2D ones (make bench
+        # records rows of its own from the 3D dam break)
+        box3d = tmp_path / "box3d.json"
+        box3d.write_text(
+            json.dumps(
+                {
+                    "dimension": 3,
+                    "dp": 0.02,
+                    "numerics": {"integrator": "symplectic"},
+                    "geometry": [
+                        {
+                            "shape": "box",
+                            "mk": 10,
+                            "role": "fluid",
+                            "point": [0, 0, 0],
+                            "size": [0.2, 0.2, 0.2],
+                        },
+                    ],
+                    "time": {"end": 0.1, "output_interval": 0.1},
+                }
+            )
+        )
+        assert check(str(box3d))["estimated_wall_s"] is None
+        calibration.record(label, "single", calibration.fluid_key("symplectic", 3), 5e5, 1000)
+        rep = check(str(box3d))
+        assert abs(rep["estimated_wall_s"] - rep["estimated_particle_steps"] / 5e5) < 1e-6
+        assert "3D dam breaks" in rep["estimated_wall_note"]
     finally:
         del os.environ["FLEXSPH_CALIBRATION"]
     rep = check()

@@ -20,6 +20,12 @@ from pathlib import Path
 STRUCTURE = "structure-only"
 
 
+def fluid_key(integrator: str, dimension: int) -> str:
+    """The calibration row of a scene with fluid: its integrator, and 3D apart (a 3D
+    particle-step costs about four times a 2D one here: docs/benchmark.md)."""
+    return integrator if dimension == 2 else f"{integrator} 3D"
+
+
 def path() -> Path:
     env = os.environ.get("FLEXSPH_CALIBRATION")
     return Path(env) if env else Path.home() / ".cache" / "flexsph" / "calibration.json"

@@ -189,7 +189,11 @@ def report(
         from solver.device import calibration
 
         structure_only = not scene.n_fluid
-        key = calibration.STRUCTURE if structure_only else case.numerics.integrator
+        key = (
+            calibration.STRUCTURE
+            if structure_only
+            else calibration.fluid_key(case.numerics.integrator, case.dimension)
+        )
         r = calibration.rate(device_label, prec, key, scene.n)
         if r and structure_only:
             est_wall = steps * scene.n / r
@@ -202,7 +206,8 @@ def report(
             est_wall = steps * scene.n / r
             cal_note = (
                 f"a lower bound, from {r / 1e6:.2f} M particle-steps/s at {scene.n} "
-                f"particles, interpolated from `make bench`'s dam breaks on "
+                f"particles, interpolated from `make bench`'s "
+                f"{'3D ' if case.dimension == 3 else ''}dam breaks on "
                 f"{device_label}; the bench times a dam break's first steps, where "
                 "wall particles without fluid neighbours cost little: once the water "
                 "covers the walls a step costs up to 1.5x more (the default dam break "

@@ -37,6 +37,19 @@ def dambreak(dp_div: int, integrator: str, walls: str = "dbc") -> Case:
     return Case.model_validate(d)
 
 
+def dambreak3d(dp: float, integrator: str) -> tuple[Case, Path]:
+    """cases/dambreak3d_fsi.json (the seed's 3D dam break with its plate) at a coarser dp,
+    for the 3D calibration rows: the plate then thinner than 4 across (allow_thin), no
+    probes."""
+    path = CHECKOUT / "cases" / "dambreak3d_fsi.json"
+    d = json.loads(path.read_text())
+    d["dp"] = dp
+    d["numerics"]["integrator"] = integrator
+    d["flexible_bodies"][0]["allow_thin"] = True
+    d["probes"] = []
+    return Case.model_validate(d), path.parent
+
+
 def _time(sol: object, steps: int) -> tuple[float, float]:
     """Best-of-three wall time of `steps` steps after a warm-up, and the simulated time. The
     steps go in batches with a read of the state between, as the run loop sends them."""
@@ -125,17 +138,24 @@ def measure(
 
 
 def measure_runner(
-    name: str, path: Path, precision: str, device: str | None, steps: int, dp_factor: float = 1.0
+    name: str,
+    path: Path,
+    precision: str,
+    device: str | None,
+    steps: int,
+    dp_factor: float = 1.0,
+    case: Case | None = None,
 ) -> dict[str, object]:
     """A whole case's step (structure or coupled) through the Runner's solver; dp_factor
-    refines the case's dp."""
-    case = Case.model_validate_json(path.read_text())
+    refines the case's dp; case: a variant of the case at path to run instead."""
+    if case is None:
+        case = Case.model_validate_json(path.read_text())
     if dp_factor != 1.0:
         case = case.model_copy(update={"dp": case.dp * dp_factor})
     r = Runner(
         case,
         Path("/dev/null"),
-        base_dir=path.parent,
+        base_dir=path if path.is_dir() else path.parent,
         device=device,
         precision=precision,
         progress=False,
@@ -227,6 +247,22 @@ def main() -> None:
         r = measure_runner("dambreak2d_fsi", cases / "dambreak2d_fsi.json", "single", a.device, 50)
         print(json.dumps(r), flush=True)
         rows.append(r)
+        # the 3D dam break with its plate at 0.11 M and 0.29 M particles, single precision:
+        # check's 3D rows (a 3D particle-step costs several 2D ones)
+        for integrator in ("verlet", "symplectic"):
+            for dp in (0.0055, 0.004):
+                c3, base = dambreak3d(dp, integrator)
+                r = measure_runner("dambreak3d_fsi", base, "single", a.device, 20, case=c3)
+                print(json.dumps(r), flush=True)
+                calibration.record(
+                    str(r["device"]),
+                    "single",
+                    calibration.fluid_key(integrator, 3),
+                    float(r["particle_steps_per_s"]),  # type: ignore[arg-type]
+                    int(r["particles"]),
+                )  # type: ignore[arg-type]
+                if dp == 0.0055 and integrator == "verlet":
+                    rows.append(r)
         # Turek-Hron FSI2 at dp 0.005 (47,127 particles in 50,482 slots): inlet/outlet zones,
         # shifting, a flag sub-cycled in the flow
         r = measure_runner(
