@@ -137,9 +137,9 @@ def make_engine(data_dir: Path, database_url: str | None) -> sa.Engine:
         # pooled connections stay open for the store's life, which keeps the WAL's -wal and
         # -shm files in place: SQLite removes them when its last connection closes, and a
         # reader that must create them again cannot on a full disk (/healthz and every GET
-        # failed there)
+        # failed there); up to the API's threadpool (40) at once without waiting
         pool_size=4,
-        max_overflow=16,
+        max_overflow=48,
     )
     sa.event.listen(eng, "connect", _sqlite_pragmas)
     sa.event.listen(eng, "begin", _sqlite_begin)
@@ -162,9 +162,6 @@ class JobStore:
         """One transaction: committed at the end, rolled back on an error."""
         with self.engine.begin() as c:
             yield c
-
-    def close(self) -> None:
-        self.engine.dispose()
 
     def job_dir(self, job_id: str) -> Path:
         if not is_job_id(job_id):  # ids come from new_job_id; never build paths from input

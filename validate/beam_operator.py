@@ -142,9 +142,11 @@ def lumped_mass(sol: BodySolver, dp: float) -> np.ndarray:
     return sol.model.materials[sol.model.body, MATERIAL.col("rho")] * sol.scene.case.particle_volume
 
 
-def beam_response(case: Case, device: cl.Device) -> dict[str, float]:
-    """Static tip deflection and first frequency of a 2D beam case from its linearisation."""
-    t0 = time.perf_counter()
+def linear_solve(case: Case, device: cl.Device) -> tuple:
+    """The case's structure linearised: its model, the static displacement u (free particles,
+    in-plane components) under the case's gravity, the symmetrised free stiffness, the K
+    asymmetry, the lumped masses of the free degrees of freedom, and the lowest frequencies
+    with which of them bend (2D)."""
     scene = build_scene(case)
     sol = BodySolver(scene, device, "double")
     m = sol.model
@@ -154,12 +156,18 @@ def beam_response(case: Case, device: cl.Device) -> dict[str, float]:
     asym = float(abs(kf - kf.T).max() / abs(kf).max())
     kf = (0.5 * (kf + kf.T)).tocsc()
     mass = np.repeat(lumped_mass(sol, case.dp), 2)[free]
-    g = case.constants.gravity[2]
-    load = mass * np.tile([0.0, g], len(mass) // 2)
+    load = mass * np.tile([0.0, case.constants.gravity[2]], len(mass) // 2)
     u = sla.spsolve(kf, load)
+    f, bending = _bending_modes(kf, mass)
+    return m, u, asym, f, bending
+
+
+def beam_response(case: Case, device: cl.Device) -> dict[str, float]:
+    """Static tip deflection and first frequency of a 2D beam case from its linearisation."""
+    t0 = time.perf_counter()
+    m, u, asym, f, bending = linear_solve(case, device)
     body = np.flatnonzero(~m.clamp)
     tip = nearest_body_particle(case, m, case.probes[0])  # the case's point A
-    f, bending = _bending_modes(kf, mass)
     if bending.sum() < 2:
         raise RuntimeError(
             f"fewer than two bending modes among the {len(f)} lowest "

@@ -25,14 +25,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import scipy.sparse.linalg as sla
 
 from schemas.case import Case
-from solver.body.solver import BodySolver
 from solver.device.opencl import select_device
-from solver.setup.scene import build_scene
 from validate.beam_fem import NU, RHO, E, cantilever_fem
-from validate.beam_operator import _bending_modes, linear_operator, lumped_mass
+from validate.beam_operator import linear_solve
 
 OUT = Path(__file__).resolve().parent.parent / "docs" / "validation"
 THICK, LENGTH, GRAVITY = 0.02, 0.35, -2.0
@@ -112,19 +109,10 @@ def plate_case(
 def operator_response(case: Case, device) -> dict[str, float]:  # noqa: ANN001
     """Static deflection of the last column (mean uz, and its x) and the first bending
     frequency from the linearised kernels."""
-    scene = build_scene(case)
-    sol = BodySolver(scene, device, "double")
-    m = sol.model
-    k = linear_operator(sol, scene.h, case.dp)
-    free = np.repeat(~m.clamp, 2)
-    kf = k[free][:, free]
-    kf = (0.5 * (kf + kf.T)).tocsc()
-    mass = np.repeat(lumped_mass(sol, case.dp), 2)[free]
-    load = mass * np.tile([0.0, case.constants.gravity[2]], len(mass) // 2)
-    u = sla.spsolve(kf, load).reshape(-1, 2)
+    m, u, _, f, bending = linear_solve(case, device)
+    u = u.reshape(-1, 2)
     x = m.x0[~m.clamp]
     last = x[:, 0] > x[:, 0].max() - 1e-3 * case.dp
-    f, bending = _bending_modes(kf, mass)
     return {
         "ns": int(m.ns),
         "x_tip": float(x[last, 0].mean()),
