@@ -14,13 +14,13 @@ import subprocess
 import time
 import uuid
 from collections.abc import Iterator
-from pathlib import Path
 
 import h5py
 import httpx
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
+from ..conftest import ROOT
+
 BASE = os.environ.get("FLEXSPH_DOCKER_BASE")
 pytestmark = pytest.mark.skipif(not BASE, reason="make test-docker prepares an engine")
 TOKEN = "test-token"
