@@ -89,26 +89,30 @@ def blob_case(dimension: int, young: float) -> Case:
     )
 
 
-@pytest.mark.parametrize("young", [2e5, 2e6])
-def test_action_equals_reaction(ctx_factory, young: float) -> None:
-    """young = 2e6 makes the body's time-step limit a third of the fluid's: sub-cycled (opted
-    into; single-rate is the default)."""
-    case = blob_case(2, young)
-    scene = build_scene(case)
+def momentum_is_kept(ctx_factory, dimension: int, young: float, batches: int) -> float:  # noqa: ANN001
+    """blob_case run `batches` x 100 steps in double: the total linear momentum holds to
+    1e-10 of it after each batch, the body sub-cycles exactly when young > 1e6, and the
+    body's mean x velocity at the end (it was struck) is returned."""
+    scene = build_scene(blob_case(dimension, young))
     sol = CoupledSolver(scene, ctx_factory().devices[0], "double", build_bodies(scene))
     p0 = _momentum(sol)
-    assert p0[0] > 0.1
-    for _ in range(12):
+    assert p0[0] > 0.01
+    for _ in range(batches):
         for _ in range(100):
             sol.step()
         st = sol.read_state()
         assert st.n_active == scene.n and not st.nan
-        p = _momentum(sol)
-        np.testing.assert_allclose(p, p0, rtol=0, atol=1e-10 * abs(p0[0]))
+        np.testing.assert_allclose(_momentum(sol), p0, rtol=0, atol=1e-10 * abs(p0[0]))
     assert (sol.k > 1) == (young > 1e6)
+    return float(sol.bodies.snapshot()["vel"][~sol.model.clamp][:, 0].mean())
+
+
+@pytest.mark.parametrize("young", [2e5, 2e6])
+def test_action_equals_reaction(ctx_factory, young: float) -> None:
+    """young = 2e6 makes the body's time-step limit a third of the fluid's: sub-cycled (opted
+    into; single-rate is the default)."""
     # the body was struck: it carries part of the momentum
-    snap = sol.bodies.snapshot()
-    assert snap["vel"][~sol.model.clamp][:, 0].mean() > 1e-3
+    assert momentum_is_kept(ctx_factory, 2, young, 12) > 1e-3
 
 
 @pytest.fixture(scope="module")

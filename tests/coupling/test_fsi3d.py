@@ -8,12 +8,9 @@ import warnings
 
 import pytest
 
-from solver.body.model import build_bodies
-from solver.coupling.solver import CoupledSolver
-from solver.setup.scene import build_scene
 from validate.slab3d import compare, run, slab_case
 
-from .test_fsi import _momentum, blob_case
+from .test_fsi import momentum_is_kept
 
 
 @pytest.mark.parametrize("young", [2e5, 2e6])
@@ -21,20 +18,7 @@ def test_action_equals_reaction_in_3d(ctx_factory, young: float) -> None:
     """A fluid sphere at 1 m/s strikes a free SVK block, no gravity, no walls: the total
     linear momentum holds to round-off (measured 5e-17 kg m/s against 0.047 at E 2e5, over
     600 steps in double). E 2e6 makes the block's step limit below the fluid's: sub-cycled."""
-    case = blob_case(3, young)
-    scene = build_scene(case)
-    sol = CoupledSolver(scene, ctx_factory().devices[0], "double", build_bodies(scene))
-    p0 = _momentum(sol)
-    for _ in range(6):
-        for _ in range(100):
-            sol.step()
-        st = sol.read_state()
-        assert st.n_active == scene.n and not st.nan
-        p = _momentum(sol)
-        assert abs(p - p0).max() < 1e-10 * abs(p0[0]), (p, p0)
-    assert (sol.k > 1) == (young > 1e6)
-    snap = sol.bodies.snapshot()
-    assert snap["vel"][~sol.model.clamp][:, 0].mean() > 0.05  # it was struck
+    assert momentum_is_kept(ctx_factory, 3, young, 6) > 0.05  # it was struck
 
 
 def test_3d_slab_reproduces_the_2d_plane_strain_plate(tmp_path) -> None:
