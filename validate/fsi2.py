@@ -36,7 +36,7 @@ from validate.fsi2_measure import (
     series,
     still_windows,
 )
-from validate.reference import featflow_cfd2_values, featflow_fsi2_values
+from validate.reference import featflow_cfd2_values, featflow_fsi2_values, sphinxsys_fsi2_values
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "docs" / "validation"
@@ -47,13 +47,15 @@ OUT = ROOT / "docs" / "validation"
 MDBC_WALLS = [{"mks": [0, 1, 2], "method": "mdbc", "slip": "no_slip", "density_floor": "dry_ghost"}]
 
 
-def case_at(dp: float, end: float, walls: str = "dbc") -> Case:
+def case_at(dp: float, end: float, walls: str = "dbc", drawing: str = "xml") -> Case:
     """cases/turek_hron_fsi2.json at dp: the channel's walls 5 layers deep from z = 0 and
     0.41 outwards, reaching (inout layers + 4) dp past the channel's ends, as the XML's
     `tank_min_x = fluid_min_x - (inout_layers + 4) Dp`; the fluid from one dp inside the
     walls' inner layers (the XML draws it over 0..0.41 and the walls over its first and last
     rows), so its first row is one dp from the wall at every dp; cylinder, flag and zones
-    keep their coordinates. walls: "dbc" (the _DBC_Def.xml) or "mdbc" (MDBC_WALLS)."""
+    keep their coordinates. walls: "dbc" (the _DBC_Def.xml) or "mdbc" (MDBC_WALLS).
+    drawing: "xml" as above, or "nominal" (_nominal: every wet surface where the benchmark
+    puts it)."""
     d = case_variant("turek_hron_fsi2.json", dp=dp, time__end=end)
     fluid = next(g for g in d["geometry"] if g["role"] == "fluid")
     fluid["point"][2] = round(dp, 12)
@@ -65,16 +67,52 @@ def case_at(dp: float, end: float, walls: str = "dbc") -> Case:
     depth = (wall["fill"]["layers"] - 1) * dp
     wall["point"] = [round(-reach, 12), 0.0, round(-depth, 12)]
     wall["size"] = [round(2.5 + 2 * reach, 12), 0.0, round(0.41 + 2 * depth, 12)]
+    if drawing == "nominal":
+        _nominal(d, dp)
     return Case.model_validate(d)
 
 
-def run_at(dp: float, end: float, walls: str = "dbc") -> Path:
+def _nominal(d: dict, dp: float) -> None:
+    """The XML's drawing puts every wall's outer particle row on the benchmark's surface,
+    so the surface the fluid meets (half a dp beyond that row, as DBC keeps the fluid and
+    as mDBC mirrors) lies half a dp outside it: at dp 0.005 the channel is 0.405 m high,
+    the cylinder's radius 0.0525 m, and the flag 0.025 m thick with 5 rows of particles:
+    its mass 25% high and, as CSM3's first frequency (within 1.2% with that mass) says, its
+    bending stiffness about 28% high (docs/validation/csm3.md).
+    Here the lattice is cell-centred across the channel (z nodes at (k + 1/2) dp), so that
+    those surfaces lie where the benchmark puts them: the walls' inner rows at -dp/2 and
+    0.41 + dp/2, the cylinder's particles within 0.05 - dp/2, the flag 4 rows across at
+    dp 0.005 (its mass exact) with the structure as the CSM3 record's cell drawing
+    (quadratic gradient correction, cell quadrature), and the cylinder drawn after the
+    flag, so that the root inside it is rigid, as FEATFLOW's. Along x the lattice stays
+    on the zones' faces: the tip's surface stays at 0.6 + dp/2, as the XML's."""
+    d["name"] = "turek_hron_fsi2_nominal"
+    d["lattice_origin"] = [0.0, 0.0, round(dp / 2, 12)]
+    fluid = next(g for g in d["geometry"] if g["role"] == "fluid")
+    fluid["point"][2], fluid["size"][2] = round(dp / 2, 12), round(0.41 - dp, 12)
+    wall = next(g for g in d["geometry"] if g["role"] == "boundary" and g["mk"] == 0)
+    depth = (wall["fill"]["layers"] - 1) * dp
+    wall["point"][2] = round(-dp / 2 - depth, 12)
+    wall["size"][2] = round(0.41 + dp + 2 * depth, 12)
+    cylinder = next(g for g in d["geometry"] if g["mk"] == 1)
+    cylinder["radius"] = round(cylinder["radius"] - dp / 2, 12)
+    flag = next(g for g in d["geometry"] if g["mk"] == 2)
+    flag["point"][2] = round(flag["point"][2] + dp / 2, 12)
+    flag["size"][2] = round(flag["size"][2] - dp, 12)
+    d["geometry"].remove(cylinder)
+    d["geometry"].append(cylinder)
+    body = next(b for b in d["flexible_bodies"] if b["mk"] == 2)
+    body["gradient_correction"], body["energy_quadrature"] = "quadratic", "cell"
+
+
+def run_at(dp: float, end: float, walls: str = "dbc", drawing: str = "xml") -> Path:
     """The case at dp to `end`, checkpointed every 0.05 s; run again, it resumes."""
     name = f"turek_hron_fsi2_dp{dp:g}" + ("_mdbc" if walls == "mdbc" else "")
+    name += "_nominal" if drawing == "nominal" else ""
     out = ROOT / "results" / "validate" / f"{name}.h5"
     out.parent.mkdir(parents=True, exist_ok=True)
     resume = out.with_suffix(".ckpt.npz").is_file()
-    runner = Runner(case_at(dp, end, walls), out, checkpoint_interval=0.05, resume=resume)
+    runner = Runner(case_at(dp, end, walls, drawing), out, checkpoint_interval=0.05, resume=resume)
     try:
         with stop_on_signals(runner):  # a stop is checkpointed where it comes
             runner.run()
@@ -102,8 +140,8 @@ def still_drag(res: dict[str, dict[str, object]], t: np.ndarray, drag: np.ndarra
 def convergence(files: dict[str, h5py.File]) -> list[str]:
     """The runs' still-flag drags compared: one table per kind of walls over its
     resolutions (with the observed order), and one per resolution over its kinds of walls
-    (DBC against mDBC)."""
-    kinds = {label: _walls(f) for label, f in files.items()}
+    (DBC against mDBC, the XML's drawing against the nominal one)."""
+    kinds = {label: _kind(f) for label, f in files.items()}
     dps = {label: float(f.attrs["dp"]) for label, f in files.items()}
     out: list[str] = []
     for kind in sorted(set(kinds.values())):
@@ -160,11 +198,13 @@ def drag_table(
     return ["", text + ".", "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head), *rows]
 
 
-def _walls(f: h5py.File) -> str:
-    """ "mdbc" where the run's case (its results' case attribute) has mDBC walls."""
+def _kind(f: h5py.File) -> str:
+    """The run's walls, "dbc" or "mdbc" (mDBC where its case, the results' case attribute,
+    has mDBC walls), and " nominal" after them where it is drawn so (_nominal)."""
     case = json.loads(str(f.attrs.get("case", "{}")))
     bcs = case.get("boundary_conditions") or []
-    return "mdbc" if any(bc.get("method") == "mdbc" for bc in bcs) else "dbc"
+    kind = "mdbc" if any(bc.get("method") == "mdbc" for bc in bcs) else "dbc"
+    return kind + (" nominal" if str(case.get("name", "")).endswith("_nominal") else "")
 
 
 def targets(res: dict[str, dict[str, object]]) -> str:
@@ -185,6 +225,34 @@ def targets(res: dict[str, dict[str, object]]) -> str:
         verdict = "within" if abs(err) <= tol else "outside"
         got.append(f"{what} {100 * err:+.1f}% ({verdict} {tol:.0%})")
     return "Goal (issue #38): " + "; ".join(got) + "."
+
+
+def sphinxsys(results: dict[str, dict[str, dict[str, object]]]) -> list[str]:
+    """SPHinXsys' own FSI2 (validate/reference/sphinxsys_fsi2_regression.csv) against
+    FEATFLOW, and each run's last period against it: a published SPH result on the same
+    benchmark, so where flexsph differs from FEATFLOW, whether SPH itself does."""
+    sph, ref = sphinxsys_fsi2_values(), featflow_fsi2_values()
+    cells = [
+        f"{key[:2]}(A) {v['mean']:.2f} ± {v['amplitude']:.2f} mm (amplitude "
+        f"{_err(v['amplitude'], ref[key]['amplitude'])} against FEATFLOW)"
+        for key, v in sph.items()
+    ]
+    runs = []
+    for label, res in results.items():
+        last = res["uy_A_mm"]["last"]
+        if last is not None:
+            a = sph["uy_A_mm"]["amplitude"]
+            runs.append(f"{label} {last['amplitude']:.1f} mm ({_err(last['amplitude'], a)})")
+    text = (
+        "A published SPH result: SPHinXsys' own FSI2, its test_2d_fsi2 regression run "
+        "(fluid D/10, the flag 4 particles across, every body drawn cell-centred inside its "
+        "outline; the file's header says the rest), over its last full period: "
+        + "; ".join(cells)
+        + ". Its snapshots carry no times, so it gives no frequency."
+    )
+    if runs:
+        text += " uy(A)'s amplitude against it: " + ", ".join(runs) + "."
+    return ["", text]
 
 
 def _err(value: float, ref: float) -> str:
@@ -272,6 +340,7 @@ def report(runs: dict[str, Path]) -> str:
                 + " "
                 + targets(res),
             ]
+        lines += sphinxsys(results)
         lines += convergence(files)
         png = OUT / "turek_hron_fsi2_featflow.png"
         plot(files, png)
@@ -299,12 +368,20 @@ def main() -> None:
         help="the --dp run's walls: the _DBC_Def.xml's, or the _mDBC_Def.xml's mDBC no-slip "
         "on channel, cylinder and flag",
     )
+    ap.add_argument(
+        "--drawing",
+        choices=("xml", "nominal"),
+        default="xml",
+        help="the --dp run's drawing: the XML's, or every wet surface where the benchmark "
+        "puts it (validate.fsi2._nominal)",
+    )
     a = ap.parse_args()
     pairs = a.h5 or [f"dp0.005={ROOT / 'results' / 'validate' / 'turek_hron_fsi2.h5'}"]
     runs = {s.split("=", 1)[0]: Path(s.split("=", 1)[1]) for s in pairs}
     if a.dp:
         label = f"dp{a.dp:g}" + (" mdbc" if a.walls == "mdbc" else "")
-        runs[label] = run_at(a.dp, a.end, a.walls)
+        label += " nominal" if a.drawing == "nominal" else ""
+        runs[label] = run_at(a.dp, a.end, a.walls, a.drawing)
     md = OUT / "turek_hron_fsi2_featflow.md"
     md.write_text(report(runs))
     print(md.read_text())

@@ -153,3 +153,47 @@ def test_dbc_and_mdbc_at_one_dp_are_compared_without_an_order(tmp_path) -> None:
     assert "observed order" not in head and "dp0.005 mdbc against dp0.005" in head
     rows = [r for r in lines if r.startswith("| ") and r[2].isdigit()]
     assert len(rows) == 6 and rows[-1].strip("| ").split(" | ")[3] == "+0%"
+
+
+def test_the_nominal_drawing_puts_every_wet_surface_where_the_benchmark_does() -> None:
+    """validate.fsi2.case_at(..., drawing="nominal") at dp 0.005 with mDBC walls: each
+    wall particle's ghost mirrors it across the benchmark's own surface (the midpoint of the
+    two lies on it): the channel's walls at z = 0 and 0.41, the cylinder at r = 0.05, the
+    flag's faces at z = 0.19 and 0.21 (the XML's drawing: 0.0025 and 0.4075, 0.0525, 0.1875
+    and 0.2125). The flag is 4 rows across, so its mass per length is the benchmark's, and
+    the cylinder, drawn after it, holds its root: no flag particle lies within r = 0.05."""
+    from solver.setup.scene import build_scene
+    from validate.fsi2 import case_at
+
+    sc = build_scene(case_at(0.005, 1.0, "mdbc", "nominal"))
+    ps, first = sc.particles, sc.ghost_first
+    pos, mk, act = ps.pos[first:], ps.mk[first:], sc.ghost_active
+    mid = 0.5 * (pos + sc.ghost)
+    wall = mid[(mk == 0) & act, 2]
+    assert np.allclose(np.where(wall < 0.2, wall, wall - 0.41), 0.0, atol=1e-12)
+    cyl = mid[(mk == 1) & act]
+    assert np.hypot(cyl[:, 0] - 0.2, cyl[:, 2] - 0.2) == pytest.approx(0.05, abs=1e-12)
+    flag = pos[mk == 2]
+    faces = mid[(mk == 2) & act & (np.abs(mid[:, 0] - pos[:, 0]) < 1e-12), 2]
+    assert set(np.round(faces, 12)) == {0.19, 0.21}
+    rows = np.unique(np.round(flag[:, 2], 12))
+    assert len(rows) == 4 and rows.min() - 0.0025 == pytest.approx(0.19)
+    assert np.hypot(flag[:, 0] - 0.2, flag[:, 2] - 0.2).min() > 0.05
+    fz = ps.pos[ps.fluid][:, 2]
+    assert fz.min() == pytest.approx(0.0025) and fz.max() == pytest.approx(0.4075)
+
+
+def test_the_xml_and_the_nominal_drawing_at_one_dp_are_compared_without_an_order(
+    tmp_path,
+) -> None:
+    """Runs at one dp and walls, drawn the XML's way and the nominal way (told by the case's
+    name), get a table of their own with no observed order."""
+    mdbc = {"boundary_conditions": [{"mks": [0], "method": "mdbc"}]}
+    nominal = json.dumps({**mdbc, "name": "turek_hron_fsi2_nominal"})
+    _write_still(tmp_path / "xml.h5", 0.005, 3.4, 9.0, case=json.dumps(mdbc))
+    _write_still(tmp_path / "nominal.h5", 0.005, 3.4, 9.0, case=nominal)
+    with h5py.File(tmp_path / "xml.h5") as a, h5py.File(tmp_path / "nominal.h5") as b:
+        lines = convergence({"mdbc nominal": b, "mdbc": a})
+    head = lines[3]
+    assert head.startswith("| window [s] | drag mdbc [N/m] | drag mdbc nominal [N/m] |")
+    assert "observed order" not in head

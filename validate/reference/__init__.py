@@ -77,3 +77,20 @@ def koshizuka_oka_front() -> tuple[np.ndarray, np.ndarray]:
 def gate_lift() -> np.ndarray:
     """DualSPHysics' gate lift for the Liao et al. (2015) dam break: time [s], z [m]."""
     return _table(CASE_DATA / "dsph_liao2015_gate_lift.csv")
+
+
+def sphinxsys_fsi2_values() -> dict[str, dict[str, float]]:
+    """SPHinXsys' own FSI2 (its test_2d_fsi2 regression result; the file's header says
+    how it is set up) over its last full period, by quantity (ux_A_mm, uy_A_mm): mean
+    (from the observer's first position) and amplitude [mm], measured as FEATFLOW's table
+    is; its snapshots carry no times, so no frequency."""
+    path = HERE / "sphinxsys_fsi2_regression.csv"
+    lines = [ln for ln in path.read_text().splitlines() if not ln.startswith("#")]
+    head, *rows = (ln.split(",") for ln in lines)
+    last = dict(zip(head, rows[-1], strict=True))
+    mm = 100.0  # SPHinXsys' length unit D = 0.1 m, in mm
+    out = {}
+    for key, axis in (("ux_A_mm", "x"), ("uy_A_mm", "y")):
+        hi, lo, first = (float(last[f"{axis}_{s}"]) for s in ("max", "min", "0"))
+        out[key] = {"mean": mm * ((hi + lo) / 2 - first), "amplitude": mm * (hi - lo) / 2}
+    return out
