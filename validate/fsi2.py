@@ -45,6 +45,7 @@ OUT = ROOT / "docs" / "validation"
 # as import-dsph carries it: the fluid beside the cylinder is in tension (docs/
 # open-boundaries.md), which the walls take as DualSPHysics' mDBC does (dry_ghost)
 MDBC_WALLS = [{"mks": [0, 1, 2], "method": "mdbc", "slip": "no_slip", "density_floor": "dry_ghost"}]
+NOMINAL = "_nominal"  # a nominally drawn run's case name and file name end so (_kind reads it)
 
 
 def case_at(dp: float, end: float, walls: str = "dbc", drawing: str = "xml") -> Case:
@@ -86,7 +87,7 @@ def _nominal(d: dict, dp: float) -> None:
     (quadratic gradient correction, cell quadrature), and the cylinder drawn after the
     flag, so that the root inside it is rigid, as FEATFLOW's. Along x the lattice stays
     on the zones' faces: the tip's surface stays at 0.6 + dp/2, as the XML's."""
-    d["name"] = "turek_hron_fsi2_nominal"
+    d["name"] = "turek_hron_fsi2" + NOMINAL
     d["lattice_origin"] = [0.0, 0.0, round(dp / 2, 12)]
     fluid = next(g for g in d["geometry"] if g["role"] == "fluid")
     fluid["point"][2], fluid["size"][2] = round(dp / 2, 12), round(0.41 - dp, 12)
@@ -108,7 +109,7 @@ def _nominal(d: dict, dp: float) -> None:
 def run_at(dp: float, end: float, walls: str = "dbc", drawing: str = "xml") -> Path:
     """The case at dp to `end`, checkpointed every 0.05 s; run again, it resumes."""
     name = f"turek_hron_fsi2_dp{dp:g}" + ("_mdbc" if walls == "mdbc" else "")
-    name += "_nominal" if drawing == "nominal" else ""
+    name += NOMINAL if drawing == "nominal" else ""
     out = ROOT / "results" / "validate" / f"{name}.h5"
     out.parent.mkdir(parents=True, exist_ok=True)
     resume = out.with_suffix(".ckpt.npz").is_file()
@@ -204,7 +205,7 @@ def _kind(f: h5py.File) -> str:
     case = json.loads(str(f.attrs.get("case", "{}")))
     bcs = case.get("boundary_conditions") or []
     kind = "mdbc" if any(bc.get("method") == "mdbc" for bc in bcs) else "dbc"
-    return kind + (" nominal" if str(case.get("name", "")).endswith("_nominal") else "")
+    return kind + (" nominal" if str(case.get("name", "")).endswith(NOMINAL) else "")
 
 
 def targets(res: dict[str, dict[str, object]]) -> str:
