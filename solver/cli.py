@@ -63,6 +63,7 @@ def _cmd_run(a: argparse.Namespace) -> int:
         checkpoint_interval=a.checkpoint_interval,
         resume=a.resume,
         live_dir=Path(a.live_dir) if a.live_dir else None,
+        start_from=Path(a.start_from) if a.start_from else None,
     )
     print(
         f"flexsph: {case.name}: {runner.scene.n} particles on {runner.dev_info.label} "
@@ -179,6 +180,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     r.add_argument(
         "--resume", action="store_true", help="continue from OUT.ckpt.npz, appending to OUT"
+    )
+    r.add_argument(
+        "--start-from",
+        metavar="RUN.h5",
+        help="start from another run's last checkpoint (RUN.ckpt.npz) with this case's "
+        "outputs, probes and end time; the scene must be that run's",
     )
     r.add_argument(
         "--live-dir",

@@ -233,6 +233,15 @@ def test_bad_run_and_probes_arguments_exit_2_without_a_traceback(tmp_path) -> No
         "is a file": ["run", case, "-o", str(a_file / "o.h5")],
         "no file at": ["probes", str(tmp_path / "missing.h5"), "--csv", str(tmp_path / "c")],
         "not an HDF5": ["probes", str(a_file), "--csv", str(tmp_path / "c")],
+        "one or the other": ["run", case, "--resume", "--start-from", str(a_file)],
+        "--start-from: no checkpoint": [
+            "run",
+            case,
+            "--start-from",
+            str(tmp_path / "none.h5"),
+            "-o",
+            str(tmp_path / "s.h5"),
+        ],
     }
     for what, args in runs.items():
         r = _solver(*args)

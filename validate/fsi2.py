@@ -46,6 +46,7 @@ OUT = ROOT / "docs" / "validation"
 # open-boundaries.md), which the walls take as DualSPHysics' mDBC does (dry_ghost)
 MDBC_WALLS = [{"mks": [0, 1, 2], "method": "mdbc", "slip": "no_slip", "density_floor": "dry_ghost"}]
 NOMINAL = "_nominal"  # a nominally drawn run's case name and file name end so (_kind reads it)
+STARTED = "_started"  # a run started from another's checkpoint (--start-from): its file's end
 
 
 def case_at(dp: float, end: float, walls: str = "dbc", drawing: str = "xml") -> Case:
@@ -106,14 +107,26 @@ def _nominal(d: dict, dp: float) -> None:
     body["gradient_correction"], body["energy_quadrature"] = "quadratic", "cell"
 
 
-def run_at(dp: float, end: float, walls: str = "dbc", drawing: str = "xml") -> Path:
-    """The case at dp to `end`, checkpointed every 0.05 s; run again, it resumes."""
+def run_at(
+    dp: float, end: float, walls: str = "dbc", drawing: str = "xml", start_from: Path | None = None
+) -> Path:
+    """The case at dp to `end`, checkpointed every 0.05 s; run again, it resumes. With
+    start_from (another run of this scene, e.g. one whose forces were sampled every 0.005 s)
+    it starts from that run's last checkpoint with today's probes, into a file of its own
+    (name + STARTED)."""
     name = f"turek_hron_fsi2_dp{dp:g}" + ("_mdbc" if walls == "mdbc" else "")
     name += NOMINAL if drawing == "nominal" else ""
+    name += STARTED if start_from is not None else ""
     out = ROOT / "results" / "validate" / f"{name}.h5"
     out.parent.mkdir(parents=True, exist_ok=True)
     resume = out.with_suffix(".ckpt.npz").is_file()
-    runner = Runner(case_at(dp, end, walls, drawing), out, checkpoint_interval=0.05, resume=resume)
+    runner = Runner(
+        case_at(dp, end, walls, drawing),
+        out,
+        checkpoint_interval=0.05,
+        resume=resume,
+        start_from=None if resume else start_from,
+    )
     try:
         with stop_on_signals(runner):  # a stop is checkpointed where it comes
             runner.run()
@@ -376,13 +389,21 @@ def main() -> None:
         help="the --dp run's drawing: the XML's, or every wet surface where the benchmark "
         "puts it (validate.fsi2._nominal)",
     )
+    ap.add_argument(
+        "--start-from",
+        type=Path,
+        metavar="RUN.h5",
+        help="start the --dp run from that run's last checkpoint (the same scene), with "
+        "today's probes; written beside it with the suffix _started",
+    )
     a = ap.parse_args()
     pairs = a.h5 or [f"dp0.005={ROOT / 'results' / 'validate' / 'turek_hron_fsi2.h5'}"]
     runs = {s.split("=", 1)[0]: Path(s.split("=", 1)[1]) for s in pairs}
     if a.dp:
         label = f"dp{a.dp:g}" + (" mdbc" if a.walls == "mdbc" else "")
         label += " nominal" if a.drawing == "nominal" else ""
-        runs[label] = run_at(a.dp, a.end, a.walls, a.drawing)
+        label += " started" if a.start_from else ""
+        runs[label] = run_at(a.dp, a.end, a.walls, a.drawing, a.start_from)
     md = OUT / "turek_hron_fsi2_featflow.md"
     md.write_text(report(runs))
     print(md.read_text())

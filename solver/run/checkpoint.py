@@ -90,6 +90,69 @@ class Checkpoints:
         self.results_copy.unlink(missing_ok=True)
 
 
+# What a run started from another run's checkpoint (run --start-from) may change: what it
+# writes and when it ends. Everything else built the state the checkpoint holds, and the
+# body_force probes' mks are in it too (their particles carry F_LOAD, solver/fluid/solver.py).
+START_FROM_FREE = ("name", "description", "probes", "time.end", "time.output_interval")
+
+
+def check_start_from(parent: Checkpoints, case: Case, precision: str) -> None:
+    """A run started from `parent`'s checkpoint (as DualSPHysics' -partbegin) is the same
+    scene in the same precision: only START_FROM_FREE may differ, and the body_force
+    probes must sum the load on the same mks. Checked before anything is written."""
+    flag = "--start-from"
+    if not parent.path.is_file():
+        raise CaseError(f"{flag}: no checkpoint at {parent.path}")
+    src = parent.results_copy if parent.results_copy.is_file() else parent.out
+    if not src.is_file():
+        raise CaseError(f"{flag}: no results file beside {parent.path} to read its case from")
+    with h5py.File(src, "r") as f:
+        stored, prec = str(f.attrs.get("case", "")), str(f.attrs.get("precision", ""))
+    try:
+        old = Case.model_validate_json(stored)
+    except ValidationError:
+        raise CaseError(f"{flag}: {src} holds no case today's schema reads") from None
+    a, b = old.model_dump(mode="json"), case.model_dump(mode="json")
+    for d in (a, b):
+        for key in START_FROM_FREE:
+            top, _, sub = key.partition(".")
+            (d[top].pop(sub) if sub else d.pop(top))
+    differ = sorted(k for k in a.keys() | b.keys() if a.get(k) != b.get(k))
+    if differ:
+        raise CaseError(
+            f"{flag}: {src} was written by a case that differs in {', '.join(differ)}: a "
+            f"run started from another's checkpoint may change only {', '.join(START_FROM_FREE)}"
+        )
+    mks = [sorted(p.mk for p in c.probes if p.kind == "body_force") for c in (old, case)]
+    if mks[0] != mks[1]:
+        raise CaseError(
+            f"probes: body_force probes on mks {mks[1]}, and the run at {src} summed mks "
+            f"{mks[0]}: {flag} keeps the mks (their particles are marked in the state)"
+        )
+    if prec != precision:
+        raise CaseError(f"{flag}: {src} was written in {prec} precision, not {precision}")
+
+
+def read_start_from(
+    parent_out: Path, own: Checkpoints, case: Case, precision: str, end: float
+) -> tuple[dict[str, np.ndarray], dict]:
+    """The checkpoint of the run at parent_out, which a run of `case` into `own`'s output
+    starts from, once it is known to be this scene's and to end before `end`."""
+    parent = Checkpoints(parent_out)
+    if parent.path.resolve() == own.path.resolve():
+        raise CaseError(
+            f"--start-from: {parent_out} is this run's own output: use --resume to continue it"
+        )
+    check_start_from(parent, case, precision)
+    data, meta = parent.read()
+    if meta["time"] >= end:
+        raise CaseError(
+            f"time.end: {end:g} s is not past the checkpoint's t = {meta['time']:.6g} s "
+            f"in {parent.path}"
+        )
+    return data, meta
+
+
 def _same_case_today(stored: str, case_json: str) -> bool:
     """The stored case, validated by today's schema, is this one: a field the schema gained
     after the run started (with its default) does not make it another run. A run of hours

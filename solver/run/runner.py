@@ -17,8 +17,8 @@ from pathlib import Path
 import solver
 from schemas.case import Case
 from solver.device.state import DeviceState
-from solver.errors import RunStopped
-from solver.run.checkpoint import Checkpoints, segments_so_far
+from solver.errors import CaseError, RunStopped
+from solver.run.checkpoint import Checkpoints, read_start_from, segments_so_far
 from solver.run.fields import point_arrays, write_fields
 from solver.run.live import LiveFiles
 from solver.run.output import ResultsWriter
@@ -63,7 +63,13 @@ class Runner:
         resume: bool = False,
         live_dir: Path | None = None,
         simulation: Simulation | None = None,
+        start_from: Path | None = None,
     ) -> None:
+        if resume and start_from is not None:
+            raise CaseError("--resume and --start-from: a run does one or the other")
+        # another run's results (its OUT): this run starts from that run's last checkpoint,
+        # with its own outputs and probes (check_start_from says what may change)
+        self.start_from = Path(start_from) if start_from is not None else None
         self.sim = simulation or build_simulation(case, base_dir, device, precision)
         self.case = case
         self.live_dir = live_dir
@@ -76,6 +82,7 @@ class Runner:
         self.probes = ProbeSet(case, self.sim.bodies)
         self.on_progress: Callable[[DeviceState], None] | None = None
         self.stop_requested = False
+        self._started_from: dict[str, object] | None = None  # set by _read_start_from
 
     def request_stop(self) -> None:
         """Stop at the end of the batch in flight, with a checkpoint there where the run keeps
@@ -104,6 +111,7 @@ class Runner:
             "c0": self.scene.c0,
             "counts_per_mk": json.dumps(self.scene.particles.counts_per_mk()),
             **({"body_stability": json.dumps(self.stability.as_dict())} if self.stability else {}),
+            **({"started_from": json.dumps(self._started_from)} if self._started_from else {}),
         }
 
     def _write_output(self, writer: ResultsWriter, t: float) -> None:
@@ -116,12 +124,7 @@ class Runner:
     def run(self) -> RunSummary:
         case, sol = self.case, self.solver
         ck = self.checkpoints
-        if self.resume:
-            data, meta = ck.read()
-            ck.check_same_run(self.case.model_dump_json(), self.precision)
-            ck.restore_results()
-        else:
-            ck.discard()
+        data, meta = self._starting_state()
         writer = ResultsWriter(
             self.out,
             point_arrays(sol.real, self.has_fluid, self.bodies is not None),
@@ -152,11 +155,13 @@ class Runner:
             )
             if live:
                 live.probes(self.probes.series(), {})
-        else:
+        else:  # a fresh run, or one started from another's checkpoint (data)
+            if data:
+                sol.load_state(data)
             st = sol.read_state()
-            self._write_output(writer, 0.0)
-            self.probes.sample_due(sol, 0.0, tol)
-            n_out, next_out = 1, interval
+            self._write_output(writer, st.time)
+            self.probes.sample_due(sol, st.time, tol)  # every probe is due: its cursor is 0
+            n_out, next_out = 1, next_multiple(st.time, interval, tol)
         next_ck = next_multiple(st.time, ck_iv, tol) if ck_iv else math.inf
         dt_est = self._dt_estimate(st)
         stopped: str | None = None
@@ -165,7 +170,9 @@ class Runner:
         # Each process that advances the run is a segment; a resumed run keeps the segments
         # before it, each cut at the checkpoint the next one resumed from, so the record can
         # say what the whole run cost and on which machines.
-        earlier = segments_so_far(meta) if self.resume else []
+        # A run started from another's checkpoint keeps that run's segments: what it took to
+        # reach the state this one starts from.
+        earlier = segments_so_far(meta) if self.resume or self.start_from else []
         segment: dict[str, object] = {
             "device": self.dev_info.label,
             "precision": self.precision,
@@ -290,6 +297,32 @@ class Runner:
             raise RunStopped(stopped)
         ck.finished()
         return summary
+
+    def _starting_state(self) -> tuple[dict, dict]:
+        """The device state and loop cursors the run starts from (empty for a fresh run),
+        with the results file made ready for it: restored for a resume, removed otherwise."""
+        ck = self.checkpoints
+        if self.resume:
+            data, meta = ck.read()
+            ck.check_same_run(self.case.model_dump_json(), self.precision)
+            ck.restore_results()
+            return data, meta
+        if self.start_from is None:
+            ck.discard()
+            return {}, {}
+        data, meta = read_start_from(self.start_from, ck, self.case, self.precision, self.end)
+        self._started_from = {
+            "run": str(self.start_from),
+            "time": meta["time"],
+            "step": meta["step"],
+        }
+        print(
+            f"flexsph: starting at t = {meta['time']:.6g} s, step {meta['step']}, from the "
+            f"checkpoint of {self.start_from}",
+            file=sys.stderr,
+        )
+        ck.discard()
+        return data, meta
 
     def _dt_estimate(self, st: DeviceState) -> float:
         """The step the first batch is cut by. A resumed run's batches go on as they were cut
