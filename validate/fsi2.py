@@ -1,42 +1,27 @@
-"""Turek-Hron FSI2 against FEATFLOW (`python -m validate.fsi2`): the record of point A's
-ux and uy and the drag and lift on cylinder and flag together, measured as the benchmark
-defines them (validate/fsi2_measure.py), each run's swings and growth, its still-flag drag
-against CFD2, and the runs' drags window by window with the observed order between
-resolutions.
+"""Turek-Hron FSI2 against FEATFLOW (`python -m validate.fsi2`): the case at a resolution,
+drawn as the XML draws it or nominally, with DBC or mDBC walls, run with checkpoints; the
+record (validate/fsi2_record.py) compares point A's ux and uy and the drag and lift on
+cylinder and flag together, measured as the benchmark defines them (validate/
+fsi2_measure.py).
 
 Reads a run of `python -m validate.fsi --cases turek_hron_fsi2` (results/validate/
 turek_hron_fsi2.h5, or any run of the case given with --h5 label=path); `--dp D --end T
-[--walls mdbc]` first runs the case at another resolution (walls drawn as the XML's
-expressions draw them at that dp; checkpointed, and resumed when run again) and adds it.
-Writes docs/validation/turek_hron_fsi2_featflow.md and .png. Reference: FEATFLOW's FSI2
-table (validate.reference.featflow_fsi2_values: the paper's table, and CFD2's steady drag
-for the rigid flag)."""
+[--walls mdbc] [--drawing nominal]` first runs the case at that resolution (checkpointed,
+and resumed when run again) and adds it; `--start-from RUN.h5` starts that run from RUN's
+last checkpoint instead, with today's probes. Writes docs/validation/
+turek_hron_fsi2_featflow.md and .png. Reference: FEATFLOW's FSI2 table
+(validate.reference.featflow_fsi2_values: the paper's table, and CFD2's steady drag for the
+rigid flag)."""
 
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
-
-import h5py
-import numpy as np
 
 from schemas.case import Case
 from solver.errors import RunStopped
 from solver.run.runner import Runner, stop_on_signals
 from validate.cases import case_variant
-from validate.convergence import observed_order
-from validate.fsi2_measure import (
-    FC,
-    QUANTITIES,
-    RAMP,
-    STILL,
-    WINDOW,
-    compare,
-    series,
-    still_windows,
-)
-from validate.reference import featflow_cfd2_values, featflow_fsi2_values, sphinxsys_fsi2_values
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "docs" / "validation"
@@ -135,236 +120,6 @@ def run_at(
     return out
 
 
-def still_drag(res: dict[str, dict[str, object]], t: np.ndarray, drag: np.ndarray) -> str:
-    """The drag's mean while the flag is nearly still (uy(A)'s swings under STILL) against
-    CFD2's, the same channel with the flag rigid: what the walls and the resolution do to
-    the flow before the flag moves."""
-    still = [p for p in res["uy_A_mm"]["periods"] if p["amplitude"] < STILL]
-    if not still:
-        return ""
-    sel = (t >= still[0]["t0"]) & (t <= still[-1]["t1"])
-    mean, ref = float(drag[sel].mean()), featflow_cfd2_values()["drag_Nm"]
-    return (
-        f"While the flag is nearly still ({still[0]['t0']:.2f}-{still[-1]['t1']:.2f} s, "
-        f"uy(A)'s swings under {STILL:g} mm) the drag's mean is {mean:.1f} N/m against "
-        f"CFD2's {ref:.1f} N/m for the rigid flag ({_err(mean, ref)})."
-    )
-
-
-def convergence(files: dict[str, h5py.File]) -> list[str]:
-    """The runs' still-flag drags compared: one table per kind of walls over its
-    resolutions (with the observed order), and one per resolution over its kinds of walls
-    (DBC against mDBC, the XML's drawing against the nominal one)."""
-    kinds = {label: _kind(f) for label, f in files.items()}
-    dps = {label: float(f.attrs["dp"]) for label, f in files.items()}
-    out: list[str] = []
-    for kind in sorted(set(kinds.values())):
-        group = {k: f for k, f in files.items() if kinds[k] == kind}
-        if len({dps[k] for k in group}) > 1:
-            out += drag_table(group, dps, order=True)
-    for dp in sorted(set(dps.values()), reverse=True):
-        group = {k: f for k, f in files.items() if dps[k] == dp}
-        if len({kinds[k] for k in group}) > 1:
-            out += drag_table(dict(sorted(group.items(), key=lambda kv: kinds[kv[0]])), dps)
-    return out
-
-
-def drag_table(
-    files: dict[str, h5py.File], dps: dict[str, float], order: bool = False
-) -> list[str]:
-    """still_windows as a table, the runs in the given order (with order: coarsest first);
-    past the ramp each drag against CFD2's steady one, and with order the observed order
-    between the coarsest and the finest run."""
-    labels = sorted(files, key=lambda k: -dps[k]) if order else list(files)
-    windows = still_windows([series(files[k]) for k in labels])
-    if not windows:
-        return []
-    ref = featflow_cfd2_values()["drag_Nm"]
-    first, last = labels[0], labels[-1]
-    rows = []
-    for a, means in windows:
-        cells = [f"{a:.1f}-{a + WINDOW:.1f}", *(f"{m:.1f}" for m in means)]
-        cells.append(_err(means[-1], means[0]))
-        past = a >= RAMP
-        errs = [m / ref - 1 for m in means]
-        cells += [f"{100 * e:+.1f}%" if past else "-" for e in errs]
-        if order:
-            p = observed_order(errs[0], errs[-1], dps[first] / dps[last]) if past else None
-            cells.append("-" if p is None else f"{p:.2f}")
-        rows.append("| " + " | ".join(cells) + " |")
-    head = [
-        "window [s]",
-        *(f"drag {k} [N/m]" for k in labels),
-        f"{last} against {first}",
-        *(f"{k} against CFD2" for k in labels),
-        *(["observed order"] if order else []),
-    ]
-    text = (
-        f"The drag, window by window while every flag is still (uy(A) within {STILL:g} mm): "
-        f"means over {WINDOW:g} s, low-passed at {FC:g} Hz; past the {RAMP:g} s ramp each "
-        f"against CFD2's steady drag for the rigid flag ({ref:.1f} N/m)"
-    )
-    if order:
-        text += (
-            ", and the observed order ln(e_coarse / e_fine) / ln(dp_coarse / dp_fine) "
-            f"between {first} and {last}"
-        )
-    return ["", text + ".", "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head), *rows]
-
-
-def _kind(f: h5py.File) -> str:
-    """The run's walls, "dbc" or "mdbc" (mDBC where its case, the results' case attribute,
-    has mDBC walls), and " nominal" after them where it is drawn so (_nominal)."""
-    case = json.loads(str(f.attrs.get("case", "{}")))
-    bcs = case.get("boundary_conditions") or []
-    kind = "mdbc" if any(bc.get("method") == "mdbc" for bc in bcs) else "dbc"
-    return kind + (" nominal" if str(case.get("name", "")).endswith(NOMINAL) else "")
-
-
-def targets(res: dict[str, dict[str, object]]) -> str:
-    """Issue #38's goal, read off the last period: uy(A)'s amplitude and both frequencies
-    within 5% of FEATFLOW, ux(A)'s mean within 10%."""
-    got = []
-    for key, what, field, tol in (
-        ("uy_A_mm", "uy(A) amplitude", "amplitude", 0.05),
-        ("uy_A_mm", "uy(A) frequency", "freq", 0.05),
-        ("ux_A_mm", "ux(A) frequency", "freq", 0.05),
-        ("ux_A_mm", "ux(A) mean", "mean", 0.10),
-    ):
-        last, ref = res[key]["last"], res[key]["ref"]
-        if last is None:
-            got.append(f"{what}: no full period")
-            continue
-        err = last[field] / ref[field] - 1
-        verdict = "within" if abs(err) <= tol else "outside"
-        got.append(f"{what} {100 * err:+.1f}% ({verdict} {tol:.0%})")
-    return "Goal (issue #38): " + "; ".join(got) + "."
-
-
-def sphinxsys(results: dict[str, dict[str, dict[str, object]]]) -> list[str]:
-    """SPHinXsys' own FSI2 (validate/reference/sphinxsys_fsi2_regression.csv) against
-    FEATFLOW, and each run's last period against it: a published SPH result on the same
-    benchmark, so where flexsph differs from FEATFLOW, whether SPH itself does."""
-    sph, ref = sphinxsys_fsi2_values(), featflow_fsi2_values()
-    cells = [
-        f"{key[:2]}(A) {v['mean']:.2f} ± {v['amplitude']:.2f} mm (amplitude "
-        f"{_err(v['amplitude'], ref[key]['amplitude'])} against FEATFLOW)"
-        for key, v in sph.items()
-    ]
-    runs = []
-    for label, res in results.items():
-        last = res["uy_A_mm"]["last"]
-        if last is not None:
-            a = sph["uy_A_mm"]["amplitude"]
-            runs.append(f"{label} {last['amplitude']:.1f} mm ({_err(last['amplitude'], a)})")
-    text = (
-        "A published SPH result: SPHinXsys' own FSI2, its test_2d_fsi2 regression run "
-        "(fluid D/10, the flag 4 particles across, every body drawn cell-centred inside its "
-        "outline; the file's header says the rest), over its last full period: "
-        + "; ".join(cells)
-        + ". Its snapshots carry no times, so it gives no frequency."
-    )
-    if runs:
-        text += " uy(A)'s amplitude against it: " + ", ".join(runs) + "."
-    return ["", text]
-
-
-def _err(value: float, ref: float) -> str:
-    return f"{100 * (value / ref - 1):+.0f}%" if ref else "-"
-
-
-def table(label: str, res: dict[str, dict[str, object]]) -> list[str]:
-    rows = []
-    for key in QUANTITIES:
-        r, ref = res[key], res[key]["ref"]
-        last = r["last"]
-        if last is None:
-            rows.append(f"| {label} | {key} | no full period after {RAMP:g} s | | | | | | |")
-            continue
-        g = r["growth"]
-        rows.append(
-            f"| {label} | {key} | {last['mean']:.2f} | {ref['mean']:.2f} | "
-            f"{last['amplitude']:.2f} | {ref['amplitude']:.2f} | "
-            f"{_err(last['amplitude'], ref['amplitude'])} | {last['freq']:.2f} | "
-            f"{ref['freq']:.2f} | {'-' if g is None else f'{g:+.3f}'} | "
-            f"{last['t0']:.2f}-{last['t1']:.2f} |"
-        )
-    return rows
-
-
-def plot(runs: dict[str, h5py.File], path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    ref = featflow_fsi2_values()
-    fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
-    for label, f in runs.items():
-        for ax, (t, y) in zip(axes, series(f).values(), strict=True):
-            ax.plot(t, y, lw=0.8, label=f"flexsph {label}")
-    for ax, key in zip(axes, QUANTITIES, strict=True):
-        r = ref[key]
-        for v in (r["mean"] - r["amplitude"], r["mean"] + r["amplitude"]):
-            ax.axhline(v, color="k", ls="--", lw=0.8)
-        ax.set_ylabel(key.replace("_", " "))
-    axes[0].legend(fontsize="small")
-    axes[-1].set_xlabel("t [s]")
-    fig.suptitle(f"Turek-Hron FSI2: flexsph (low-passed at {FC:g} Hz) and FEATFLOW's mean ± amp")
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-
-
-def report(runs: dict[str, Path]) -> str:
-    files = {label: h5py.File(p, "r") for label, p in runs.items()}
-    try:
-        lines = [
-            "# Turek-Hron FSI2: flexsph against FEATFLOW",
-            "",
-            "Generated by `python -m validate.fsi2` from the runs of "
-            "`python -m validate.fsi --cases turek_hron_fsi2` (validate/fsi2.py says how). "
-            "Each figure is over the last full period (minimum to minimum) of the "
-            f"quantity low-passed at {FC:g} Hz: mean = (max + min) / 2, amplitude = "
-            "(max - min) / 2, as FEATFLOW's table. FEATFLOW: Turek & Hron (2006), taken "
-            "in the periodic state. Growth: d ln(amplitude) / dt over the last four "
-            "swings; about 0 once the state is periodic.",
-            "",
-            "| run | quantity | mean | FEATFLOW mean | amplitude | FEATFLOW amplitude | "
-            "err | freq [Hz] | FEATFLOW freq | growth [1/s] | last period [s] |",
-            "|---|---|---|---|---|---|---|---|---|---|---|",
-        ]
-        results = {label: compare(f) for label, f in files.items()}
-        for label, f in files.items():
-            end = float(f["probes/point_A/time"][-1])
-            lines += table(f"{label} (to {end:.2f} s)", results[label])
-        for label, f in files.items():
-            res = results[label]
-            uy = res["uy_A_mm"]["periods"]
-            lines += [
-                "",
-                f"{label}: uy(A)'s swings after the ramp (end of swing, amplitude): "
-                + (
-                    ", ".join(f"{p['t1']:.2f} s {p['amplitude']:.1f} mm" for p in uy[-12:])
-                    + (" (the last 12)" if len(uy) > 12 else "")
-                    if uy
-                    else "none yet"
-                )
-                + ". "
-                + still_drag(res, *series(f)["drag_Nm"])
-                + " "
-                + targets(res),
-            ]
-        lines += sphinxsys(results)
-        lines += convergence(files)
-        png = OUT / "turek_hron_fsi2_featflow.png"
-        plot(files, png)
-        lines += ["", f"![FSI2 against FEATFLOW]({png.name})", ""]
-    finally:
-        for f in files.values():
-            f.close()
-    return "\n".join(lines)
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument(
@@ -404,6 +159,8 @@ def main() -> None:
         label += " nominal" if a.drawing == "nominal" else ""
         label += " started" if a.start_from else ""
         runs[label] = run_at(a.dp, a.end, a.walls, a.drawing, a.start_from)
+    from validate.fsi2_record import report
+
     md = OUT / "turek_hron_fsi2_featflow.md"
     md.write_text(report(runs))
     print(md.read_text())

@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from validate.convergence import observed_order
-from validate.fsi2 import convergence
 from validate.fsi2_measure import compare
+from validate.fsi2_record import convergence
 from validate.reference import featflow_cfd2_values, featflow_fsi2_values
 
 SIGMA, SATURATE = 0.35, 10.0
