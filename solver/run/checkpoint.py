@@ -53,8 +53,10 @@ class Checkpoints:
 
     def check_same_run(self, case_json: str, precision: str) -> None:
         """A resume continues the run that wrote the checkpoint: the same case (as validated)
-        and precision, or the appended steps would belong to another run. Checked before
-        anything is touched, so a refused resume leaves the run as it was."""
+        and precision, or the appended steps would belong to another run; only time.end may
+        differ (a run goes on past the end it had, as DualSPHysics' TimeMax raised on a
+        restart). Checked before anything is touched, so a refused resume leaves the run as
+        it was."""
         src = self.results_copy if self.results_copy.is_file() else self.out
         if not src.is_file():
             return  # restore_results says what is missing
@@ -154,14 +156,18 @@ def read_start_from(
 
 
 def _same_case_today(stored: str, case_json: str) -> bool:
-    """The stored case, validated by today's schema, is this one: a field the schema gained
-    after the run started (with its default) does not make it another run. A run of hours
-    spans sessions, and the code may grow between them (measured: the FSI2 record's 4 s
-    predate `periodicity.x` and `boundary_conditions`)."""
+    """The stored case, validated by today's schema, is this one but for time.end: a field
+    the schema gained after the run started (with its default) does not make it another
+    run. A run of hours spans sessions, and the code may grow between them (measured: the
+    FSI2 record's 4 s predate `periodicity.x` and `boundary_conditions`)."""
     try:
-        return Case.model_validate_json(stored).model_dump_json() == case_json
+        a = Case.model_validate_json(stored).model_dump(mode="json")
+        b = Case.model_validate_json(case_json).model_dump(mode="json")
     except ValidationError:
         return False
+    a["time"].pop("end")
+    b["time"].pop("end")
+    return a == b
 
 
 def _replace_atomically(src: Path, dst: Path) -> None:

@@ -143,6 +143,7 @@ class Runner:
         if self.resume:
             sol.load_state(data)
             writer.truncate(meta["n_out"], meta["probe_rows"])
+            writer.set_attrs({"case": case.model_dump_json()})  # its time.end may be new
             from solver.run.probe_export import read_probes
 
             self.probes.restore(read_probes(self.out), meta["probe_rows"], meta["cursors"])
@@ -305,6 +306,12 @@ class Runner:
         if self.resume:
             data, meta = ck.read()
             ck.check_same_run(self.case.model_dump_json(), self.precision)
+            # a checkpoint at the end (a run killed as it finished) resumes to nothing more
+            if meta["time"] > self.end + 1e-9 * max(1.0, self.end):
+                raise CaseError(
+                    f"time.end (or --end-time): {self.end:g} s is before the checkpoint's "
+                    f"t = {meta['time']:.6g} s: a resume goes on from there"
+                )
             ck.restore_results()
             return data, meta
         if self.start_from is None:

@@ -341,3 +341,29 @@ def test_live_eta_counts_from_the_first_report(tmp_path) -> None:
     assert abs(eta - 8.99) < 1e-9
     live.progress(1.0, 1.0, 9000, 15.0, steps_run=9000, state="finished")
     assert json.loads((tmp_path / "progress.json").read_text())["eta_s"] == 0.0
+
+
+def test_a_resume_may_raise_the_end_and_not_lower_it(tmp_path) -> None:
+    """time.end alone may change on a resume (a run goes on past the end it had, as
+    DualSPHysics' TimeMax raised on a restart): the resumed file ends where a run to the
+    new end does, bit for bit, and its case attribute is the new case. An end before the
+    checkpoint is refused naming time.end, touching nothing."""
+    case = _case("still_water2d.json")  # to 0.06 s, outputs every 0.01 s
+    short = case.model_copy(deep=True)
+    short.time.end = 0.03
+    whole, out = tmp_path / "whole.h5", tmp_path / "run.h5"
+    Runner(case, whole, progress=False).run()
+    Runner(short, out, progress=False, checkpoint_interval=0.01).run()
+    before = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+    shorter = case.model_copy(deep=True)
+    shorter.time.end = 0.015
+    with pytest.raises(CaseError, match="time.end"):
+        Runner(shorter, out, progress=False, resume=True).run()
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before
+    Runner(case, out, progress=False, checkpoint_interval=0.01, resume=True).run()
+    a, b = _read(whole), _read(out)
+    assert a.keys() == b.keys()
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+    with h5py.File(out) as f:
+        assert Case.model_validate_json(f.attrs["case"]).time.end == 0.06
