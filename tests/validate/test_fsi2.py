@@ -197,3 +197,48 @@ def test_the_xml_and_the_nominal_drawing_at_one_dp_are_compared_without_an_order
     head = lines[3]
     assert head.startswith("| window [s] | drag mdbc [N/m] | drag mdbc nominal [N/m] |")
     assert "observed order" not in head
+
+
+def test_forces_sampled_densely_through_a_ringing_give_featflows_figures_back(tmp_path) -> None:
+    """The record's forces as the case samples them (every 0.0002 s, jittered as a step
+    falls) under ringing at 603 Hz larger than the swing (the nominal mDBC run's rings at
+    300-1000 Hz, docs/open-boundaries.md): low-passed at 15 Hz they give FEATFLOW's drag and
+    lift back, and the same signal sampled every 0.005 s does not (603 Hz aliases to 3 Hz
+    there, inside the band the low-pass keeps)."""
+    ref = featflow_fsi2_values()
+    rng = np.random.default_rng(1)
+    t = np.arange(0.0, 14.0, 0.0002) + rng.uniform(0, 1.4e-5, int(round(14.0 / 0.0002)))
+    half = np.zeros((len(t), 3))
+    for k, key in ((0, "drag_Nm"), (2, "lift_Nm")):
+        r = ref[key]
+        swing = r["mean"] + r["amplitude"] * np.sin(2 * np.pi * r["freq"] * t)
+        half[:, k] = (swing + 400.0 * np.sin(2 * np.pi * 603.0 * t + 0.3)) / 2
+    ta = np.arange(0.0, 14.0, 0.005)
+    disp = np.zeros((len(ta), 3))
+    disp[:, 2] = ref["uy_A_mm"]["amplitude"] * 1e-3 * np.sin(2 * np.pi * 2.0 * ta)
+    for name, step in (("dense", 1), ("sparse", 25)):
+        with h5py.File(tmp_path / f"{name}.h5", "w") as f:
+            f["probes/point_A/time"], f["probes/point_A/displacement"] = ta, disp
+            for probe in ("force_flag", "force_cylinder"):
+                f[f"probes/{probe}/time"] = t[step - 1 :: step]
+                f[f"probes/{probe}/force"] = half[step - 1 :: step]
+    with h5py.File(tmp_path / "dense.h5") as d, h5py.File(tmp_path / "sparse.h5") as s:
+        dense, sparse = compare(d), compare(s)
+    for key in ("drag_Nm", "lift_Nm"):
+        r = ref[key]
+        assert dense[key]["last"]["amplitude"] == pytest.approx(r["amplitude"], rel=0.02)
+        assert dense[key]["last"]["mean"] == pytest.approx(r["mean"], abs=0.02 * r["amplitude"])
+    for key in ("drag_Nm", "lift_Nm"):
+        got, want = sparse[key]["last"]["amplitude"], ref[key]["amplitude"]
+        assert abs(got / want - 1) > 0.2, (key, got)
+
+
+def test_a_run_started_from_a_checkpoint_stays_out_of_the_still_drag_tables(tmp_path) -> None:
+    """A run started from another's checkpoint (run --start-from: its started_from
+    attribute) has no still flag: the tables compare the runs that start at 0 alone."""
+    _write_still(tmp_path / "a.h5", 0.005, 3.4, 9.0)
+    _write_still(tmp_path / "b.h5", 0.0025, 3.4, 9.0)
+    with h5py.File(tmp_path / "b.h5", "a") as f:
+        f.attrs["started_from"] = json.dumps({"run": "x.h5", "time": 1.0, "step": 10})
+    with h5py.File(tmp_path / "a.h5") as a, h5py.File(tmp_path / "b.h5") as b:
+        assert convergence({"dp0.005": a, "dp0.0025 started": b}) == []
