@@ -114,11 +114,7 @@ def check_start_from(parent: Checkpoints, case: Case, precision: str) -> None:
         old = Case.model_validate_json(stored)
     except ValidationError:
         raise CaseError(f"{flag}: {src} holds no case today's schema reads") from None
-    a, b = old.model_dump(mode="json"), case.model_dump(mode="json")
-    for d in (a, b):
-        for key in START_FROM_FREE:
-            top, _, sub = key.partition(".")
-            (d[top].pop(sub) if sub else d.pop(top))
+    a, b = (_dump_without(c, START_FROM_FREE) for c in (old, case))
     differ = sorted(k for k in a.keys() | b.keys() if a.get(k) != b.get(k))
     if differ:
         raise CaseError(
@@ -161,13 +157,24 @@ def _same_case_today(stored: str, case_json: str) -> bool:
     run. A run of hours spans sessions, and the code may grow between them (measured: the
     FSI2 record's 4 s predate `periodicity.x` and `boundary_conditions`)."""
     try:
-        a = Case.model_validate_json(stored).model_dump(mode="json")
-        b = Case.model_validate_json(case_json).model_dump(mode="json")
+        a, b = (
+            _dump_without(Case.model_validate_json(c), ("time.end",)) for c in (stored, case_json)
+        )
     except ValidationError:
         return False
-    a["time"].pop("end")
-    b["time"].pop("end")
     return a == b
+
+
+def _dump_without(case: Case, keys: tuple[str, ...]) -> dict:
+    """The case as JSON data without the named fields ("top" or "top.sub")."""
+    d = case.model_dump(mode="json")
+    for key in keys:
+        top, _, sub = key.partition(".")
+        if sub:
+            d[top].pop(sub)
+        else:
+            d.pop(top)
+    return d
 
 
 def _replace_atomically(src: Path, dst: Path) -> None:

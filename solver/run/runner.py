@@ -82,7 +82,7 @@ class Runner:
         self.probes = ProbeSet(case, self.sim.bodies)
         self.on_progress: Callable[[DeviceState], None] | None = None
         self.stop_requested = False
-        self._started_from: dict[str, object] | None = None  # set by _read_start_from
+        self._started_from: dict[str, object] | None = None  # set by _starting_state
 
     def request_stop(self) -> None:
         """Stop at the end of the batch in flight, with a checkpoint there where the run keeps
