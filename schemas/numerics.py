@@ -88,6 +88,13 @@ class Numerics(Strict):
     density_diffusion: DensityDiffusion = Field(
         default_factory=DensityDiffusion, description="Density diffusion (delta-SPH) term."
     )
+    continuity: Literal["standard", "corrected"] = Field(
+        "standard",
+        description="Fluid continuity equation: 'standard' (sum V_b (u_a - u_b) . grad W, as "
+        "DualSPHysics) or 'corrected' (the velocity divergence through the kernel-gradient "
+        "correction, exact for a linear velocity on any particle arrangement; "
+        "docs/open-boundaries.md: it keeps a sheared, disordered fluid from expanding unseen).",
+    )
     integrator: Literal["symplectic", "verlet"] = Field(
         "symplectic",
         description=(

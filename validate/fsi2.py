@@ -32,9 +32,12 @@ OUT = ROOT / "docs" / "validation"
 MDBC_WALLS = [{"mks": [0, 1, 2], "method": "mdbc", "slip": "no_slip", "density_floor": "dry_ghost"}]
 NOMINAL = "_nominal"  # a nominally drawn run's case name and file name end so (_kind reads it)
 STARTED = "_started"  # a run started from another's checkpoint (--start-from): its file's end
+CORRECTED = "_corrected"  # a run with the corrected continuity (numerics.continuity)
 
 
-def case_at(dp: float, end: float, walls: str = "dbc", drawing: str = "xml") -> Case:
+def case_at(
+    dp: float, end: float, walls: str = "dbc", drawing: str = "xml", continuity: str = "standard"
+) -> Case:
     """cases/turek_hron_fsi2.json at dp: the channel's walls 5 layers deep from z = 0 and
     0.41 outwards, reaching (inout layers + 4) dp past the channel's ends, as the XML's
     `tank_min_x = fluid_min_x - (inout_layers + 4) Dp`; the fluid from one dp inside the
@@ -42,7 +45,8 @@ def case_at(dp: float, end: float, walls: str = "dbc", drawing: str = "xml") -> 
     rows), so its first row is one dp from the wall at every dp; cylinder, flag and zones
     keep their coordinates. walls: "dbc" (the _DBC_Def.xml) or "mdbc" (MDBC_WALLS).
     drawing: "xml" as above, or "nominal" (_nominal: every wet surface where the benchmark
-    puts it)."""
+    puts it). continuity: the fluid's (numerics.continuity; "corrected" adds CORRECTED to
+    the name)."""
     d = case_variant("turek_hron_fsi2.json", dp=dp, time__end=end)
     fluid = next(g for g in d["geometry"] if g["role"] == "fluid")
     fluid["point"][2] = round(dp, 12)
@@ -56,6 +60,9 @@ def case_at(dp: float, end: float, walls: str = "dbc", drawing: str = "xml") -> 
     wall["size"] = [round(2.5 + 2 * reach, 12), 0.0, round(0.41 + 2 * depth, 12)]
     if drawing == "nominal":
         _nominal(d, dp)
+    if continuity == "corrected":
+        d["numerics"]["continuity"] = "corrected"
+        d["name"] += CORRECTED
     return Case.model_validate(d)
 
 
@@ -93,7 +100,12 @@ def _nominal(d: dict, dp: float) -> None:
 
 
 def run_at(
-    dp: float, end: float, walls: str = "dbc", drawing: str = "xml", start_from: Path | None = None
+    dp: float,
+    end: float,
+    walls: str = "dbc",
+    drawing: str = "xml",
+    start_from: Path | None = None,
+    continuity: str = "standard",
 ) -> Path:
     """The case at dp to `end`, checkpointed every 0.05 s; run again, it resumes. With
     start_from (another run of this scene, e.g. one whose forces were sampled every 0.005 s)
@@ -101,12 +113,13 @@ def run_at(
     (name + STARTED)."""
     name = f"turek_hron_fsi2_dp{dp:g}" + ("_mdbc" if walls == "mdbc" else "")
     name += NOMINAL if drawing == "nominal" else ""
+    name += CORRECTED if continuity == "corrected" else ""
     name += STARTED if start_from is not None else ""
     out = ROOT / "results" / "validate" / f"{name}.h5"
     out.parent.mkdir(parents=True, exist_ok=True)
     resume = out.with_suffix(".ckpt.npz").is_file()
     runner = Runner(
-        case_at(dp, end, walls, drawing),
+        case_at(dp, end, walls, drawing, continuity),
         out,
         checkpoint_interval=0.05,
         resume=resume,
@@ -145,6 +158,13 @@ def main() -> None:
         "puts it (validate.fsi2._nominal)",
     )
     ap.add_argument(
+        "--continuity",
+        choices=("standard", "corrected"),
+        default="standard",
+        help="the --dp run's continuity equation (numerics.continuity): the plain sum, or "
+        "the divergence through the kernel-gradient correction (docs/open-boundaries.md)",
+    )
+    ap.add_argument(
         "--start-from",
         type=Path,
         metavar="RUN.h5",
@@ -157,8 +177,9 @@ def main() -> None:
     if a.dp:
         label = f"dp{a.dp:g}" + (" mdbc" if a.walls == "mdbc" else "")
         label += " nominal" if a.drawing == "nominal" else ""
+        label += " corrected" if a.continuity == "corrected" else ""
         label += " started" if a.start_from else ""
-        runs[label] = run_at(a.dp, a.end, a.walls, a.drawing, a.start_from)
+        runs[label] = run_at(a.dp, a.end, a.walls, a.drawing, a.start_from, a.continuity)
     from validate.fsi2_record import report
 
     md = OUT / "turek_hron_fsi2_featflow.md"

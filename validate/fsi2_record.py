@@ -152,11 +152,14 @@ def drag_table(
 
 def _kind(f: h5py.File) -> str:
     """The run's walls, "dbc" or "mdbc" (mDBC where its case, the results' case attribute,
-    has mDBC walls), and " nominal" after them where it is drawn so (_nominal)."""
+    has mDBC walls), " nominal" after them where it is drawn so (_nominal), and " corrected"
+    where its fluid takes the corrected continuity."""
     case = json.loads(str(f.attrs.get("case", "{}")))
     bcs = case.get("boundary_conditions") or []
     kind = "mdbc" if any(bc.get("method") == "mdbc" for bc in bcs) else "dbc"
-    return kind + (" nominal" if str(case.get("name", "")).endswith(NOMINAL) else "")
+    kind += " nominal" if NOMINAL in str(case.get("name", "")) else ""
+    corrected = (case.get("numerics") or {}).get("continuity") == "corrected"
+    return kind + (" corrected" if corrected else "")
 
 
 def targets(res: dict[str, dict[str, object]]) -> str:

@@ -303,6 +303,8 @@ def _fluid_defines(scene: Scene, r) -> dict[str, str]:  # noqa: ANN001
         d["SPS_SMAG"] = r((visc.smagorinsky * dp) ** 2)
         d["SPS_BLIN"] = r(2.0 / 3.0 * visc.blin * dp * dp)
         d["TAU_N"] = f"{sps_components(case.dimension)}u"
+    if num.continuity == "corrected":  # fluid.cl: the divergence through grad W's correction
+        d["CONT_CORRECTED"] = "1"
     ddt = num.density_diffusion
     coef = 2.0 * ddt.delta * h * scene.c0
     if ddt.kind == "molteni" and ddt.delta > 0:

@@ -1,9 +1,10 @@
-/* Build defines: BOUND_FORCE, C0, CODE_SHIFT, COUPLED, C_NACTIVE, DDT_COEF, DDT_FOURTAKAS,
- * DDT_MOLTENI, DIM, ETA2, F_INOUT, F_LOAD, GRAVITY_VERTICAL, GRAV_X, GRAV_Y, GRAV_Z, H,
- * HAS_INOUT, INV_B_EOS, INV_GAMMA, INV_H, INV_W_DP, KERNEL_AD, KERNEL_CUBIC, KERNEL_FK0,
- * KERNEL_WENDLAND, MASS_F, MDBC, N_PARTICLES, RHO0, SHIFTING, SHIFT_TFS, SH_NO_BOUNDARIES,
- * SH_NO_FIXED, SPS_BLIN, SPS_SMAG, SUPPORT2, TAU_N, TYPE_MASK, T_BODY, T_BOUND, T_FLUID,
- * USE_DOUBLE, VISCO_ARTIFICIAL, VISCO_LAMINAR, VISCO_SPS, VISC_ALPHA, VISC_NU.
+/* Build defines: BOUND_FORCE, C0, CODE_SHIFT, CONT_CORRECTED, COUPLED, C_NACTIVE, DDT_COEF,
+ * DDT_FOURTAKAS, DDT_MOLTENI, DIM, ETA2, F_INOUT, F_LOAD, GRAVITY_VERTICAL, GRAV_X, GRAV_Y,
+ * GRAV_Z, H, HAS_INOUT, INV_B_EOS, INV_GAMMA, INV_H, INV_W_DP, KERNEL_AD, KERNEL_CUBIC,
+ * KERNEL_FK0, KERNEL_WENDLAND, MASS_F, MDBC, N_PARTICLES, RHO0, SHIFTING, SHIFT_TFS,
+ * SH_NO_BOUNDARIES, SH_NO_FIXED, SPS_BLIN, SPS_SMAG, SUPPORT2, TAU_N, TYPE_MASK, T_BODY,
+ * T_BOUND, T_FLUID, USE_DOUBLE, VISCO_ARTIFICIAL, VISCO_LAMINAR, VISCO_SPS, VISC_ALPHA,
+ * VISC_NU.
  * Uses: common.cl, cells.cl. */
 /* Fluid interaction: continuity, momentum, viscosity and density diffusion for every active
  * particle over the neighbouring cells (3 contiguous rows in 2D, 9 in 3D). Boundary and
@@ -173,6 +174,42 @@ inline realv kernel_fk_shape(const realv rr2) {
   counters, pos, vel, rho, press, code, pcell, begin, ace, drho, dtlim INTERACT_BODY_PASS     \
       INTERACT_SHIFT_PASS INTERACT_MDBC_PASS INTERACT_SPS_PASS
 
+#if CONT_CORRECTED
+/* CONT_CORRECTED: the continuity's sum, as the plain tr G it replaces (drho = scale rho_a
+ * arc), from the corrected divergence: scale arc = -tr(G M^-1) (the scale cancels in G
+ * M^-1). Where M is far from -I (det(scale M) below CONT_DET_MIN: a free surface, a
+ * particle with few neighbours) the plain sum stays. */
+#define CONT_DET_MIN ((real)0.25)
+inline real corrected_arc(const real arc, const real scale, const real gxx, const real gxz,
+                          const real gzx, const real gzz, const real mxx, const real mxz,
+                          const real mzz
+#if DIM == 3
+                          ,
+                          const real gxy, const real gyx, const real gyy, const real gyz,
+                          const real gzy, const real mxy, const real myy, const real myz
+#endif
+) {
+#if DIM == 3
+  /* M^-1 = adj(M) / det M, M symmetric */
+  const real axx = myy * mzz - myz * myz, axy = mxz * myz - mxy * mzz;
+  const real axz = mxy * myz - mxz * myy, ayy = mxx * mzz - mxz * mxz;
+  const real ayz = mxy * mxz - mxx * myz, azz = mxx * myy - mxy * mxy;
+  const real det = mxx * axx + mxy * axy + mxz * axz;
+  const real s3 = scale * scale * scale;
+  /* det(scale M) = -s3 det M near -I is +1 for a full support (M ~ -I / scale) */
+  if (-s3 * det < CONT_DET_MIN) return arc;
+  const real tr = gxx * axx + gxy * axy + gxz * axz + gyx * axy + gyy * ayy + gyz * ayz +
+                  gzx * axz + gzy * ayz + gzz * azz;
+  return -tr / (det * scale);
+#else
+  const real det = mxx * mzz - mxz * mxz;
+  if (scale * scale * det < CONT_DET_MIN) return arc;
+  const real tr = gxx * mzz - gxz * mxz - gzx * mxz + gzz * mxx;
+  return -tr / (det * scale);
+#endif
+}
+#endif
+
 /* with_dt: also each particle's time-step limit (dtlim), which only a step's first
  * interaction needs (the step's dt is reduced from it); a constant at each call, so the
  * second pass (interact_fluid_nodt) compiles without the viscous maxima and the limits. */
@@ -219,6 +256,18 @@ inline void interact(INTERACT_PARAMS, const bool with_dt) {
   const real ta3 = tau[3 * N_PARTICLES + i], ta4 = tau[4 * N_PARTICLES + i];
   const real ta5 = tau[5 * N_PARTICLES + i];
   realv g3 = ZERO, g4 = ZERO, g5 = ZERO;
+#endif
+#endif
+#if CONT_CORRECTED
+  /* the velocity divergence through the kernel-gradient correction: G = sum V_b (u_a - u_b)
+   * (x) grad W and M = sum V_b (x_a - x_b) (x) grad W (symmetric: grad W is along x_ab) over
+   * every neighbour; div u = tr(G M^-1), exact for a linear velocity on any arrangement. The
+   * plain sum (tr G) misses the expansion of a sheared, disordered fluid (docs/
+   * open-boundaries.md, "Fluid volume"). */
+  realv cgxx = ZERO, cgxz = ZERO, cgzx = ZERO, cgzz = ZERO, cmxx = ZERO, cmxz = ZERO, cmzz = ZERO;
+#if DIM == 3
+  realv cgxy = ZERO, cgyx = ZERO, cgyy = ZERO, cgyz = ZERO, cgzy = ZERO;
+  realv cmxy = ZERO, cmyy = ZERO, cmyz = ZERO;
 #endif
 #endif
 #if SHIFTING
@@ -302,6 +351,29 @@ inline void interact(INTERACT_PARAMS, const bool with_dt) {
         const realv inv_r2e = (real)1 / (rr2 + ETA2);
 #endif
         arc += inv_rhob * dv_gw;
+#if CONT_CORRECTED
+        if (fa) {
+          const realv vgx = inv_rhob * gwx, vgz = inv_rhob * gwz;
+          cgxx += dvx * vgx;
+          cgxz += dvx * vgz;
+          cgzx += dvz * vgx;
+          cgzz += dvz * vgz;
+          cmxx += dx * vgx;
+          cmxz += dx * vgz;
+          cmzz += dz * vgz;
+#if DIM == 3
+          const realv vgy = inv_rhob * gwy;
+          cgxy += dvx * vgy;
+          cgyx += dvy * vgx;
+          cgyy += dvy * vgy;
+          cgyz += dvy * vgz;
+          cgzy += dvz * vgy;
+          cmxy += dx * vgy;
+          cmyy += dy * vgy;
+          cmyz += dy * vgz;
+#endif
+        }
+#endif
 #if SHIFTING
         if (fa) {
 #if SHIFTING == SH_NO_BOUNDARIES
@@ -409,7 +481,22 @@ inline void interact(INTERACT_PARAMS, const bool with_dt) {
 #else
   const vec acc = scale * (vec)(HSUM(accx), HSUM(accz));
 #endif
+#if CONT_CORRECTED
+  drho[i] = scale * (rhoa * (fa ? corrected_arc(HSUM(arc), scale, HSUM(cgxx), HSUM(cgxz),
+                                                HSUM(cgzx), HSUM(cgzz), HSUM(cmxx),
+                                                HSUM(cmxz), HSUM(cmzz)
+#if DIM == 3
+                                                ,
+                                                HSUM(cgxy), HSUM(cgyx), HSUM(cgyy),
+                                                HSUM(cgyz), HSUM(cgzy), HSUM(cmxy),
+                                                HSUM(cmyy), HSUM(cmyz)
+#endif
+                                                    )
+                                : HSUM(arc)) +
+                     DDT_COEF * HSUM(ddt));
+#else
   drho[i] = scale * (rhoa * HSUM(arc) + DDT_COEF * HSUM(ddt));
+#endif
 #if VISCO_SPS
   sps_grad[i] = fa ? scale * HSUM(g0) : (real)0;
   sps_grad[N_PARTICLES + i] = fa ? scale * HSUM(g1) : (real)0;
