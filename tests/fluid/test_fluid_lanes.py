@@ -146,6 +146,9 @@ def _compare(fs: FluidSolver, precision: str) -> None:
         ("double", {"viscosity": {"kind": "laminar_sps", "nu": 1e-6}}),
         ("single", {"shifting": {"mode": "full", "free_surface_threshold": 1.5}}),
         ("double", {"shifting": {"mode": "no_boundaries"}}),
+        # the corrected continuity, with full shifting's div r taken from its sums
+        ("single", {"continuity": "corrected", "shifting": {"mode": "full"}}),
+        ("double", {"continuity": "corrected"}),
     ],
 )
 def test_lanes_equal_one_by_one_2d(ctx_factory, precision: str, numerics: dict) -> None:
@@ -201,9 +204,14 @@ def test_lanes_equal_one_by_one_tilted_gravity(ctx_factory) -> None:
     _compare(fs, "single")
 
 
-@pytest.mark.parametrize("precision", ["single", "double"])
-def test_lanes_equal_one_by_one_3d(ctx_factory, precision: str) -> None:
-    fs = FluidSolver(build_scene(_dambreak3d()), ctx_factory().devices[0], precision)
+@pytest.mark.parametrize(
+    ("precision", "continuity"),
+    [("single", "standard"), ("double", "standard"), ("single", "corrected")],
+)
+def test_lanes_equal_one_by_one_3d(ctx_factory, precision: str, continuity: str) -> None:
+    d = _dambreak3d().model_dump()
+    d["numerics"]["continuity"] = continuity
+    fs = FluidSolver(build_scene(Case.model_validate(d)), ctx_factory().devices[0], precision)
     for _ in range(100):
         fs.step()
     _compare(fs, precision)

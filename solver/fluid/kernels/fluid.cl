@@ -127,6 +127,19 @@ inline realv kernel_fk_shape(const realv rr2) {
  * concentration gradient grad C = sum V_b grad W_ab, or 0 where its position divergence
  * sum V_b x_ba . grad W_ab is below SHIFT_TFS (a free surface; Lind et al. 2012, JCP 231),
  * for the integrator's dr = -A h |u| dt grad C (integrate.cl; DualSPHysics' Shifting). */
+/* Full shifting's div r sums V_b x_ab . grad W over every neighbour: tr M of the corrected
+ * continuity, which then gives it (one set of sums fewer). */
+#if SHIFTING && CONT_CORRECTED && SHIFTING != SH_NO_BOUNDARIES && SHIFTING != SH_NO_FIXED
+#define DIVR_FROM_M 1
+#if DIM == 3
+#define DIVR_SUM (HSUM(cmxx) + HSUM(cmyy) + HSUM(cmzz))
+#else
+#define DIVR_SUM (HSUM(cmxx) + HSUM(cmzz))
+#endif
+#else
+#define DIVR_FROM_M 0
+#define DIVR_SUM HSUM(divr)
+#endif
 #if SHIFTING
 #define INTERACT_SHIFT , __global vec *shift
 #define INTERACT_SHIFT_PASS , shift
@@ -350,17 +363,14 @@ inline void interact(INTERACT_PARAMS, const bool with_dt) {
 #else
         const realv inv_r2e = (real)1 / (rr2 + ETA2);
 #endif
-        arc += inv_rhob * dv_gw;
 #if CONT_CORRECTED
-        if (fa) {
+        {
+          /* tr G is the plain sum (arc): one set of sums for both, and for every particle */
           const realv vgx = inv_rhob * gwx, vgz = inv_rhob * gwz;
           cgxx += dvx * vgx;
           cgxz += dvx * vgz;
           cgzx += dvz * vgx;
           cgzz += dvz * vgz;
-          cmxx += dx * vgx;
-          cmxz += dx * vgz;
-          cmzz += dz * vgz;
 #if DIM == 3
           const realv vgy = inv_rhob * gwy;
           cgxy += dvx * vgy;
@@ -368,11 +378,22 @@ inline void interact(INTERACT_PARAMS, const bool with_dt) {
           cgyy += dvy * vgy;
           cgyz += dvy * vgz;
           cgzy += dvz * vgy;
+#endif
+        }
+        if (fa) {
+          const realv vgx = inv_rhob * gwx, vgz = inv_rhob * gwz;
+          cmxx += dx * vgx;
+          cmxz += dx * vgz;
+          cmzz += dz * vgz;
+#if DIM == 3
+          const realv vgy = inv_rhob * gwy;
           cmxy += dx * vgy;
           cmyy += dy * vgy;
           cmyz += dy * vgz;
 #endif
         }
+#else
+        arc += inv_rhob * dv_gw;
 #endif
 #if SHIFTING
         if (fa) {
@@ -388,7 +409,9 @@ inline void interact(INTERACT_PARAMS, const bool with_dt) {
 #if DIM == 3
           shy += vs * gwy;
 #endif
+#if !DIVR_FROM_M
           divr += vs * dx_gw;
+#endif
         }
 #endif
         const realv dot_rr2 = dvdx * inv_r2e;
@@ -482,7 +505,12 @@ inline void interact(INTERACT_PARAMS, const bool with_dt) {
   const vec acc = scale * (vec)(HSUM(accx), HSUM(accz));
 #endif
 #if CONT_CORRECTED
-  drho[i] = scale * (rhoa * (fa ? corrected_arc(HSUM(arc), scale, HSUM(cgxx), HSUM(cgxz),
+#if DIM == 3
+  const real arc_sum = HSUM(cgxx) + HSUM(cgyy) + HSUM(cgzz);
+#else
+  const real arc_sum = HSUM(cgxx) + HSUM(cgzz);
+#endif
+  drho[i] = scale * (rhoa * (fa ? corrected_arc(arc_sum, scale, HSUM(cgxx), HSUM(cgxz),
                                                 HSUM(cgzx), HSUM(cgzz), HSUM(cmxx),
                                                 HSUM(cmxz), HSUM(cmzz)
 #if DIM == 3
@@ -492,7 +520,7 @@ inline void interact(INTERACT_PARAMS, const bool with_dt) {
                                                 HSUM(cmyy), HSUM(cmyz)
 #endif
                                                     )
-                                : HSUM(arc)) +
+                                : arc_sum) +
                      DDT_COEF * HSUM(ddt));
 #else
   drho[i] = scale * (rhoa * HSUM(arc) + DDT_COEF * HSUM(ddt));
@@ -511,7 +539,7 @@ inline void interact(INTERACT_PARAMS, const bool with_dt) {
 #if SHIFTING
   if (fa) {
     /* div r = sum V_b x_ba . grad_a W_ab = -scale sum dx_gw / rho_b */
-    const bool inner = -scale * HSUM(divr) >= SHIFT_TFS;
+    const bool inner = -scale * DIVR_SUM >= SHIFT_TFS;
 #if DIM == 3
     const vec gc = scale * (vec)(HSUM(shx), HSUM(shy), HSUM(shz), (real)0);
 #else
