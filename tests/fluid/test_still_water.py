@@ -1,7 +1,10 @@
 """Still water: after settling, pressure is hydrostatic and the fluid is at rest.
 
 Reference: p = rho0 g depth (hydrostatics); tolerance 3% at three depths, and the largest
-fluid speed below 2% of sqrt(g H), as the foundation issue states.
+fluid speed below 2% of sqrt(g H), as the foundation issue states. Both continuity
+equations (numerics.continuity): the corrected one must keep a free surface's hydrostatics,
+where the particles below it have part of a support (and those on it fall back to the plain
+sum, fluid.cl).
 """
 
 from __future__ import annotations
@@ -20,9 +23,11 @@ from ..conftest import load_case_dict
 H, G, RHO0 = 0.3, 9.81, 1000.0
 
 
-@pytest.fixture(scope="module")
-def still_water(tmp_path_factory) -> h5py.File:
-    case = Case.model_validate(load_case_dict("still_water2d.json"))
+@pytest.fixture(scope="module", params=["standard", "corrected"])
+def still_water(tmp_path_factory, request) -> h5py.File:  # noqa: ANN001
+    d = load_case_dict("still_water2d.json")
+    d.setdefault("numerics", {})["continuity"] = request.param
+    case = Case.model_validate(d)
     out = tmp_path_factory.mktemp("sw") / "still_water.h5"
     Runner(case, out, progress=False).run()
     return h5py.File(out, "r")
