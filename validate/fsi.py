@@ -28,7 +28,7 @@ from solver.run.probe_export import export_csv
 from solver.run.runner import Runner, stop_on_signals
 from solver.setup.scene import build_scene
 from validate.rolling_tank import flap_bending
-from validate.subcycling import structure_interior
+from validate.subcycling_measure import structure_interior
 from validate.yardstick import yardstick
 
 ROOT = Path(__file__).resolve().parent.parent

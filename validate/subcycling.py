@@ -28,13 +28,18 @@ import json
 from pathlib import Path
 
 import h5py
-import numpy as np
 
 from schemas.case import Case
 from solver.coupling.solver import CoupledSolver
-from solver.device.layout import T_BODY
 from solver.run.runner import Runner
 from validate.rolling_tank import flap_bending
+from validate.subcycling_measure import (
+    bend_text,
+    compare,
+    interior_text,
+    structure_interior,
+    within,
+)
 from validate.yardstick import yardstick
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -113,100 +118,6 @@ def load_mode(
         "device": device,
         **interior,
     }
-
-
-def structure_interior(f: h5py.File) -> dict[str, float]:
-    """The bodies' particles over the outputs after t = 0: the largest median speed (and
-    when), the largest speed and the det F range. A tip history can agree while the interior
-    rattles (particle-scale modes); these say whether it does."""
-    g = f["VTKHDF"]
-    st = g["Steps"]
-    out = {
-        "median_speed": 0.0,
-        "median_speed_t": 0.0,
-        "max_speed": 0.0,
-        "det_f_min": 1.0,
-        "det_f_max": 1.0,
-    }
-    for k in range(1, int(st.attrs["NSteps"])):
-        m = int(g["NumberOfPoints"][k])
-
-        def col(name: str, k: int = k, m: int = m) -> np.ndarray:
-            o = int(st["PointDataOffsets"][name][k])
-            return g["PointData"][name][o : o + m]
-
-        body = col("type") == T_BODY
-        v = np.linalg.norm(col("velocity")[body], axis=1)
-        jd = col("det_F")[body]
-        med = float(np.median(v))
-        if med > out["median_speed"]:
-            out["median_speed"], out["median_speed_t"] = med, float(st["Values"][k])
-        out["max_speed"] = max(out["max_speed"], float(v.max()))
-        out["det_f_min"] = min(out["det_f_min"], float(jd.min()))
-        out["det_f_max"] = max(out["det_f_max"], float(jd.max()))
-    return out
-
-
-def interior_text(runs: list[tuple[str, dict]]) -> str:
-    """The bodies' interior, per run, for the record."""
-    parts = [
-        f"{label}: median speed at most {r['median_speed']:.4f} m/s (t = "
-        f"{r['median_speed_t']:.2f} s), largest {r['max_speed']:.3f} m/s, det F "
-        f"{r['det_f_min']:.4f}..{r['det_f_max']:.4f}"
-        for label, r in runs
-    ]
-    return (
-        "The bodies' particles at the outputs after t = 0 (the tip can agree while the "
-        "interior rattles): " + "; ".join(parts) + "."
-    )
-
-
-def bend_text(name: str) -> str:
-    """What load_mode's "bend" is for this case."""
-    if name.startswith("rolling_tank"):
-        return "Tip bending (the tip's offset from the rigidly rolled flap)"
-    return "Tip displacement along x"
-
-
-def best_lag(
-    ta: np.ndarray, ya: np.ndarray, tb: np.ndarray, yb: np.ndarray, span: float, t0: float = -np.inf
-) -> tuple[float, float]:
-    """(largest difference, lag): the lag of b behind a, within +-span in 0.5 ms steps, that
-    best aligns the two histories over a's samples from t0 on."""
-    best = (np.inf, 0.0)
-    for lag in np.arange(-span, span + 1e-5, 0.0005):
-        sel = (ta >= t0) & (ta + lag >= tb[0]) & (ta + lag <= tb[-1])
-        d = float(np.abs(np.interp(ta[sel] + lag, tb, yb) - ya[sel]).max())
-        best = min(best, (d, float(lag)))
-    return best
-
-
-def compare(a: dict, b: dict) -> dict[str, float]:
-    """b (sub-cycled) against a (single-rate) on a's sample times; also each run's peak and
-    the lag of b behind a (within 20 ms, 0.5 ms steps) that best aligns the two histories,
-    so that a shift in time is told apart from a difference in shape."""
-    ub = np.interp(a["t"], b["t"], b["bend"])
-    peak = float(np.abs(a["bend"]).max())
-    diff = float(np.abs(ub - a["bend"]).max())
-    ia, ib = int(np.argmax(np.abs(a["bend"]))), int(np.argmax(np.abs(b["bend"])))
-    best = min((diff, 0.0), best_lag(a["t"], a["bend"], b["t"], b["bend"], 0.02))
-    return {
-        "peak_mm": peak * 1e3,
-        "max_diff_mm": diff * 1e3,
-        "max_diff_rel_peak": diff / peak if peak > 0 else float("nan"),
-        "peak_a_mm": float(a["bend"][ia]) * 1e3,
-        "peak_a_t": float(a["t"][ia]),
-        "peak_b_mm": float(b["bend"][ib]) * 1e3,
-        "peak_b_t": float(b["t"][ib]),
-        "lag_ms": best[1] * 1e3,
-        "aligned_diff_mm": best[0] * 1e3,
-        "wall_ratio": b["wall_s"] / a["wall_s"],
-        "step_ratio": b["steps"] / a["steps"],
-    }
-
-
-def _within(x: float, limit: float) -> str:
-    return "within" if abs(x) <= abs(limit) else "outside"
 
 
 def plot(
@@ -378,11 +289,11 @@ def main() -> None:
             f"most {cf['max_diff_mm']:.3f} mm ({100 * cf['max_diff_rel_peak']:.1f}% of the "
             f"peak), best lag {cf['lag_ms']:+.1f} ms, aligned {cf['aligned_diff_mm']:.2f} mm "
             f"({100 * cf['aligned_diff_mm'] / cf['peak_mm']:.1f}%). The sub-cycled history "
-            f"is {_within(c['max_diff_mm'], cf['max_diff_mm'])} that floor pointwise "
+            f"is {within(c['max_diff_mm'], cf['max_diff_mm'])} that floor pointwise "
             f"({c['max_diff_mm']:.2f} against {cf['max_diff_mm']:.2f} mm), "
-            f"{_within(c['lag_ms'], cf['lag_ms'])} it in lag ({abs(c['lag_ms']):.1f} against "
+            f"{within(c['lag_ms'], cf['lag_ms'])} it in lag ({abs(c['lag_ms']):.1f} against "
             f"{abs(cf['lag_ms']):.1f} ms) and "
-            f"{_within(c['aligned_diff_mm'], cf['aligned_diff_mm'])} it aligned "
+            f"{within(c['aligned_diff_mm'], cf['aligned_diff_mm'])} it aligned "
             f"({c['aligned_diff_mm']:.2f} against {cf['aligned_diff_mm']:.2f} mm). The floor "
             f"run's excluded particles: {floor['excluded']}."
         )

@@ -21,7 +21,7 @@ import numpy as np
 from schemas.case import Case
 from solver.run.runner import Runner
 from solver.tools import CHECKOUT
-from validate.subcycling import best_lag
+from validate.subcycling_measure import best_lag
 
 ROOT = CHECKOUT  # validate/notes/ -> the checkout (one home: solver/tools)
 CASE = ROOT / "cases" / "dambreak2d_fsi.json"
