@@ -365,7 +365,8 @@ inline void interact(INTERACT_PARAMS, const bool with_dt) {
 #endif
 #if CONT_CORRECTED
         {
-          /* tr G is the plain sum (arc): one set of sums for both, and for every particle */
+          /* V_b grad W; tr G is the plain sum (arc): one set of sums for both, and for every
+           * particle; M only for fluid */
           const realv vgx = inv_rhob * gwx, vgz = inv_rhob * gwz;
           cgxx += dvx * vgx;
           cgxz += dvx * vgz;
@@ -379,18 +380,16 @@ inline void interact(INTERACT_PARAMS, const bool with_dt) {
           cgyz += dvy * vgz;
           cgzy += dvz * vgy;
 #endif
-        }
-        if (fa) {
-          const realv vgx = inv_rhob * gwx, vgz = inv_rhob * gwz;
-          cmxx += dx * vgx;
-          cmxz += dx * vgz;
-          cmzz += dz * vgz;
+          if (fa) {
+            cmxx += dx * vgx;
+            cmxz += dx * vgz;
+            cmzz += dz * vgz;
 #if DIM == 3
-          const realv vgy = inv_rhob * gwy;
-          cmxy += dx * vgy;
-          cmyy += dy * vgy;
-          cmyz += dy * vgz;
+            cmxy += dx * vgy;
+            cmyy += dy * vgy;
+            cmyz += dy * vgz;
 #endif
+          }
         }
 #else
         arc += inv_rhob * dv_gw;
