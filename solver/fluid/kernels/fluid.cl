@@ -257,7 +257,10 @@ inline void interact(INTERACT_PARAMS, const bool with_dt) {
 #if KERNEL_CUBIC
   const real tens_a = pra / (rhoa * rhoa) * (pra > (real)0 ? (real)0.01 : (real)-0.2);
 #endif
-  realv accx = ZERO, accz = ZERO, arc = ZERO, ddt = ZERO, visc_hi = ZERO, visc_lo = ZERO;
+  realv accx = ZERO, accz = ZERO, ddt = ZERO, visc_hi = ZERO, visc_lo = ZERO;
+#if !CONT_CORRECTED
+  realv arc = ZERO; /* the corrected continuity takes it as tr G */
+#endif
 #if DIM == 3
   realv accy = ZERO;
 #endif
@@ -284,7 +287,10 @@ inline void interact(INTERACT_PARAMS, const bool with_dt) {
 #endif
 #endif
 #if SHIFTING
-  realv shx = ZERO, shz = ZERO, divr = ZERO;
+  realv shx = ZERO, shz = ZERO;
+#if !DIVR_FROM_M
+  realv divr = ZERO;
+#endif
 #if DIM == 3
   realv shy = ZERO;
 #endif
